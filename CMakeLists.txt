@@ -1,0 +1,106 @@
+# One build for the taskgrasp C++ core, its tests, benchmarks and the Python extension.
+# Plain `cmake -S . -B build` builds the libraries, tests and benchmarks; pyproject.toml drives
+# the same file through scikit-build-core with TASKGRASP_BUILD_PYTHON=ON to build taskgrasp._core.
+cmake_minimum_required(VERSION 3.18)
+# C is enabled because PCL's VTK dependency looks for MPI::MPI_C.
+project(taskgrasp VERSION 0.1.0 LANGUAGES C CXX)
+
+option(TASKGRASP_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(TASKGRASP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(TASKGRASP_BUILD_PYTHON "Build the pybind11 extension taskgrasp._core" OFF)
+option(TASKGRASP_WERROR "Treat warnings as errors on the project's own targets" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(embree 3 REQUIRED)
+# PCL's CMake config also looks for Boost, FLANN, VTK; only the components listed here are linked.
+find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters features
+             sample_consensus segmentation)
+
+# Warnings for the project's own targets only (third-party headers are included as SYSTEM).
+function(taskgrasp_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local)
+  if(TASKGRASP_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# One static library per core module (DESIGN.md dependency order); sources are the module's
+# folder under cpp/src.
+function(taskgrasp_module name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/${name}/*.cpp)
+  add_library(taskgrasp_${name} STATIC ${sources})
+  add_library(taskgrasp::${name} ALIAS taskgrasp_${name})
+  target_include_directories(taskgrasp_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include)
+  taskgrasp_warnings(taskgrasp_${name})
+endfunction()
+
+taskgrasp_module(core)
+target_link_libraries(taskgrasp_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+# PCL is private: only point_cloud_io.cpp includes it, so no public header drags it in.
+target_include_directories(taskgrasp_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(taskgrasp_core PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
+
+taskgrasp_module(perception)
+target_link_libraries(taskgrasp_perception PUBLIC taskgrasp_core)
+target_include_directories(taskgrasp_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(taskgrasp_perception PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(taskgrasp_perception PRIVATE
+  ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES}
+  ${PCL_FILTERS_LIBRARIES} ${PCL_FEATURES_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
+  ${PCL_SEGMENTATION_LIBRARIES})
+
+taskgrasp_module(sim)
+target_link_libraries(taskgrasp_sim PUBLIC taskgrasp_core PRIVATE embree)
+
+set(TASKGRASP_ALL_MODULES taskgrasp_core taskgrasp_perception taskgrasp_sim)
+
+if(TASKGRASP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/cpp/test_*.cpp)
+  foreach(src ${test_sources})
+    get_filename_component(test_name ${src} NAME_WE)
+    add_executable(${test_name} ${src})
+    target_link_libraries(${test_name} PRIVATE ${TASKGRASP_ALL_MODULES} GTest::gtest_main)
+    taskgrasp_warnings(${test_name})
+    gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
+                         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  endforeach()
+endif()
+
+if(TASKGRASP_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/bench_*.cpp)
+  foreach(src ${bench_sources})
+    get_filename_component(bench_name ${src} NAME_WE)
+    add_executable(${bench_name} ${src})
+    target_link_libraries(${bench_name} PRIVATE ${TASKGRASP_ALL_MODULES} benchmark::benchmark)
+    taskgrasp_warnings(${bench_name})
+  endforeach()
+endif()
+
+if(TASKGRASP_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  file(GLOB binding_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bindings/*.cpp)
+  pybind11_add_module(_core ${binding_sources})
+  target_link_libraries(_core PRIVATE ${TASKGRASP_ALL_MODULES})
+  taskgrasp_warnings(_core)
+  install(TARGETS _core LIBRARY DESTINATION taskgrasp)
+endif()

@@ -1,0 +1,53 @@
+# The README's commands. Each target runs the idempotent bootstrap first, so on a fresh
+# Debian 12 machine (as root) `make demo` or `make test` alone does all the set-up.
+VENV      := .venv
+PY        := $(VENV)/bin/python
+CMAKE     := $(VENV)/bin/cmake
+CTEST     := $(VENV)/bin/ctest
+BUILD_DIR := build/cmake
+JOBS      ?= 2
+OUT       ?= out
+
+# The compiler cache lives outside the clone so that fresh clones (CI) rebuild from it.
+export CCACHE_DIR ?= $(HOME)/.cache/taskgrasp-ccache
+# Debian's PCL/VTK CMake configs declare minimum versions that CMake 4 (from PyPI) refuses.
+export CMAKE_POLICY_VERSION_MINIMUM := 3.5
+export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
+
+.PHONY: all bootstrap build cpp python test test-cpp test-python demo bench clean
+
+all: build
+
+bootstrap:
+	@bash scripts/bootstrap.sh
+
+# The C++ libraries, tests and benchmarks (plain CMake), then the extension taskgrasp._core
+# through scikit-build-core (editable install; ccache makes the shared objects free).
+build: bootstrap cpp python
+
+cpp:
+	@$(CMAKE) -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release -Wno-dev > $(BUILD_DIR).configure.log 2>&1 \
+	  || (cat $(BUILD_DIR).configure.log; exit 1)
+	@$(CMAKE) --build $(BUILD_DIR) -j $(JOBS)
+
+python:
+	@$(PY) -m pip install -q --no-build-isolation --no-deps -e .
+
+test: build test-cpp test-python
+
+test-cpp:
+	cd $(BUILD_DIR) && $(CTEST) --output-on-failure -j $(JOBS)
+
+test-python:
+	$(PY) -m pytest tests/python
+
+demo: build
+	$(VENV)/bin/taskgrasp scan --scene tin_can --seed 0 --out $(OUT)/demo/tin_can_scan.ply \
+	  --png $(OUT)/demo/tin_can_scan.png
+	@echo "demo: cloud in $(OUT)/demo/tin_can_scan.ply, picture in $(OUT)/demo/tin_can_scan.png"
+
+bench: build
+	$(PY) benchmarks/run_benchmarks.py --build-dir $(BUILD_DIR) --out benchmarks/results
+
+clean:
+	rm -rf build $(OUT)

@@ -1,0 +1,46 @@
+#include "common.hpp"
+#include "taskgrasp/core/point_cloud.hpp"
+#include "taskgrasp/core/point_cloud_io.hpp"
+#include "taskgrasp/core/threads.hpp"
+
+namespace taskgrasp::bindings {
+
+void bind_core(py::module_& m) {
+    py::class_<PointCloud>(m, "PointCloud", "Points (N,3) m and optional unit normals (N,3).")
+        .def(py::init<>())
+        .def(py::init([](Points points, std::optional<Points> normals) {
+                 PointCloud c(std::move(points));
+                 if (normals) c.normals = std::move(*normals);
+                 c.validate("PointCloud", false, /*allow_empty=*/true);
+                 return c;
+             }),
+             py::arg("points"), py::arg("normals") = py::none())
+        .def_readwrite("points", &PointCloud::points)
+        .def_readwrite("normals", &PointCloud::normals)
+        .def("__len__", &PointCloud::size)
+        .def("has_normals", &PointCloud::has_normals)
+        .def("validate", &PointCloud::validate, py::arg("what") = "cloud",
+             py::arg("require_normals") = false, py::arg("allow_empty") = false)
+        .def("transformed",
+             [](const PointCloud& c, const Eigen::Matrix4d& T) {
+                 return c.transformed(to_pose(T, "transform"));
+             },
+             py::arg("T_A_B"));
+
+    m.def("read_point_cloud", &read_point_cloud, py::arg("path"),
+          "Read a .ply or .pcd point cloud (with normals when the file has them).");
+    m.def("write_point_cloud", &write_point_cloud, py::arg("path"), py::arg("cloud"),
+          py::arg("binary") = true, "Write a .ply or .pcd point cloud (with normals when present).");
+    m.def("pose_from_matrix",
+          [](const Eigen::Matrix4d& T, const std::string& what) { return pose_from_matrix(T, what).matrix(); },
+          py::arg("T"), py::arg("what") = "pose",
+          "Return T unchanged after checking that it is a rigid transform; raise otherwise.");
+    m.def("view_frame",
+          [](const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+              return view_frame(eye, target).matrix();
+          },
+          py::arg("eye_W"), py::arg("target_W"), "Thesis 3.3 sensor frame T_W_E at eye looking at target.");
+    m.def("resolve_threads", &resolve_threads, py::arg("requested") = 0);
+}
+
+}  // namespace taskgrasp::bindings

@@ -1,0 +1,44 @@
+// Shared helpers of the pybind11 bindings: pose conversion at the boundary (poses cross as
+// (4,4) float64 arrays and are validated as rigid transforms on the way in).
+#pragma once
+
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+#include "taskgrasp/core/pose.hpp"
+
+namespace taskgrasp::bindings {
+
+namespace py = pybind11;
+
+inline Pose to_pose(const Eigen::Matrix4d& T, const std::string& what) {
+    return pose_from_matrix(T, what);
+}
+
+inline Eigen::Matrix4d to_matrix(const Pose& T) { return T.matrix(); }
+
+inline std::vector<Eigen::Matrix4d> to_matrices(const std::vector<Pose>& poses) {
+    std::vector<Eigen::Matrix4d> out;
+    out.reserve(poses.size());
+    for (const auto& p : poses) out.push_back(p.matrix());
+    return out;
+}
+
+inline std::vector<Pose> to_poses(const std::vector<Eigen::Matrix4d>& Ts, const std::string& what) {
+    std::vector<Pose> out;
+    out.reserve(Ts.size());
+    for (std::size_t i = 0; i < Ts.size(); ++i) {
+        out.push_back(pose_from_matrix(Ts[i], what + "[" + std::to_string(i) + "]"));
+    }
+    return out;
+}
+
+void bind_core(py::module_& m);
+void bind_perception(py::module_& m);
+void bind_sim(py::module_& m);
+
+}  // namespace taskgrasp::bindings

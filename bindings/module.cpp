@@ -1,0 +1,62 @@
+// taskgrasp._core: the C++ core for Python. Error classes are created here so that bad input
+// raises InvalidInputError, a subclass of both TaskgraspError and ValueError.
+#include <Python.h>
+
+#include "common.hpp"
+#include "taskgrasp/core/error.hpp"
+
+namespace py = pybind11;
+using namespace taskgrasp;
+
+namespace {
+
+py::object make_exception(py::module_& m, const char* name, py::tuple bases, const char* doc) {
+    const std::string qualified = std::string("taskgrasp._core.") + name;
+    PyObject* type = PyErr_NewExceptionWithDoc(qualified.c_str(), doc, bases.ptr(), nullptr);
+    if (type == nullptr) throw py::error_already_set();
+    py::object obj = py::reinterpret_steal<py::object>(type);
+    m.attr(name) = obj;
+    return obj;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+    m.doc() = "taskgrasp C++ core (poses, point clouds, perception, simulated world and lidars)";
+
+    static py::object base = make_exception(m, "TaskgraspError", py::make_tuple(py::handle(PyExc_Exception)),
+                                            "Base of every taskgrasp error.");
+    static py::object invalid = make_exception(
+        m, "InvalidInputError", py::make_tuple(base, py::handle(PyExc_ValueError)),
+        "A value outside what is accepted; the message says what is accepted.");
+    static py::object unknown = make_exception(m, "UnknownNameError", py::make_tuple(invalid),
+                                               "A scene, object or type name that is not known.");
+    static py::object malformed = make_exception(m, "MalformedFileError", py::make_tuple(invalid),
+                                                 "A file whose content is not of the expected format.");
+    static py::object limit = make_exception(m, "ResourceLimitError", py::make_tuple(invalid),
+                                             "A request beyond a configured resource bound.");
+    static py::object io = make_exception(m, "FileIOError", py::make_tuple(base, py::handle(PyExc_OSError)),
+                                          "A file that could not be opened, read or written.");
+
+    py::register_exception_translator([](std::exception_ptr p) {
+        try {
+            if (p) std::rethrow_exception(p);
+        } catch (const UnknownName& e) {
+            PyErr_SetString(unknown.ptr(), e.what());
+        } catch (const MalformedFile& e) {
+            PyErr_SetString(malformed.ptr(), e.what());
+        } catch (const ResourceLimit& e) {
+            PyErr_SetString(limit.ptr(), e.what());
+        } catch (const InvalidInput& e) {
+            PyErr_SetString(invalid.ptr(), e.what());
+        } catch (const IoError& e) {
+            PyErr_SetString(io.ptr(), e.what());
+        } catch (const Error& e) {
+            PyErr_SetString(base.ptr(), e.what());
+        }
+    });
+
+    bindings::bind_core(m);
+    bindings::bind_perception(m);
+    bindings::bind_sim(m);
+}

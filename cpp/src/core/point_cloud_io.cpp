@@ -1,0 +1,183 @@
+// PLY and PCD files. Reading goes through PCL's parsers into a PCLPointCloud2 so that any field
+// type (float32/float64/ints) and either normal naming (nx/ny/nz as in PLY tools and Open3D,
+// normal_x/... as in PCL) is accepted. PLY is written here directly with nx/ny/nz float64
+// properties, the names that Open3D, MeshLab and CloudCompare read; PCD through PCL with PCL's
+// normal_x/... names, float64.
+#include "taskgrasp/core/point_cloud_io.hpp"
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+
+#include "taskgrasp/core/error.hpp"
+
+namespace taskgrasp {
+namespace {
+
+enum class Format { kPly, kPcd };
+
+Format format_of(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == ".ply") return Format::kPly;
+    if (ext == ".pcd") return Format::kPcd;
+    throw InvalidInput("point cloud file '" + path + "' has extension '" + ext +
+                       "'; accepted: .ply, .pcd");
+}
+
+std::optional<pcl::PCLPointField> find_field(const pcl::PCLPointCloud2& blob,
+                                             std::initializer_list<const char*> names) {
+    for (const char* name : names) {
+        for (const auto& f : blob.fields) {
+            if (f.name == name) return f;
+        }
+    }
+    return std::nullopt;
+}
+
+double read_scalar(const std::uint8_t* p, std::uint8_t datatype) {
+    switch (datatype) {
+        case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+        case pcl::PCLPointField::UINT8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
+        case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+        case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+        case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+        case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+        case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
+        case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
+        default: throw MalformedFile("unsupported field datatype " + std::to_string(datatype));
+    }
+}
+
+Points extract(const pcl::PCLPointCloud2& blob, const pcl::PCLPointField& fx,
+               const pcl::PCLPointField& fy, const pcl::PCLPointField& fz) {
+    const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+    Points out(static_cast<Eigen::Index>(n), 3);
+    const pcl::PCLPointField* fields[3] = {&fx, &fy, &fz};
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t row = i / blob.width, col = i % blob.width;
+        const std::uint8_t* base =
+            blob.data.data() + row * blob.row_step + col * blob.point_step;
+        for (int c = 0; c < 3; ++c) {
+            out(static_cast<Eigen::Index>(i), c) = read_scalar(base + fields[c]->offset,
+                                                               fields[c]->datatype);
+        }
+    }
+    return out;
+}
+
+void write_ply(const std::string& path, const PointCloud& cloud, bool binary) {
+    std::ofstream os(path, std::ios::binary);
+    if (!os) throw IoError("cannot open '" + path + "' for writing");
+    os << "ply\nformat " << (binary ? "binary_little_endian" : "ascii")
+       << " 1.0\ncomment written by taskgrasp\nelement vertex " << cloud.size() << "\n"
+       << "property double x\nproperty double y\nproperty double z\n";
+    if (cloud.has_normals()) {
+        os << "property double nx\nproperty double ny\nproperty double nz\n";
+    }
+    os << "end_header\n";
+    const int cols = cloud.has_normals() ? 6 : 3;
+    os.precision(17);
+    for (Eigen::Index i = 0; i < cloud.points.rows(); ++i) {
+        double v[6];
+        for (int c = 0; c < 3; ++c) v[c] = cloud.points(i, c);
+        for (int c = 3; c < cols; ++c) v[c] = cloud.normals(i, c - 3);
+        if (binary) {
+            // Debian's targets are little-endian; the header states it.
+            os.write(reinterpret_cast<const char*>(v), static_cast<std::streamsize>(cols * 8));
+        } else {
+            for (int c = 0; c < cols; ++c) os << v[c] << (c + 1 < cols ? ' ' : '\n');
+        }
+    }
+    if (!os) throw IoError("writing '" + path + "' failed");
+}
+
+void write_pcd(const std::string& path, const PointCloud& cloud, bool binary) {
+    pcl::PCLPointCloud2 blob;
+    const char* names[6] = {"x", "y", "z", "normal_x", "normal_y", "normal_z"};
+    const int cols = cloud.has_normals() ? 6 : 3;
+    for (int c = 0; c < cols; ++c) {
+        pcl::PCLPointField f;
+        f.name = names[c];
+        f.offset = static_cast<std::uint32_t>(8 * c);
+        f.datatype = pcl::PCLPointField::FLOAT64;
+        f.count = 1;
+        blob.fields.push_back(f);
+    }
+    blob.width = static_cast<std::uint32_t>(cloud.size());
+    blob.height = 1;
+    blob.point_step = static_cast<std::uint32_t>(8 * cols);
+    blob.row_step = blob.point_step * blob.width;
+    blob.is_dense = true;
+    blob.data.resize(blob.row_step);
+    for (Eigen::Index i = 0; i < cloud.points.rows(); ++i) {
+        double v[6];
+        for (int c = 0; c < 3; ++c) v[c] = cloud.points(i, c);
+        for (int c = 3; c < cols; ++c) v[c] = cloud.normals(i, c - 3);
+        std::memcpy(blob.data.data() + i * blob.point_step, v, blob.point_step);
+    }
+    pcl::PCDWriter writer;
+    if (writer.write(path, blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(),
+                     binary) < 0) {
+        throw IoError("writing '" + path + "' failed");
+    }
+}
+
+}  // namespace
+
+PointCloud read_point_cloud(const std::string& path) {
+    const Format format = format_of(path);
+    if (!std::filesystem::is_regular_file(path)) {
+        throw IoError("cannot read '" + path + "': no such file");
+    }
+    pcl::PCLPointCloud2 blob;
+    int status = -1;
+    try {
+        status = format == Format::kPly ? pcl::io::loadPLYFile(path, blob)
+                                        : pcl::io::loadPCDFile(path, blob);
+    } catch (const std::exception& e) {
+        throw MalformedFile("'" + path + "' is not a readable point cloud: " + e.what());
+    }
+    if (status < 0) {
+        throw MalformedFile("'" + path + "' is not a valid " +
+                            (format == Format::kPly ? "PLY" : "PCD") + " point cloud file");
+    }
+    const auto fx = find_field(blob, {"x"}), fy = find_field(blob, {"y"}),
+               fz = find_field(blob, {"z"});
+    if (!fx || !fy || !fz) {
+        throw MalformedFile("'" + path + "' has no x, y, z fields; a point cloud needs them");
+    }
+    const std::size_t expected =
+        static_cast<std::size_t>(blob.row_step) * blob.height;
+    if (blob.data.size() < expected || blob.point_step == 0) {
+        throw MalformedFile("'" + path + "' is truncated: " + std::to_string(blob.data.size()) +
+                            " data bytes for " + std::to_string(blob.width * blob.height) +
+                            " points");
+    }
+    PointCloud cloud;
+    cloud.points = extract(blob, *fx, *fy, *fz);
+    const auto nx = find_field(blob, {"nx", "normal_x"}), ny = find_field(blob, {"ny", "normal_y"}),
+               nz = find_field(blob, {"nz", "normal_z"});
+    if (nx && ny && nz) cloud.normals = extract(blob, *nx, *ny, *nz);
+    return cloud;
+}
+
+void write_point_cloud(const std::string& path, const PointCloud& cloud, bool binary) {
+    const Format format = format_of(path);
+    cloud.validate("write_point_cloud", /*require_normals=*/false, /*allow_empty=*/true);
+    if (format == Format::kPly) {
+        write_ply(path, cloud, binary);
+    } else {
+        write_pcd(path, cloud, binary);
+    }
+}
+
+}  // namespace taskgrasp

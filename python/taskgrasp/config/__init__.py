@@ -1,0 +1,232 @@
+"""Typed configuration loaded from ``defaults.yaml`` (the one place for parameters).
+
+Angles are given in degrees in the YAML file and exposed in radians here, as the C++ core
+expects. ``load_config(path)`` overlays a user file on the defaults.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from taskgrasp.errors import InvalidInputError, MalformedFileError
+
+__all__ = [
+    "Config",
+    "HokuyoConfig",
+    "VelodyneConfig",
+    "PerceptionConfig",
+    "TableSegmentationConfig",
+    "load_config",
+    "default_config",
+    "raw_defaults",
+]
+
+
+def raw_defaults() -> dict[str, Any]:
+    """The parsed ``defaults.yaml`` as a plain nested dict (a fresh copy)."""
+    text = resources.files("taskgrasp.config").joinpath("defaults.yaml").read_text()
+    return yaml.safe_load(text)
+
+
+def _merge(base: dict[str, Any], override: Mapping[str, Any], path: str = "") -> dict[str, Any]:
+    out = copy.deepcopy(base)
+    for key, value in override.items():
+        where = f"{path}{key}"
+        if key not in out:
+            raise InvalidInputError(f"unknown configuration key '{where}'; known: {sorted(out)}")
+        if isinstance(out[key], dict):
+            if not isinstance(value, Mapping):
+                raise InvalidInputError(f"configuration key '{where}' must be a mapping")
+            out[key] = _merge(out[key], value, where + ".")
+        else:
+            out[key] = value
+    return out
+
+
+def _num(d: Mapping[str, Any], key: str, where: str, positive: bool = False) -> float:
+    value = d[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InvalidInputError(f"{where}.{key} must be a finite number, got {value!r}")
+    if positive and value <= 0:
+        raise InvalidInputError(f"{where}.{key} must be > 0, got {value!r}")
+    return float(value)
+
+
+def _int(d: Mapping[str, Any], key: str, where: str, minimum: int = 0) -> int:
+    value = d[key]
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise InvalidInputError(f"{where}.{key} must be an integer >= {minimum}, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class RangeConfig:
+    """Range window (m), Gaussian range noise sigma (m) and grazing cut-off (rad)."""
+
+    min_range: float
+    max_range: float
+    range_sigma: float
+    max_incidence: float
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], where: str) -> "RangeConfig":
+        return cls(
+            min_range=_num(d, "min_range", where),
+            max_range=_num(d, "max_range", where, positive=True),
+            range_sigma=_num(d, "range_sigma", where),
+            max_incidence=math.radians(_num(d, "max_incidence_deg", where, positive=True)),
+        )
+
+
+@dataclass(frozen=True)
+class HokuyoConfig:
+    """Wrist lidar: beams over ``fov`` (rad), swept by ``sweep`` (rad) in ``sweep_step`` steps."""
+
+    beams: int
+    fov: float
+    sweep: float
+    sweep_step: float
+    scan_rate_hz: float
+    range: RangeConfig
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "HokuyoConfig":
+        w = "sensors.hokuyo"
+        return cls(
+            beams=_int(d, "beams", w, 2),
+            fov=math.radians(_num(d, "fov_deg", w, positive=True)),
+            sweep=math.radians(_num(d, "sweep_deg", w)),
+            sweep_step=math.radians(_num(d, "sweep_step_deg", w, positive=True)),
+            scan_rate_hz=_num(d, "scan_rate_hz", w, positive=True),
+            range=RangeConfig.from_dict(d, w),
+        )
+
+
+@dataclass(frozen=True)
+class VelodyneConfig:
+    """Mast lidar: ``lasers`` between the elevations (rad), ``azimuth_steps`` a turn."""
+
+    lasers: int
+    min_elevation: float
+    max_elevation: float
+    azimuth_steps: int
+    mast_height: float
+    range: RangeConfig
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "VelodyneConfig":
+        w = "sensors.velodyne"
+        return cls(
+            lasers=_int(d, "lasers", w, 1),
+            min_elevation=math.radians(_num(d, "min_elevation_deg", w)),
+            max_elevation=math.radians(_num(d, "max_elevation_deg", w)),
+            azimuth_steps=_int(d, "azimuth_steps", w, 1),
+            mast_height=_num(d, "mast_height", w, positive=True),
+            range=RangeConfig.from_dict(d, w),
+        )
+
+
+@dataclass(frozen=True)
+class TableSegmentationConfig:
+    """RANSAC table plane: inlier distance (m), iterations, max tilt from +z (rad)."""
+
+    distance_threshold: float
+    max_iterations: int
+    max_tilt: float
+
+
+@dataclass(frozen=True)
+class PerceptionConfig:
+    """Normal estimation, downsampling and outlier removal (appendix B)."""
+
+    normals_k: int
+    voxel_leaf: float
+    outlier_k: int
+    outlier_std: float
+    table: TableSegmentationConfig
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "PerceptionConfig":
+        w = "perception"
+        t = d["table"]
+        return cls(
+            normals_k=_int(d, "normals_k", w, 3),
+            voxel_leaf=_num(d, "voxel_leaf", w, positive=True),
+            outlier_k=_int(d, "outlier_k", w, 1),
+            outlier_std=_num(d, "outlier_std", w, positive=True),
+            table=TableSegmentationConfig(
+                distance_threshold=_num(t, "distance_threshold", w + ".table", positive=True),
+                max_iterations=_int(t, "max_iterations", w + ".table", 1),
+                max_tilt=math.radians(_num(t, "max_tilt_deg", w + ".table")),
+            ),
+        )
+
+
+@dataclass(frozen=True)
+class Config:
+    """Every parameter of taskgrasp. ``raw`` keeps the merged YAML for sections not typed yet."""
+
+    threads: int
+    hokuyo: HokuyoConfig
+    velodyne: VelodyneConfig
+    perception: PerceptionConfig
+    scene: Mapping[str, Any]
+    scan_view: tuple[float, float, float]
+    raw: Mapping[str, Any] = field(repr=False)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "Config":
+        view = d["scan"]["view"]
+        if not (isinstance(view, (list, tuple)) and len(view) == 3):
+            raise InvalidInputError("scan.view must be [azimuth_deg, elevation_deg, distance_m]")
+        return cls(
+            threads=_int(d, "threads", "config", 0),
+            hokuyo=HokuyoConfig.from_dict(d["sensors"]["hokuyo"]),
+            velodyne=VelodyneConfig.from_dict(d["sensors"]["velodyne"]),
+            perception=PerceptionConfig.from_dict(d["perception"]),
+            scene=d["scene"],
+            scan_view=(float(view[0]), float(view[1]), float(view[2])),
+            raw=d,
+        )
+
+
+def load_config(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> Config:
+    """Defaults, overlaid by the YAML file ``path`` (if given) and then by ``overrides``.
+
+    Raises MalformedFileError for a file that is not YAML mapping, InvalidInputError for an
+    unknown key or a value of the wrong type.
+    """
+    merged = raw_defaults()
+    if path is not None:
+        try:
+            user = yaml.safe_load(Path(path).read_text())
+        except yaml.YAMLError as exc:
+            raise MalformedFileError(f"config '{path}' is not valid YAML: {exc}") from exc
+        if user is not None:
+            if not isinstance(user, Mapping):
+                raise MalformedFileError(f"config '{path}' must be a YAML mapping")
+            merged = _merge(merged, user)
+    if overrides:
+        merged = _merge(merged, overrides)
+    try:
+        return Config.from_dict(merged)
+    except (KeyError, TypeError) as exc:
+        raise InvalidInputError(f"configuration is missing or mistyped: {exc}") from exc
+
+
+_DEFAULT: Config | None = None
+
+
+def default_config() -> Config:
+    """The defaults, parsed once."""
+    global _DEFAULT
+    if _DEFAULT is None:
+        _DEFAULT = load_config()
+    return _DEFAULT

@@ -1,0 +1,56 @@
+# taskgrasp parameters: the one place for them. Thesis values (section, appendix) are noted.
+# Lengths in m, angles in degrees here (converted to rad in the typed config), times in s.
+
+threads: 0            # 0: TASKGRASP_THREADS or all hardware threads
+
+sensors:
+  hokuyo:             # Hokuyo URG-04LX on the wrist (2.2)
+    beams: 682
+    fov_deg: 239.77   # 0.352 deg a step
+    min_range: 0.02
+    max_range: 5.6
+    range_sigma: 0.01
+    max_incidence_deg: 80.0   # no return when the beam is more oblique than this to the surface
+    sweep_deg: 40.0           # wrist pan of one 3D scan, centred on the view pose
+    sweep_step_deg: 0.25      # pan between consecutive scan lines
+    scan_rate_hz: 10.0
+  velodyne:           # Velodyne HDL-32E on the mast (2.2)
+    lasers: 32
+    min_elevation_deg: -30.67
+    max_elevation_deg: 10.67
+    azimuth_steps: 2250       # 0.16 deg
+    min_range: 0.5
+    max_range: 70.0
+    range_sigma: 0.02
+    max_incidence_deg: 85.0
+    mast_height: 1.80         # above the base footprint frame B
+
+perception:
+  normals_k: 16               # neighbours of the PCA normal estimate
+  voxel_leaf: 0.004           # appendix B: leaf_x/y/z
+  outlier_k: 12               # appendix B: meank
+  outlier_std: 2.0            # appendix B: std_thresh
+  table:
+    distance_threshold: 0.01
+    max_iterations: 1000
+    max_tilt_deg: 15.0
+
+scene:                        # defaults of preset and YAML scenes
+  room:
+    center_xy: [1.0, 0.0]
+    size: [6.0, 6.0]
+    wall_height: 2.5
+    wall_thickness: 0.1
+    floor_thickness: 0.05
+  table:
+    center_xy: [1.3, 0.0]
+    yaw_deg: 0.0
+    size: [0.8, 1.2]
+    height: 0.72
+    top_thickness: 0.04
+    leg_width: 0.05
+  object_xy: [1.3, 0.0]       # where a single preset object stands
+  object_region: [0.70, 0.70, 0.50]   # box O around the object(s), 3.7.1
+
+scan:
+  view: [180.0, 30.0, 1.2]    # default viewpoint: azimuth deg, elevation deg, distance m

@@ -1,0 +1,72 @@
+"""Poses and frames. A transform that maps frame B coordinates into W is named ``T_W_B`` and
+is a (4, 4) float64 array; lengths in m, angles in rad unless a name ends in ``_deg``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from taskgrasp import _core
+
+__all__ = ["as_pose", "view_frame", "view_pose_around", "pose_from_xyz_rpy"]
+
+
+def as_pose(T: ArrayLike, what: str = "pose") -> np.ndarray:
+    """``T`` as a (4, 4) float64 array after checking it is a rigid transform.
+
+    Raises InvalidInputError (a ValueError) for a wrong shape, non-finite entries, a last row
+    other than (0, 0, 0, 1) or a rotation block that is not orthonormal with det +1.
+    """
+    arr = np.asarray(T, dtype=np.float64)
+    if arr.shape != (4, 4):
+        raise _core.InvalidInputError(f"{what}: expected a (4, 4) array, got shape {arr.shape}")
+    return np.asarray(_core.pose_from_matrix(arr, what))
+
+
+def pose_from_xyz_rpy(xyz: ArrayLike, rpy: ArrayLike) -> np.ndarray:
+    """T from a translation (m) and roll, pitch, yaw (rad): R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    x, y, z = np.asarray(xyz, dtype=float).reshape(3)
+    r, p, w = np.asarray(rpy, dtype=float).reshape(3)
+    cr, sr, cp, sp, cw, sw = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(w), math.sin(w)
+    T = np.eye(4)
+    T[:3, :3] = np.array(
+        [
+            [cw * cp, cw * sp * sr - sw * cr, cw * sp * cr + sw * sr],
+            [sw * cp, sw * sp * sr + cw * cr, sw * sp * cr - cw * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+    T[:3, 3] = (x, y, z)
+    return T
+
+
+def view_frame(eye_W: ArrayLike, target_W: ArrayLike) -> np.ndarray:
+    """Sensor frame T_W_E of thesis 3.3 at ``eye_W`` looking at ``target_W`` (both W, m):
+    x towards the target, y = x cross z_W, z = x cross y."""
+    return np.asarray(_core.view_frame(np.asarray(eye_W, float), np.asarray(target_W, float)))
+
+
+def view_pose_around(
+    center_W: ArrayLike, azimuth_deg: float, elevation_deg: float, distance_m: float
+) -> np.ndarray:
+    """T_W_E of a sensor at (azimuth, elevation, distance) from ``center_W`` looking at it.
+
+    Azimuth is measured in W about +z from +x; elevation upwards from the horizontal plane.
+    Raises InvalidInputError for a non-positive distance or |elevation| >= 90 deg.
+    """
+    values = (azimuth_deg, elevation_deg, distance_m)
+    if not all(math.isfinite(float(v)) for v in values):
+        raise _core.InvalidInputError(f"view (azimuth, elevation, distance) must be finite: {values}")
+    if distance_m <= 0:
+        raise _core.InvalidInputError(f"view distance must be > 0 m, got {distance_m}")
+    if abs(elevation_deg) >= 90.0:
+        raise _core.InvalidInputError(
+            f"view elevation must be in (-90, 90) deg, got {elevation_deg}: the view frame of "
+            "thesis 3.3 is undefined straight up or down"
+        )
+    az, el = math.radians(azimuth_deg), math.radians(elevation_deg)
+    c = np.asarray(center_W, dtype=float).reshape(3)
+    eye = c + distance_m * np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+    return view_frame(eye, c)
