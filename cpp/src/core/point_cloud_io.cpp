@@ -125,9 +125,41 @@ void write_pcd(const std::string& path, const PointCloud& cloud, bool binary) {
         std::memcpy(blob.data.data() + i * blob.point_step, v, blob.point_step);
     }
     pcl::PCDWriter writer;
-    if (writer.write(path, blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(),
-                     binary) < 0) {
+    // ASCII with 17 significant digits so that float64 values survive the round trip (PCL's
+    // default is 8).
+    const int status =
+        binary ? writer.writeBinary(path, blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity())
+               : writer.writeASCII(path, blob, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 17);
+    if (status < 0) {
         throw IoError("writing '" + path + "' failed");
+    }
+}
+
+// PCL's PCD reader dereferences past the end on a file without a DATA line (it crashes on
+// arbitrary text), so the header is checked here first: the keywords that PCD v0.7 requires,
+// in the first 64 KiB.
+void check_pcd_header(const std::string& path) {
+    std::ifstream is(path, std::ios::binary);
+    if (!is) throw IoError("cannot open '" + path + "' for reading");
+    bool fields = false, size = false, type = false, width = false, data = false;
+    std::string line;
+    std::size_t read = 0;
+    while (!data && read < 65536 && std::getline(is, line)) {
+        read += line.size() + 1;
+        const std::string key = line.substr(0, line.find(' '));
+        fields |= key == "FIELDS";
+        size |= key == "SIZE";
+        type |= key == "TYPE";
+        width |= key == "WIDTH" || key == "POINTS";
+        if (key == "DATA") {
+            const std::string kind = line.size() > 5 ? line.substr(5) : "";
+            data = kind.rfind("ascii", 0) == 0 || kind.rfind("binary", 0) == 0;
+            if (!data) throw MalformedFile("'" + path + "': PCD DATA must be ascii, binary or binary_compressed");
+        }
+    }
+    if (!(fields && size && type && width && data)) {
+        throw MalformedFile("'" + path + "' is not a PCD file: its header lacks FIELDS, SIZE, TYPE, "
+                            "WIDTH/POINTS or DATA");
     }
 }
 
@@ -138,6 +170,7 @@ PointCloud read_point_cloud(const std::string& path) {
     if (!std::filesystem::is_regular_file(path)) {
         throw IoError("cannot read '" + path + "': no such file");
     }
+    if (format == Format::kPcd) check_pcd_header(path);
     pcl::PCLPointCloud2 blob;
     int status = -1;
     try {

@@ -2,6 +2,7 @@
 // (lines), with seeded Gaussian range noise, a range window and a grazing-incidence cut-off.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -9,12 +10,14 @@
 
 namespace taskgrasp::sim {
 
+constexpr double kDegree = M_PI / 180.0;
+
 /// What a beam return obeys. Ranges in m, angles in rad.
 struct RangeModel {
     double min_range = 0.02;
     double max_range = 5.6;
     double range_sigma = 0.01;       ///< standard deviation of Gaussian range noise
-    double max_incidence = 1.3963;   ///< no return when the beam meets the surface more
+    double max_incidence = 80.0 * kDegree;  ///< no return when the beam meets the surface more
                                      ///< obliquely than this (angle to the normal; 80 deg)
 };
 
@@ -23,9 +26,9 @@ struct RangeModel {
 /// object, thesis 3.3).
 struct HokuyoParams {
     int beams = 682;
-    double fov = 4.18479;            ///< 239.77 deg
-    double sweep = 0.69813;          ///< total wrist pan, 40 deg, centred on the view pose
-    double sweep_step = 0.0043633;   ///< pan between consecutive lines, 0.25 deg
+    double fov = 239.77 * kDegree;
+    double sweep = 40.0 * kDegree;         ///< total wrist pan, centred on the view pose
+    double sweep_step = 0.25 * kDegree;    ///< pan between consecutive lines
     double scan_rate_hz = 10.0;      ///< lines per second (gives the sweep's duration)
     RangeModel range{};
 };
@@ -34,10 +37,10 @@ struct HokuyoParams {
 /// Frame V: x forward, z up.
 struct VelodyneParams {
     int lasers = 32;
-    double min_elevation = -0.53529;  ///< -30.67 deg
-    double max_elevation = 0.18623;   ///< +10.67 deg
+    double min_elevation = -30.67 * kDegree;
+    double max_elevation = 10.67 * kDegree;
     int azimuth_steps = 2250;         ///< 0.16 deg, a full turn
-    RangeModel range{0.5, 70.0, 0.02, 1.4835};
+    RangeModel range{0.5, 70.0, 0.02, 85.0 * kDegree};
 };
 
 /// Returns counted by what became of their ray; nothing is dropped uncounted.
