@@ -101,3 +101,22 @@ TEST(Scene, MergedMeshCoversEveryElement) {
     EXPECT_NEAR(lo.z(), 0.0, 1e-12);
     EXPECT_NEAR(hi.z(), 1.8, 1e-12);
 }
+
+TEST(Scene, SampleSurfaceSkipsPointsHiddenInsideOtherParts) {
+    // Two overlapping cubes: the faces inside the other cube are not on the union's surface.
+    Scene scene("overlap");
+    Pose T = Pose::Identity();
+    const TriangleMesh a = make_centered_box(Eigen::Vector3d(0.2, 0.2, 0.2));
+    Pose shift = Pose::Identity();
+    shift.translation() << 0.1, 0, 0;
+    const TriangleMesh b = a.transformed(shift);
+    scene.add_element("union", ElementKind::kObject, T, {a, b});
+    const PointCloud c = scene.sample_surface(4000, 2);
+    ASSERT_EQ(c.size(), 4000u);
+    for (Eigen::Index i = 0; i < c.points.rows(); ++i) {
+        const Eigen::Vector3d p = c.points.row(i).transpose();
+        const bool inside_a = (p.cwiseAbs().array() < 0.1 - 1e-9).all();
+        const bool inside_b = ((p - shift.translation()).cwiseAbs().array() < 0.1 - 1e-9).all();
+        EXPECT_FALSE(inside_a || inside_b) << p.transpose();
+    }
+}

@@ -98,27 +98,66 @@ const OrientedBox& Scene::object_region() const {
     return *object_region_;
 }
 
+namespace {
+
+// True when p is strictly inside the closed convex mesh (behind every face plane by > eps).
+bool strictly_inside_convex(const TriangleMesh& part, const Points& normals, const Eigen::Vector3d& p) {
+    constexpr double kEps = 1e-9;
+    for (Eigen::Index t = 0; t < part.triangles.rows(); ++t) {
+        const Eigen::Vector3d v0 = part.vertices.row(part.triangles(t, 0)).transpose();
+        if (normals.row(t).dot(p - v0) > -kEps) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
 PointCloud Scene::sample_surface(int count, std::uint64_t seed, const std::vector<int>& ids,
                                  std::vector<int>* element_of_point) const {
     const std::vector<int> chosen = ids.empty() ? object_ids() : ids;
     if (chosen.empty()) throw InvalidInput("scene '" + name_ + "' has no objects to sample");
+    if (count < 0) throw InvalidInput("sample_surface: count must be >= 0");
     std::vector<TriangleMesh> meshes;
+    std::vector<Points> normals;
     std::vector<int> element_of_mesh;
     for (int id : chosen) {
         for (auto& part : element(id).parts_W()) {
+            normals.push_back(part.face_normals());
             meshes.push_back(std::move(part));
             element_of_mesh.push_back(id);
         }
     }
+    // Parts of one object overlap (they are convex pieces), so samples on a part's face that
+    // lie inside another part are not on the object's true surface: drop them. Sample i
+    // depends only on (seed, i), so drawing more keeps the earlier draws; grow until enough.
+    std::vector<int> keep;
     std::vector<int> part_of_point;
-    PointCloud cloud = sim::sample_surface(meshes, count, seed, &part_of_point);
-    if (element_of_point != nullptr) {
-        element_of_point->resize(part_of_point.size());
-        for (std::size_t i = 0; i < part_of_point.size(); ++i) {
-            (*element_of_point)[i] = element_of_mesh[static_cast<std::size_t>(part_of_point[i])];
+    PointCloud drawn;
+    for (int want = count + count / 4 + 16;; want *= 2) {
+        drawn = sim::sample_surface(meshes, want, seed, &part_of_point);
+        keep.clear();
+        for (int i = 0; i < want && static_cast<int>(keep.size()) < count; ++i) {
+            const Eigen::Vector3d p = drawn.points.row(i).transpose();
+            const auto own = static_cast<std::size_t>(part_of_point[static_cast<std::size_t>(i)]);
+            bool hidden = false;
+            for (std::size_t m = 0; m < meshes.size() && !hidden; ++m) {
+                hidden = m != own && strictly_inside_convex(meshes[m], normals[m], p);
+            }
+            if (!hidden) keep.push_back(i);
+        }
+        if (static_cast<int>(keep.size()) == count) break;
+        if (want > 64 * (count + 16)) {
+            throw Error("sample_surface: the parts hide almost all of their surface");
         }
     }
-    return cloud;
+    if (element_of_point != nullptr) {
+        element_of_point->clear();
+        for (int i : keep) {
+            element_of_point->push_back(
+                element_of_mesh[static_cast<std::size_t>(part_of_point[static_cast<std::size_t>(i)])]);
+        }
+    }
+    return drawn.select(keep);
 }
 
 TriangleMesh Scene::merged_mesh_W(std::vector<int>* element_of_triangle) const {

@@ -69,7 +69,8 @@ class Scene {
 
     /// `count` points uniformly by area on the true surfaces of the elements `ids` (all
     /// objects when empty), in W, with true outward normals; `element_of_point` receives the
-    /// element id of each point. Deterministic for a seed.
+    /// element id of each point. Points of a part that lie inside another (overlapping convex)
+    /// part are not on the true surface and are not returned. Deterministic for a seed.
     PointCloud sample_surface(int count, std::uint64_t seed, const std::vector<int>& ids = {},
                               std::vector<int>* element_of_point = nullptr) const;
 

@@ -1,0 +1,90 @@
+"""Run every benchmark program (benchmarks/bench_* built by CMake), write its JSON under
+benchmarks/results/, and summarise the results in docs/benchmarks.md with a PNG chart.
+Benchmarks report; they never assert timings."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import subprocess
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
+
+from tqdm import tqdm
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(build_dir: Path, out_dir: Path, repetitions: int) -> list[Path]:
+    programs = sorted(p for p in build_dir.glob("bench_*") if p.is_file() and p.stat().st_mode & 0o111)
+    if not programs:
+        sys.exit(f"no benchmark programs in {build_dir}; run `make build` first")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    results = []
+    for program in tqdm(programs, desc="benchmarks", unit="program"):
+        out = out_dir / f"{program.name}.json"
+        subprocess.run([str(program), f"--benchmark_out={out}", "--benchmark_out_format=json",
+                        f"--benchmark_repetitions={repetitions}", "--benchmark_report_aggregates_only=true"],
+                       check=True, stdout=subprocess.DEVNULL)
+        results.append(out)
+    return results
+
+
+def summarise(results: list[Path], doc: Path, chart: Path) -> None:
+    rows = []
+    for path in results:
+        data = json.loads(path.read_text())
+        for b in data["benchmarks"]:
+            if b.get("aggregate_name") not in ("median", None):
+                continue
+            rate = {k: v for k, v in b.items() if k.endswith("_per_s")}
+            rows.append((path.stem, b["run_name"], b["real_time"], b["time_unit"], rate,
+                         b.get("threads", 1)))
+    context = json.loads(results[0].read_text())["context"]
+    lines = [
+        "# Benchmarks",
+        "",
+        f"Measured {datetime.now(timezone.utc):%Y-%m-%d} on {context.get('num_cpus')} CPUs at "
+        f"{context.get('mhz_per_cpu')} MHz ({platform.machine()}), median of the repetitions. "
+        "Regenerate with `make bench`; raw JSON in `benchmarks/results/`.",
+        "",
+        "| program | benchmark | time | rate |",
+        "| --- | --- | --- | --- |",
+    ]
+    for prog, name, t, unit, rate, _ in rows:
+        rate_text = ", ".join(f"{k.replace('_per_s', '')}/s = {v:,.0f}" for k, v in rate.items())
+        lines.append(f"| {prog} | {name} | {t:.2f} {unit} | {rate_text} |")
+    lines += ["", f"![throughput]({chart.relative_to(doc.parent).as_posix()})", ""]
+    doc.write_text("\n".join(lines))
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rated = [(name, v / 1e6) for _, name, _, _, rate, _ in rows for v in rate.values()]
+    fig, ax = plt.subplots(figsize=(8, 3.5), dpi=110)
+    ax.barh([n for n, _ in rated], [v for _, v in rated], color="#1f77b4")
+    ax.set_xlabel("million per second (rays or points)")
+    ax.set_title("ray caster and lidar throughput")
+    fig.tight_layout()
+    chart.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(chart)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--build-dir", type=Path, default=ROOT / "build" / "cmake")
+    parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    parser.add_argument("--repetitions", type=int, default=5)
+    args = parser.parse_args()
+    results = run(args.build_dir, args.out, args.repetitions)
+    summarise(results, ROOT / "docs" / "benchmarks.md", ROOT / "docs" / "img" / "benchmarks.png")
+    print(f"wrote {len(results)} result files to {args.out} and docs/benchmarks.md")
+
+
+if __name__ == "__main__":
+    main()
