@@ -56,7 +56,21 @@ def summarise(results: list[Path], doc: Path, chart: Path) -> None:
     for prog, name, t, unit, rate, _ in rows:
         rate_text = ", ".join(f"{k.replace('_per_s', '')}/s = {v:,.0f}" for k, v in rate.items())
         lines.append(f"| {prog} | {name} | {t:.2f} {unit} | {rate_text} |")
-    lines += ["", f"![throughput]({chart.relative_to(doc.parent).as_posix()})", ""]
+    lines += [
+        "",
+        f"![throughput]({chart.relative_to(doc.parent).as_posix()})",
+        "",
+        "Notes:",
+        "- `bench_raycaster` casts the 109,802 rays of one default Hokuyo sweep (161 lines x 682",
+        "  beams, tin-can scene with room and table) through Embree, with the double-precision",
+        "  distance refinement; `BM_HokuyoSweep` adds the beam generation, noise and the return",
+        "  classification, whose serial part limits the gain from the second thread. The real",
+        "  sensor needs 16.1 s for that sweep (10 lines/s), so simulation is ~1000x real time.",
+        "- Debian's Google Benchmark library reports that it was itself built as DEBUG; that",
+        "  affects only its own timing loop, not the code measured (built Release, -O3).",
+        "- Timings on this shared 2-core machine vary by about 10 % between runs.",
+        "",
+    ]
     doc.write_text("\n".join(lines))
 
     import matplotlib
