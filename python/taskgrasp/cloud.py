@@ -20,7 +20,10 @@ __all__ = ["PointCloud"]
 
 
 def _as_points(values: ArrayLike, what: str) -> np.ndarray:
-    arr = np.asarray(values)
+    try:
+        arr = np.asarray(values)
+    except (TypeError, ValueError) as exc:
+        raise _core.InvalidInputError(f"{what}: expected an (N, 3) array of numbers: {exc}") from exc
     if arr.ndim != 2 or arr.shape[1] != 3:
         raise _core.InvalidInputError(f"{what}: expected an (N, 3) array, got shape {arr.shape}")
     if not np.issubdtype(arr.dtype, np.number):
@@ -38,8 +41,10 @@ class PointCloud:
     def __post_init__(self) -> None:
         points = _as_points(self.points, "points")
         normals = None if self.normals is None else _as_points(self.normals, "normals")
-        if normals is not None and normals.shape[0] == 0 and points.shape[0] > 0:
-            normals = None
+        if normals is not None and normals.shape[0] != points.shape[0]:
+            raise _core.InvalidInputError(
+                f"{normals.shape[0]} normals for {points.shape[0]} points; one normal per point "
+                "is required (or normals=None)")
         object.__setattr__(self, "points", points)
         object.__setattr__(self, "normals", normals)
         # The C++ constructor checks finite values and one unit normal per point.
@@ -75,9 +80,10 @@ class PointCloud:
         """As an ``open3d.geometry.PointCloud``."""
         import open3d
 
-        out = open3d.geometry.PointCloud(open3d.utility.Vector3dVector(self.points))
+        # Open3D needs writeable arrays; views of the C++ results are read-only.
+        out = open3d.geometry.PointCloud(open3d.utility.Vector3dVector(np.array(self.points)))
         if self.normals is not None:
-            out.normals = open3d.utility.Vector3dVector(self.normals)
+            out.normals = open3d.utility.Vector3dVector(np.array(self.normals))
         return out
 
     def _core(self) -> _core.PointCloud:
@@ -99,7 +105,10 @@ class PointCloud:
 
     def write(self, path: str | Path, binary: bool = True) -> None:
         """Write to .ply (nx/ny/nz, float64) or .pcd (normal_x/y/z, float64)."""
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        try:
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise _core.FileIOError(f"cannot create the folder of '{path}': {exc}") from exc
         _core.write_point_cloud(str(path), self._core(), binary)
 
     # -- queries --------------------------------------------------------------------------

@@ -19,7 +19,10 @@ def as_pose(T: ArrayLike, what: str = "pose") -> np.ndarray:
     Raises InvalidInputError (a ValueError) for a wrong shape, non-finite entries, a last row
     other than (0, 0, 0, 1) or a rotation block that is not orthonormal with det +1.
     """
-    arr = np.asarray(T, dtype=np.float64)
+    try:
+        arr = np.asarray(T, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise _core.InvalidInputError(f"{what}: expected a (4, 4) array of numbers: {exc}") from exc
     if arr.shape != (4, 4):
         raise _core.InvalidInputError(f"{what}: expected a (4, 4) array, got shape {arr.shape}")
     return np.asarray(_core.pose_from_matrix(arr, what))

@@ -91,8 +91,23 @@ TableSegmentation segment_table_plane(const PointCloud& cloud, const TableParams
     std::vector<int> original;
     original.reserve(inliers.indices.size());
     for (int i : inliers.indices) original.push_back(order[static_cast<std::size_t>(i)]);
+    // Refine: least squares on the inliers, re-select the inliers around the new plane, repeat.
+    // One pass keeps part of RANSAC's tilt, because the band truncates the noise of the far
+    // edge asymmetrically; each pass shrinks that bias, so iterate until the plane settles.
     Eigen::Vector4d plane = fit_plane(cloud.points, original, up);
-    // Re-select inliers against the refined plane so the set matches the returned plane.
+    for (int pass = 0; pass < 20; ++pass) {
+        std::vector<int> band;
+        for (Eigen::Index i = 0; i < cloud.points.rows(); ++i) {
+            const double dist = plane.head<3>().dot(cloud.points.row(i).transpose()) + plane.w();
+            if (std::abs(dist) <= params.distance_threshold) band.push_back(static_cast<int>(i));
+        }
+        if (band.size() < 3) break;
+        const Eigen::Vector4d next = fit_plane(cloud.points, band, up);
+        const double change = (next - plane).cwiseAbs().maxCoeff();
+        plane = next;
+        if (change < 1e-7) break;
+    }
+    // Final inlier set and the points above, against the returned plane.
     for (Eigen::Index i = 0; i < cloud.points.rows(); ++i) {
         const double dist = plane.head<3>().dot(cloud.points.row(i).transpose()) + plane.w();
         if (std::abs(dist) <= params.distance_threshold) {

@@ -124,7 +124,8 @@ void set_default_object_region(Scene& scene, const Eigen::Vector3d& size, double
             hi = hi.cwiseMax(b);
         }
     }
-    const double table_z = -scene.table_plane().w();
+    // Bottom on the table top, or on the objects' lowest point when there is no table.
+    const double table_z = scene.has_table() ? -scene.table_plane().w() : lo.z();
     OrientedBox region;
     region.size = size;
     region.T_W_B.translation() =

@@ -15,7 +15,7 @@ from typing import Any, Mapping
 
 import yaml
 
-from taskgrasp.errors import InvalidInputError, MalformedFileError
+from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
 
 __all__ = [
     "Config",
@@ -186,13 +186,17 @@ class Config:
         view = d["scan"]["view"]
         if not (isinstance(view, (list, tuple)) and len(view) == 3):
             raise InvalidInputError("scan.view must be [azimuth_deg, elevation_deg, distance_m]")
+        try:
+            scan_view = (float(view[0]), float(view[1]), float(view[2]))
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"scan.view must hold three numbers, got {view!r}") from exc
         return cls(
             threads=_int(d, "threads", "config", 0),
             hokuyo=HokuyoConfig.from_dict(d["sensors"]["hokuyo"]),
             velodyne=VelodyneConfig.from_dict(d["sensors"]["velodyne"]),
             perception=PerceptionConfig.from_dict(d["perception"]),
             scene=d["scene"],
-            scan_view=(float(view[0]), float(view[1]), float(view[2])),
+            scan_view=scan_view,
             raw=d,
         )
 
@@ -200,11 +204,13 @@ class Config:
 def load_config(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> Config:
     """Defaults, overlaid by the YAML file ``path`` (if given) and then by ``overrides``.
 
-    Raises MalformedFileError for a file that is not YAML mapping, InvalidInputError for an
+    Raises FileIOError for a missing file, MalformedFileError for a file that is not YAML mapping, InvalidInputError for an
     unknown key or a value of the wrong type.
     """
     merged = raw_defaults()
     if path is not None:
+        if not Path(path).is_file():
+            raise FileIOError(f"config '{path}': no such file")
         try:
             user = yaml.safe_load(Path(path).read_text())
         except yaml.YAMLError as exc:

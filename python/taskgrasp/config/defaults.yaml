@@ -31,7 +31,7 @@ perception:
   outlier_k: 12               # appendix B: meank
   outlier_std: 2.0            # appendix B: std_thresh
   table:
-    distance_threshold: 0.01
+    distance_threshold: 0.02  # ~3 sigma of the Hokuyo's vertical noise on the table at 1.2 m
     max_iterations: 1000
     max_tilt_deg: 15.0
 

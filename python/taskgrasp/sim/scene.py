@@ -162,12 +162,15 @@ class Scene:
         import open3d
 
         mesh, _ = self._core.merged_mesh_W()
-        o3d = open3d.geometry.TriangleMesh(
-            open3d.utility.Vector3dVector(np.asarray(mesh.vertices)),
-            open3d.utility.Vector3iVector(np.asarray(mesh.triangles)),
+        o3d = open3d.geometry.TriangleMesh(  # np.array: Open3D needs writeable copies
+            open3d.utility.Vector3dVector(np.array(mesh.vertices, dtype=np.float64)),
+            open3d.utility.Vector3iVector(np.array(mesh.triangles, dtype=np.int32)),
         )
         o3d.compute_triangle_normals()
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        try:
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise _core.FileIOError(f"cannot create the folder of '{path}': {exc}") from exc
         if not open3d.io.write_triangle_mesh(str(path), o3d):
             raise _core.FileIOError(f"could not write the scene meshes to '{path}'")
 

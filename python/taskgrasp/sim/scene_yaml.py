@@ -36,6 +36,18 @@ def _vec(value: Any, n: int, where: str) -> np.ndarray:
     return arr
 
 
+def _float(value: Any, where: str) -> float:
+    if isinstance(value, bool):
+        raise _bad(where, f"expected a number, got {value!r}")
+    try:
+        out = float(value)
+    except (TypeError, ValueError) as exc:
+        raise _bad(where, f"expected a number, got {value!r}") from exc
+    if not math.isfinite(out):
+        raise _bad(where, f"expected a finite number, got {value!r}")
+    return out
+
+
 def _check_keys(d: Mapping[str, Any], allowed: set[str], where: str) -> None:
     unknown = set(d) - allowed
     if unknown:
@@ -71,9 +83,9 @@ def _room(scene: _core.Scene, spec: Mapping[str, Any]) -> None:
     r = _core.RoomSpec()
     r.center_xy = _vec(spec["center_xy"], 2, "room.center_xy")
     r.size = _vec(spec["size"], 2, "room.size")
-    r.wall_height = float(spec["wall_height"])
-    r.wall_thickness = float(spec["wall_thickness"])
-    r.floor_thickness = float(spec["floor_thickness"])
+    r.wall_height = _float(spec["wall_height"], "room.wall_height")
+    r.wall_thickness = _float(spec["wall_thickness"], "room.wall_thickness")
+    r.floor_thickness = _float(spec["floor_thickness"], "room.floor_thickness")
     _core.add_room(scene, r)
 
 
@@ -81,11 +93,11 @@ def _table(scene: _core.Scene, spec: Mapping[str, Any]) -> None:
     _check_keys(spec, {"center_xy", "yaw_deg", "size", "height", "top_thickness", "leg_width"}, "table")
     t = _core.TableSpec()
     t.center_xy = _vec(spec["center_xy"], 2, "table.center_xy")
-    t.yaw = math.radians(float(spec["yaw_deg"]))
+    t.yaw = math.radians(_float(spec["yaw_deg"], "table.yaw_deg"))
     t.top_size = _vec(spec["size"], 2, "table.size")
-    t.height = float(spec["height"])
-    t.top_thickness = float(spec["top_thickness"])
-    t.leg_width = float(spec["leg_width"])
+    t.height = _float(spec["height"], "table.height")
+    t.top_thickness = _float(spec["top_thickness"], "table.top_thickness")
+    t.leg_width = _float(spec["leg_width"], "table.leg_width")
     _core.add_table(scene, t)
 
 
@@ -96,7 +108,7 @@ def _rotation(obj: Mapping[str, Any], where: str) -> np.ndarray:
     if "rpy_deg" in obj:
         rpy = np.radians(_vec(obj["rpy_deg"], 3, where + ".rpy_deg"))
     elif "yaw_deg" in obj:
-        rpy[2] = math.radians(float(obj["yaw_deg"]))
+        rpy[2] = math.radians(_float(obj["yaw_deg"], where + ".yaw_deg"))
     return pose_from_xyz_rpy(np.zeros(3), rpy)[:3, :3]
 
 
@@ -118,7 +130,7 @@ def _object(scene: _core.Scene, obj: Mapping[str, Any], index: int, base_dir: Pa
         name = str(obj.get("name", model.name))
     else:
         scale_value = obj.get("scale", 1.0)
-        scale = np.full(3, float(scale_value)) if np.isscalar(scale_value) else _vec(scale_value, 3, where + ".scale")
+        scale = np.full(3, _float(scale_value, where + ".scale")) if np.isscalar(scale_value) else _vec(scale_value, 3, where + ".scale")
         if not np.all(scale > 0):
             raise _bad(where, f"scale must be > 0, got {scale_value!r}")
         root = base_dir or Path.cwd()
@@ -133,7 +145,7 @@ def _object(scene: _core.Scene, obj: Mapping[str, Any], index: int, base_dir: Pa
     if "z" in obj:
         T = np.eye(4)
         T[:3, :3] = R
-        T[:3, 3] = (xy[0], xy[1], float(obj["z"]))
+        T[:3, 3] = (xy[0], xy[1], _float(obj["z"], where + ".z"))
     else:
         if not scene.has_table():
             raise _bad(where, "needs 'z' when the scene has no table to rest on")
@@ -174,7 +186,7 @@ def build_scene(spec: Mapping[str, Any], base_dir: Path | None = None,
             _check_keys(obs, {"name", "size", "xy", "yaw_deg"}, where)
             _core.add_box_obstacle(scene, str(obs.get("name", f"obstacle_{i}")),
                                    _vec(obs["size"], 3, where + ".size"), _vec(obs["xy"], 2, where + ".xy"),
-                                   math.radians(float(obs.get("yaw_deg", 0.0))))
+                                   math.radians(_float(obs.get("yaw_deg", 0.0), where + ".yaw_deg")))
         region = spec.get("object_region") or {}
         _check_keys(region, {"size", "center"}, "object_region")
         size = _vec(region.get("size", defaults["object_region"]), 3, "object_region.size")

@@ -9,7 +9,7 @@ namespace taskgrasp::perception {
 
 /// Parameters of table segmentation; distances in m, angles in rad, frame of the cloud.
 struct TableParams {
-    double distance_threshold = 0.01;  ///< max point-to-plane distance of an inlier
+    double distance_threshold = 0.02;  ///< max point-to-plane distance of an inlier
     int max_iterations = 1000;         ///< RANSAC iterations
     Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  ///< expected plane normal (gravity up)
     double max_tilt = 0.2618;          ///< accepted angle between plane normal and `up` (15 deg)
@@ -26,8 +26,8 @@ struct TableSegmentation {
     std::vector<int> above_indices;
 };
 
-/// Largest plane whose normal is within max_tilt of `up`, refined by least squares on its
-/// inliers. Throws InvalidInput for an invalid cloud (fewer than 3 points) or parameters, and
+/// Largest plane whose normal is within max_tilt of `up`, refined by iterated least squares on
+/// its inliers. Throws InvalidInput for an invalid cloud (fewer than 3 points) or parameters, and
 /// Error when no such plane has at least 3 inliers.
 TableSegmentation segment_table_plane(const PointCloud& cloud, const TableParams& params);
 

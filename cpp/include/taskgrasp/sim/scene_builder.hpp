@@ -48,8 +48,8 @@ int add_object_on_table(Scene& scene, const std::string& name, const ObjectModel
                         const Eigen::Matrix3d& R_W_O = Eigen::Matrix3d::Identity());
 
 /// Sets the object region (box O of the thesis) of `size` (m) centred over the bounding box
-/// of the scene's objects in x, y, its bottom `below` m under the table plane. Throws Error
-/// when the scene has no objects or no table.
+/// of the scene's objects in x, y, its bottom `below` m under the table plane (or under the
+/// objects' lowest point when there is no table). Throws Error when the scene has no objects.
 void set_default_object_region(Scene& scene, const Eigen::Vector3d& size, double below = 0.0);
 
 }  // namespace taskgrasp::sim
