@@ -1,0 +1,175 @@
+"""Typed configuration: defaults.yaml values (thesis), degrees to radians, overlays, errors."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+import taskgrasp as tg
+from taskgrasp.config import raw_defaults
+from taskgrasp.sim import hokuyo_params, velodyne_params
+
+
+def test_defaults_load_with_thesis_values():
+    c = tg.default_config()
+    assert c is tg.default_config()  # parsed once
+    h = c.hokuyo
+    assert h.beams == 682
+    assert h.range.min_range == 0.02 and h.range.max_range == 5.6
+    assert h.range.range_sigma == 0.01
+    assert h.scan_rate_hz == 10.0
+    v = c.velodyne
+    assert v.lasers == 32 and v.azimuth_steps == 2250 and v.mast_height == 1.80
+    p = c.perception
+    assert (p.voxel_leaf, p.outlier_k, p.outlier_std) == (0.004, 12, 2.0)  # appendix B
+    assert c.scan_view == (180.0, 30.0, 1.2)
+    assert c.threads == 0
+    assert c.scene["table"]["height"] == 0.72
+
+
+def test_degrees_converted_to_radians():
+    c = tg.default_config()
+    assert c.hokuyo.fov == pytest.approx(math.radians(239.77), abs=1e-12)
+    # 682 beams over 239.77 deg: 0.352 deg a step
+    assert math.degrees(c.hokuyo.fov / (c.hokuyo.beams - 1)) == pytest.approx(0.352, abs=5e-4)
+    assert c.hokuyo.sweep == pytest.approx(math.radians(40.0), abs=1e-12)
+    assert c.hokuyo.sweep_step == pytest.approx(math.radians(0.25), abs=1e-12)
+    assert c.hokuyo.range.max_incidence == pytest.approx(math.radians(80.0), abs=1e-12)
+    assert c.velodyne.min_elevation == pytest.approx(math.radians(-30.67), abs=1e-12)
+    assert c.velodyne.max_elevation == pytest.approx(math.radians(10.67), abs=1e-12)
+    assert c.perception.table.max_tilt == pytest.approx(math.radians(15.0), abs=1e-12)
+
+
+def test_core_parameters_follow_config():
+    """The C++ structs get the config's values (no second set of numbers)."""
+    c = tg.default_config()
+    h = hokuyo_params()
+    assert (h.beams, h.fov, h.sweep, h.sweep_step) == (c.hokuyo.beams, c.hokuyo.fov,
+                                                       c.hokuyo.sweep, c.hokuyo.sweep_step)
+    assert h.range.range_sigma == c.hokuyo.range.range_sigma
+    assert h.range.max_incidence == c.hokuyo.range.max_incidence
+    v = velodyne_params()
+    assert (v.lasers, v.azimuth_steps, v.min_elevation, v.max_elevation) == (
+        c.velodyne.lasers, c.velodyne.azimuth_steps, c.velodyne.min_elevation,
+        c.velodyne.max_elevation)
+    assert v.range.max_range == 70.0
+    # and the C++ struct defaults agree with defaults.yaml (they are written to 5 decimals)
+    from taskgrasp import _core
+    d = _core.HokuyoParams()
+    assert d.beams == h.beams and d.fov == pytest.approx(h.fov, abs=1e-4)
+    assert d.sweep == pytest.approx(h.sweep, abs=1e-4)
+    assert d.sweep_step == pytest.approx(h.sweep_step, abs=1e-6)
+    assert d.range.max_incidence == pytest.approx(h.range.max_incidence, abs=1e-4)
+    dv = _core.VelodyneParams()
+    assert dv.lasers == v.lasers and dv.azimuth_steps == v.azimuth_steps
+    assert dv.min_elevation == pytest.approx(v.min_elevation, abs=1e-4)
+    assert dv.max_elevation == pytest.approx(v.max_elevation, abs=1e-4)
+
+
+def test_load_config_yaml_file_overrides(tmp_path):
+    path = tmp_path / "user.yaml"
+    path.write_text("sensors:\n  hokuyo:\n    beams: 100\n    fov_deg: 180\n"
+                    "perception:\n  table:\n    distance_threshold: 0.02\n")
+    c = tg.load_config(path)
+    assert c.hokuyo.beams == 100
+    assert c.hokuyo.fov == pytest.approx(math.pi, abs=1e-12)
+    assert c.perception.table.distance_threshold == 0.02
+    # everything else stays at the defaults
+    d = tg.default_config()
+    assert c.hokuyo.range == d.hokuyo.range and c.velodyne == d.velodyne
+    assert c.perception.voxel_leaf == d.perception.voxel_leaf
+    # and the defaults themselves are untouched
+    assert d.hokuyo.beams == 682 and raw_defaults()["sensors"]["hokuyo"]["beams"] == 682
+
+
+def test_overrides_apply_after_file(tmp_path):
+    path = tmp_path / "user.yaml"
+    path.write_text("sensors:\n  hokuyo:\n    beams: 100\n")
+    c = tg.load_config(path, overrides={"sensors": {"hokuyo": {"beams": 50}}})
+    assert c.hokuyo.beams == 50
+
+
+def test_config_changes_the_scan(tmp_path):
+    path = tmp_path / "user.yaml"
+    path.write_text("sensors:\n  hokuyo:\n    beams: 100\n    sweep_deg: 10\n")
+    scene = tg.Scene.preset("box", tg.load_config(path))
+    scan = scene.scan(seed=0)
+    assert scan.sensor_poses.shape[0] == 41  # 10 deg / 0.25 deg + 1 lines
+    assert scan.stats["rays"] == 100 * 41
+
+
+def test_empty_file_gives_defaults(tmp_path):
+    path = tmp_path / "empty.yaml"
+    path.write_text("")
+    assert tg.load_config(path).hokuyo == tg.default_config().hokuyo
+
+
+@pytest.mark.parametrize("override", [
+    {"nope": 1},
+    {"sensors": {"hokuyo": {"nope": 1}}},
+    {"perception": {"table": {"max_tilt": 10}}},   # it is max_tilt_deg
+])
+def test_unknown_key(override):
+    with pytest.raises(tg.InvalidInputError) as info:
+        tg.load_config(overrides=override)
+    assert "unknown configuration key" in str(info.value)
+
+
+def test_unknown_key_in_file(tmp_path):
+    path = tmp_path / "user.yaml"
+    path.write_text("sensors:\n  hokuyo:\n    beamz: 100\n")
+    with pytest.raises(tg.InvalidInputError) as info:
+        tg.load_config(path)
+    assert "sensors.hokuyo.beamz" in str(info.value)
+
+
+@pytest.mark.parametrize("text", ["sensors: [1, 2\n", "a: b: c\n", "sensors:\n\thokuyo: 1\n"])
+def test_malformed_yaml(tmp_path, text):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(tg.MalformedFileError) as info:
+        tg.load_config(path)
+    assert isinstance(info.value, ValueError)
+
+
+def test_yaml_that_is_not_a_mapping(tmp_path):
+    path = tmp_path / "list.yaml"
+    path.write_text("- 1\n- 2\n")
+    with pytest.raises(tg.MalformedFileError):
+        tg.load_config(path)
+
+
+def test_missing_config_file(tmp_path):
+    with pytest.raises(tg.FileIOError):
+        tg.load_config(tmp_path / "nothere.yaml")
+
+
+@pytest.mark.parametrize("override", [
+    {"sensors": {"hokuyo": {"range_sigma": "0.01"}}},
+    {"sensors": {"hokuyo": {"beams": "many"}}},
+    {"sensors": {"hokuyo": {"beams": 682.5}}},
+    {"sensors": {"hokuyo": {"fov_deg": True}}},
+    {"sensors": {"hokuyo": {"max_range": -1.0}}},
+    {"sensors": {"velodyne": {"lasers": 0}}},
+    {"perception": {"voxel_leaf": float("nan")}},
+    {"perception": {"table": {"max_iterations": 0}}},
+    {"threads": -1},
+    {"threads": None},
+    {"sensors": 3},
+    {"scan": {"view": [180, 30]}},
+    {"scan": {"view": ["west", 30, 1.2]}},
+], ids=["str_float", "str_int", "float_int", "bool", "negative_range", "zero_lasers", "nan",
+        "zero_iterations", "negative_threads", "null", "section_not_mapping", "short_view",
+        "str_in_view"])
+def test_wrong_type_or_value(override):
+    with pytest.raises(tg.InvalidInputError):
+        tg.load_config(overrides=override)
+
+
+def test_wrong_type_in_file(tmp_path):
+    path = tmp_path / "user.yaml"
+    path.write_text("sensors:\n  hokuyo:\n    range_sigma: one centimetre\n")
+    with pytest.raises(tg.InvalidInputError) as info:
+        tg.load_config(path)
+    assert "range_sigma" in str(info.value)
