@@ -26,6 +26,7 @@ bootstrap:
 build: bootstrap cpp python
 
 cpp:
+	@mkdir -p build
 	@$(CMAKE) -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release -Wno-dev > $(BUILD_DIR).configure.log 2>&1 \
 	  || (cat $(BUILD_DIR).configure.log; exit 1)
 	@$(CMAKE) --build $(BUILD_DIR) -j $(JOBS)
