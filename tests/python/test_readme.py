@@ -1,0 +1,27 @@
+"""The README's Python quick start runs as written (so the documented API stays true)."""
+
+import os
+import re
+from pathlib import Path
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
+def test_readme_quick_start_runs(tmp_path, capsys):
+    text = README.read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert blocks, "the README has no Python quick start"
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        namespace: dict = {}
+        exec(compile(blocks[0], "README.md", "exec"), namespace)
+    finally:
+        os.chdir(cwd)
+    assert (tmp_path / "scan.ply").is_file()
+    # The quick start's results are what it claims: a table plane at the table height and
+    # ground-truth samples on the objects.
+    table = namespace["table"]
+    assert abs(table.height - namespace["scene"].table_height) < 0.005
+    assert len(namespace["truth"]) == 5000
+    assert len(namespace["model"]) > 0
