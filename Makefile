@@ -1,6 +1,6 @@
 # The README's commands. Each target runs the idempotent bootstrap first, so on a fresh
 # Debian 12 machine (as root) `make demo` or `make test` alone does all the set-up.
-VENV      := .venv
+VENV      := $(CURDIR)/.venv
 PY        := $(VENV)/bin/python
 CMAKE     := $(VENV)/bin/cmake
 CTEST     := $(VENV)/bin/ctest
@@ -12,7 +12,7 @@ OUT       ?= out
 export CCACHE_DIR ?= $(HOME)/.cache/taskgrasp-ccache
 # Debian's PCL/VTK CMake configs declare minimum versions that CMake 4 (from PyPI) refuses.
 export CMAKE_POLICY_VERSION_MINIMUM := 3.5
-export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
+export PATH := $(VENV)/bin:$(PATH)
 
 .PHONY: all bootstrap build cpp python test test-cpp test-python demo bench clean
 
