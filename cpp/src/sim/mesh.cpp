@@ -215,7 +215,7 @@ PointCloud sample_surface(const std::vector<TriangleMesh>& meshes, int count, st
     double total = 0.0;
     for (std::size_t m = 0; m < meshes.size(); ++m) {
         const TriangleMesh& mesh = meshes[m];
-        // An empty part contributes no area and is not an error (a scene may hold placeholders).
+        // An empty mesh in the list has no area to sample: it is skipped rather than refused.
         if (mesh.triangles.rows() == 0 && mesh.vertices.rows() == 0) continue;
         mesh.validate("sample_surface: mesh " + std::to_string(m));
         normals[m] = mesh.face_normals();
