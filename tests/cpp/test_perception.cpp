@@ -53,6 +53,25 @@ TEST(VoxelDownsample, AveragesAndRenormalisesNormals) {
     }
 }
 
+TEST(VoxelDownsample, OpposedNormalsInOneVoxelKeepAnInputNormal) {
+    // Two sides of a 2 mm thin plate fall into the same 1 cm voxels: their normals cancel.
+    PointCloud c = plane_grid(0.05, 0.005, 0.001, 3);
+    const Eigen::Index n = c.points.rows();
+    c.points.conservativeResize(2 * n, 3);
+    c.normals.resize(2 * n, 3);
+    for (Eigen::Index i = 0; i < n; ++i) {
+        c.points.row(n + i) = c.points.row(i);
+        c.points(n + i, 2) = 0.003;
+        c.normals.row(i) << 0, 0, -1;
+        c.normals.row(n + i) << 0, 0, 1;
+    }
+    const PointCloud d = voxel_downsample(c, 0.01);
+    ASSERT_GT(d.size(), 0u);
+    for (Eigen::Index i = 0; i < d.normals.rows(); ++i) {
+        EXPECT_NEAR(std::abs(d.normals(i, 2)), 1.0, 1e-9);  // one of the input normals, unit
+    }
+}
+
 TEST(VoxelDownsample, RejectsBadInput) {
     const PointCloud c = plane_grid(0.05, 0.01, 0.0, 3);
     EXPECT_THROW(voxel_downsample(c, 0.0), InvalidInput);

@@ -2,6 +2,7 @@
 
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/filters/voxel_grid.h>
+#include <pcl/kdtree/kdtree_flann.h>
 
 #include <cmath>
 #include <limits>
@@ -39,17 +40,30 @@ PointCloud voxel_downsample(const PointCloud& cloud, double leaf_m) {
     PointCloud out;
     out.points.resize(static_cast<Eigen::Index>(output.size()), 3);
     if (cloud.has_normals()) out.normals.resize(out.points.rows(), 3);
-    Eigen::Index row = 0;
-    for (const auto& p : output) {
-        out.points.row(row) = p.getVector3fMap().cast<double>().transpose();
-        if (cloud.has_normals()) {
-            Eigen::Vector3d n = p.getNormalVector3fMap().cast<double>();
-            // Opposed normals in one voxel can cancel; keep the voxel and fall back to the
-            // larger component direction rather than emit a zero normal.
-            out.normals.row(row) = n.norm() > 1e-9 ? n.normalized().transpose()
-                                                   : Eigen::RowVector3d(0, 0, 1);
+    std::vector<Eigen::Index> cancelled;
+    for (std::size_t k = 0; k < output.size(); ++k) {
+        const auto row = static_cast<Eigen::Index>(k);
+        out.points.row(row) = output[k].getVector3fMap().cast<double>().transpose();
+        if (!cloud.has_normals()) continue;
+        // The sum of unit normals points along the side most of the voxel's points face.
+        const Eigen::Vector3d n = output[k].getNormalVector3fMap().cast<double>();
+        if (n.norm() > 1e-6) {
+            out.normals.row(row) = n.normalized().transpose();
+        } else {
+            cancelled.push_back(row);
         }
-        ++row;
+    }
+    if (!cancelled.empty()) {
+        // Equal and opposite normals in one voxel (two sides of a thin part) cancel: take the
+        // normal of the input point nearest to the voxel's centroid instead.
+        pcl::KdTreeFLANN<pcl::PointNormal> tree;
+        tree.setInputCloud(input);
+        pcl::Indices nearest(1);
+        std::vector<float> sq_dist(1);
+        for (const Eigen::Index row : cancelled) {
+            tree.nearestKSearch(output[static_cast<std::size_t>(row)], 1, nearest, sq_dist);
+            out.normals.row(row) = cloud.normals.row(nearest[0]);
+        }
     }
     return out;
 }

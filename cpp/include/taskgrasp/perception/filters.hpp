@@ -8,7 +8,8 @@
 namespace taskgrasp::perception {
 
 /// Voxel-grid downsampling: one point per occupied cubic voxel of edge `leaf_m` (m), the
-/// centroid of its points; normals (when present) are averaged and renormalised. Frame
+/// centroid of its points; normals (when present) are summed and renormalised (where they
+/// cancel exactly, the normal of the input point nearest the centroid is used). Frame
 /// unchanged. Throws InvalidInput for an invalid cloud or leaf_m not in (0, 10] m, and
 /// ResourceLimit when the grid index would overflow (leaf too small for the extent).
 PointCloud voxel_downsample(const PointCloud& cloud, double leaf_m);
