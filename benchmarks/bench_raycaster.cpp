@@ -25,10 +25,8 @@ const Scene& tin_can_scene() {
 
 // The default view of `taskgrasp scan`: azimuth 180 deg, elevation 30 deg, 1.2 m.
 Pose default_view() {
-    const Eigen::Vector3d c = tin_can_scene().object_region().T_W_B.translation();
-    const double el = 30.0 * kDegree;
-    const Eigen::Vector3d eye = c + 1.2 * Eigen::Vector3d(-std::cos(el), 0.0, std::sin(el));
-    return view_frame(eye, c);
+    return view_pose_around(tin_can_scene().object_region().T_W_B.translation(), 180.0 * kDegree,
+                            30.0 * kDegree, 1.2);
 }
 
 void BM_RayCast(benchmark::State& state) {

@@ -40,6 +40,17 @@ void bind_core(py::module_& m) {
               return view_frame(eye, target).matrix();
           },
           py::arg("eye_W"), py::arg("target_W"), "Thesis 3.3 sensor frame T_W_E at eye looking at target.");
+    m.def("view_pose_around",
+          [](const Eigen::Vector3d& center, double az, double el, double dist) {
+              return view_pose_around(center, az, el, dist).matrix();
+          },
+          py::arg("center_W"), py::arg("azimuth"), py::arg("elevation"), py::arg("distance"),
+          "T_W_E at (azimuth rad, elevation rad, distance m) around center_W, looking at it.");
+    m.def("pose_from_xyz_rpy",
+          [](const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
+              return pose_from_xyz_rpy(xyz, rpy).matrix();
+          },
+          py::arg("xyz"), py::arg("rpy"), "T from translation (m) and roll, pitch, yaw (rad).");
     m.def("resolve_threads", &resolve_threads, py::arg("requested") = 0);
 }
 

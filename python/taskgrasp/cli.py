@@ -39,8 +39,6 @@ def _cmd_scenes(args: argparse.Namespace) -> int:
 
 
 def _cmd_scan(args: argparse.Namespace) -> int:
-    from taskgrasp.perception import estimate_normals
-    from taskgrasp.cloud import PointCloud
     from taskgrasp.sim import Scene
 
     config = load_config(args.config)
@@ -49,7 +47,7 @@ def _cmd_scan(args: argparse.Namespace) -> int:
     scan = scene.scan(view=view, seed=args.seed)
     if len(scan) == 0:
         raise _core.InvalidInputError(f"the scan from view {view} saw nothing; choose another view")
-    est = estimate_normals(PointCloud(scan.points_W), scan.origins_W)
+    est = scan.estimate_normals()
     est.cloud.write(args.out)
     element_kind = {e.id: e.kind for e in scene.elements}
     kinds = [element_kind[i] for i in scan.element_ids]

@@ -121,10 +121,7 @@ class PointCloud:
 
     def transformed(self, T_A_B: ArrayLike) -> "PointCloud":
         """This cloud (in frame B) mapped into frame A by the rigid transform T_A_B."""
-        T = as_pose(T_A_B, "T_A_B")
-        points = self.points @ T[:3, :3].T + T[:3, 3]
-        normals = None if self.normals is None else self.normals @ T[:3, :3].T
-        return PointCloud(points, normals)
+        return PointCloud._from_core(self._core().transformed(as_pose(T_A_B, "T_A_B")))
 
     def select(self, indices: ArrayLike) -> "PointCloud":
         """The rows ``indices`` (or a boolean mask)."""

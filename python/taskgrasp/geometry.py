@@ -30,19 +30,8 @@ def as_pose(T: ArrayLike, what: str = "pose") -> np.ndarray:
 
 def pose_from_xyz_rpy(xyz: ArrayLike, rpy: ArrayLike) -> np.ndarray:
     """T from a translation (m) and roll, pitch, yaw (rad): R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    x, y, z = np.asarray(xyz, dtype=float).reshape(3)
-    r, p, w = np.asarray(rpy, dtype=float).reshape(3)
-    cr, sr, cp, sp, cw, sw = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(w), math.sin(w)
-    T = np.eye(4)
-    T[:3, :3] = np.array(
-        [
-            [cw * cp, cw * sp * sr - sw * cr, cw * sp * cr + sw * sr],
-            [sw * cp, sw * sp * sr + cw * cr, sw * sp * cr - cw * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-    T[:3, 3] = (x, y, z)
-    return T
+    return np.asarray(_core.pose_from_xyz_rpy(np.asarray(xyz, dtype=float).reshape(3),
+                                              np.asarray(rpy, dtype=float).reshape(3)))
 
 
 def view_frame(eye_W: ArrayLike, target_W: ArrayLike) -> np.ndarray:
@@ -59,17 +48,10 @@ def view_pose_around(
     Azimuth is measured in W about +z from +x; elevation upwards from the horizontal plane.
     Raises InvalidInputError for a non-positive distance or |elevation| >= 90 deg.
     """
-    values = (azimuth_deg, elevation_deg, distance_m)
-    if not all(math.isfinite(float(v)) for v in values):
-        raise _core.InvalidInputError(f"view (azimuth, elevation, distance) must be finite: {values}")
-    if distance_m <= 0:
-        raise _core.InvalidInputError(f"view distance must be > 0 m, got {distance_m}")
-    if abs(elevation_deg) >= 90.0:
+    try:
+        az, el, dist = float(azimuth_deg), float(elevation_deg), float(distance_m)
+    except (TypeError, ValueError) as exc:
         raise _core.InvalidInputError(
-            f"view elevation must be in (-90, 90) deg, got {elevation_deg}: the view frame of "
-            "thesis 3.3 is undefined straight up or down"
-        )
-    az, el = math.radians(azimuth_deg), math.radians(elevation_deg)
-    c = np.asarray(center_W, dtype=float).reshape(3)
-    eye = c + distance_m * np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-    return view_frame(eye, c)
+            f"view (azimuth, elevation, distance) must be numbers: {exc}") from exc
+    return np.asarray(_core.view_pose_around(np.asarray(center_W, dtype=float).reshape(3),
+                                             math.radians(az), math.radians(el), dist))

@@ -68,6 +68,25 @@ Pose view_frame(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W) {
     return pose;
 }
 
+Pose view_pose_around(const Eigen::Vector3d& center_W, double azimuth, double elevation,
+                      double distance) {
+    if (!center_W.allFinite() || !std::isfinite(azimuth) || !std::isfinite(elevation) ||
+        !std::isfinite(distance)) {
+        throw InvalidInput("view_pose_around: centre, azimuth, elevation and distance must be finite");
+    }
+    if (!(distance > 0.0)) {
+        throw InvalidInput("view_pose_around: distance must be > 0 m, got " + std::to_string(distance));
+    }
+    if (!(std::abs(elevation) < M_PI / 2)) {
+        throw InvalidInput("view_pose_around: elevation must be in (-90, 90) deg, got " +
+                           std::to_string(elevation * 180.0 / M_PI) +
+                           " deg: the view frame of thesis 3.3 is undefined straight up or down");
+    }
+    const Eigen::Vector3d offset(std::cos(elevation) * std::cos(azimuth),
+                                 std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+    return view_frame(center_W + distance * offset, center_W);
+}
+
 void require_finite(const Points& P, const std::string& what) {
     for (Eigen::Index i = 0; i < P.rows(); ++i) {
         if (!P.row(i).allFinite()) {

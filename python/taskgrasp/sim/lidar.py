@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from taskgrasp import _core
 from taskgrasp.cloud import PointCloud
 from taskgrasp.config import HokuyoConfig, RangeConfig, VelodyneConfig, default_config
+
+if TYPE_CHECKING:
+    from taskgrasp.perception import NormalResult
 
 __all__ = ["Scan", "hokuyo_params", "velodyne_params"]
 
@@ -45,13 +49,16 @@ class Scan:
     """One lidar scan. Every return keeps the sensor pose (line) it was measured from.
 
     Attributes: ``sensor_poses`` (L, 4, 4) T_W_E per line; ``points_E`` (N, 3) m, each in the
-    frame of its line; ``line``, ``beam`` (N,); ``element_ids`` (N,) scene element hit (ground
-    truth); ``true_normals_W`` (N, 3); ``stats`` ray counts (rays, returns, no_hit,
-    out_of_range, grazing); ``duration_s`` the sensor time of the scan.
+    frame of its line; ``points_W`` (N, 3) the same returns in W; ``origins_W`` (N, 3) the
+    sensor origin of each return in W; ``line``, ``beam`` (N,); ``element_ids`` (N,) scene
+    element hit (ground truth); ``true_normals_W`` (N, 3); ``stats`` ray counts (rays, returns,
+    no_hit, out_of_range, grazing); ``duration_s`` the sensor time of the scan.
     """
 
     sensor_poses: np.ndarray
     points_E: np.ndarray
+    points_W: np.ndarray
+    origins_W: np.ndarray
     line: np.ndarray
     beam: np.ndarray
     element_ids: np.ndarray
@@ -65,6 +72,8 @@ class Scan:
         return cls(
             sensor_poses=np.asarray(s.sensor_poses, dtype=np.float64).reshape(-1, 4, 4),
             points_E=np.asarray(s.points_E),
+            points_W=np.asarray(s.points_W()),
+            origins_W=np.asarray(s.origins_W()),
             line=np.asarray(s.line, dtype=np.int64),
             beam=np.asarray(s.beam, dtype=np.int64),
             element_ids=np.asarray(s.element_id, dtype=np.int64),
@@ -76,32 +85,17 @@ class Scan:
     def __len__(self) -> int:
         return int(self.points_E.shape[0])
 
-    @property
-    def points_W(self) -> np.ndarray:
-        """Returns in W (m): each point mapped by the pose of its line."""
-        R = self.sensor_poses[self.line, :3, :3]
-        t = self.sensor_poses[self.line, :3, 3]
-        return np.einsum("nij,nj->ni", R, self.points_E) + t
-
-    @property
-    def origins_W(self) -> np.ndarray:
-        """Sensor origin in W of every return (m)."""
-        return self.sensor_poses[self.line, :3, 3]
-
-    def cloud(self, normals: bool = True, k: int | None = None) -> PointCloud:
-        """The scan as a cloud in W; with ``normals``, estimated from the scan (k neighbours)
-        and oriented towards the sensor origin of each return. Points whose neighbourhood is
-        degenerate get no normal and are left out; call ``perception.estimate_normals``
-        directly to get their count."""
-        cloud = PointCloud(self.points_W)
-        if not normals or len(cloud) == 0:
-            return cloud
+    def estimate_normals(self, k: int | None = None) -> "NormalResult":
+        """Normals from the scan (k neighbours, default ``perception.normals_k``), each oriented
+        towards the sensor origin of its return; the result says which returns kept a normal
+        and how many were dropped (degenerate neighbourhood)."""
         from taskgrasp.perception import estimate_normals
 
-        return estimate_normals(cloud, self.origins_W, k=k).cloud
+        return estimate_normals(PointCloud(self.points_W), self.origins_W, k=k)
 
-    def select(self, mask: np.ndarray) -> "Scan":
-        """The returns where ``mask`` is true (all lines kept)."""
-        return Scan(self.sensor_poses, self.points_E[mask], self.line[mask], self.beam[mask],
-                    self.element_ids[mask], self.true_normals_W[mask], dict(self.stats),
-                    self.duration_s)
+    def cloud(self, normals: bool = True, k: int | None = None) -> PointCloud:
+        """The scan as a cloud in W; with ``normals``, those of :meth:`estimate_normals` (the
+        returns that got none are left out)."""
+        if not normals or len(self) == 0:
+            return PointCloud(self.points_W)
+        return self.estimate_normals(k).cloud

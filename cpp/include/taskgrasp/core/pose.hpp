@@ -25,6 +25,13 @@ Pose pose_from_xyz_rpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy);
 /// Throws InvalidInput when eye == target or the view direction is parallel to z_W.
 Pose view_frame(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W);
 
+/// View frame of a sensor at (azimuth, elevation, distance) from `center_W` looking at it:
+/// azimuth (rad) about +z_W from +x_W, elevation (rad) up from the horizontal, distance (m).
+/// Throws InvalidInput for non-finite values, distance <= 0 or |elevation| >= pi/2 (where the
+/// frame of thesis 3.3 is undefined).
+Pose view_pose_around(const Eigen::Vector3d& center_W, double azimuth, double elevation,
+                      double distance);
+
 /// Throws InvalidInput naming `what` unless every entry of `P` is finite.
 void require_finite(const Points& P, const std::string& what);
 
