@@ -126,8 +126,8 @@ TEST(RayCaster, OccludedObjectIsNotHit) {
     Scene scene("occlusion");
     const int front = scene.add_element("front", ElementKind::kObstacle, at(1.0, 0, 0),
                                         {make_centered_box(Eigen::Vector3d(0.1, 0.5, 0.5))});
-    const int back = scene.add_element("back", ElementKind::kObject, at(2.0, 0, 0),
-                                       {make_centered_box(Eigen::Vector3d(0.1, 0.2, 0.2))});
+    scene.add_element("back", ElementKind::kObject, at(2.0, 0, 0),
+                      {make_centered_box(Eigen::Vector3d(0.1, 0.2, 0.2))});
     const RayCaster caster(scene);
     const int n = 500;
     Points origins = Points::Zero(n, 3);
@@ -143,7 +143,13 @@ TEST(RayCaster, OccludedObjectIsNotHit) {
                       {make_centered_box(Eigen::Vector3d(0.1, 0.2, 0.2))});
     const RayHits direct = RayCaster(alone).cast(origins, dirs, 0.0, 10.0);
     EXPECT_GT(direct.hits, 0u);
-    EXPECT_NE(back, front);
+    const int back_alone = alone.element("back").id;
+    for (int i = 0; i < n; ++i) {
+        if (direct.element_id(i) >= 0) {
+            EXPECT_EQ(direct.element_id(i), back_alone);
+            EXPECT_NEAR(direct.point(i, 0), 1.95, 1e-6);
+        }
+    }
 }
 
 TEST(RayCaster, RangeWindowAndMisses) {

@@ -47,13 +47,23 @@ Scan simulate_scan(const RayCaster& caster, const std::vector<Pose>& poses,
     if (directions_E.rows() == 0) throw InvalidInput("simulate_scan: no beam directions");
     check_range(range);
     const Eigen::Index beams = directions_E.rows();
+    // Unit beams once, so that ranges, incidence and points all use the same directions.
+    Points unit_E = directions_E;
+    for (Eigen::Index b = 0; b < beams; ++b) {
+        const double n = unit_E.row(b).norm();
+        if (!(n > 1e-12) || !std::isfinite(n)) {
+            throw InvalidInput("simulate_scan: beam direction " + std::to_string(b) +
+                               " is zero or not finite");
+        }
+        unit_E.row(b) /= n;
+    }
     const Eigen::Index rays = static_cast<Eigen::Index>(poses.size()) * beams;
     Points origins(rays, 3), dirs(rays, 3);
     for (std::size_t l = 0; l < poses.size(); ++l) {
         const Eigen::Matrix3d R = poses[l].linear();
         const Eigen::RowVector3d o = poses[l].translation().transpose();
         const auto base = static_cast<Eigen::Index>(l) * beams;
-        dirs.middleRows(base, beams) = directions_E * R.transpose();
+        dirs.middleRows(base, beams) = unit_E * R.transpose();
         origins.middleRows(base, beams).rowwise() = o;
     }
     // Cast to the longest range noise could still bring inside the window (+5 sigma) and
@@ -74,8 +84,7 @@ Scan simulate_scan(const RayCaster& caster, const std::vector<Pose>& poses,
             ++scan.stats.no_hit;
             continue;
         }
-        const Eigen::Vector3d d = dirs.row(i).transpose().normalized();
-        const double cos_incidence = -d.dot(hits.normal.row(i).transpose());
+        const double cos_incidence = -dirs.row(i).dot(hits.normal.row(i));  // dirs are unit
         if (cos_incidence < cos_max) {  // includes back faces (cos < 0)
             ++scan.stats.grazing;
             continue;
@@ -99,8 +108,7 @@ Scan simulate_scan(const RayCaster& caster, const std::vector<Pose>& poses,
         const Eigen::Index i = kept[static_cast<std::size_t>(k)];
         scan.line(k) = static_cast<int>(i / beams);
         scan.beam(k) = static_cast<int>(i % beams);
-        scan.points_E.row(k) = kept_range[static_cast<std::size_t>(k)] *
-                               directions_E.row(scan.beam(k)).normalized();
+        scan.points_E.row(k) = kept_range[static_cast<std::size_t>(k)] * unit_E.row(scan.beam(k));
         scan.element_id(k) = hits.element_id(i);
         scan.true_normals_W.row(k) = hits.normal.row(i);
     }

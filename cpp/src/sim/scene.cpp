@@ -64,11 +64,11 @@ const SceneElement& Scene::element(int id) const {
 }
 
 const SceneElement& Scene::element(const std::string& name) const {
-    std::string known;
     for (const auto& e : elements_) {
         if (e.name == name) return e;
-        known += (known.empty() ? "" : ", ") + e.name;
     }
+    std::string known;
+    for (const auto& e : elements_) known += (known.empty() ? "" : ", ") + e.name;
     throw UnknownName("scene '" + name_ + "' has no element '" + name + "'; it has: " + known);
 }
 
