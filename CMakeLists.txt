@@ -28,6 +28,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(embree 3 REQUIRED)
 # PCL's CMake config also looks for Boost, FLANN, VTK; only the components listed here are linked.
+find_package(Qhull 8 CONFIG REQUIRED)
+# FFTW 3 ships pkg-config files but no CMake config on Debian.
+find_path(FFTW3_INCLUDE_DIR fftw3.h REQUIRED)
+find_library(FFTW3_LIBRARY fftw3 REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters features
              sample_consensus segmentation)
 
@@ -67,7 +71,11 @@ target_link_libraries(taskgrasp_perception PRIVATE
 taskgrasp_module(sim)
 target_link_libraries(taskgrasp_sim PUBLIC taskgrasp_core PRIVATE embree)
 
-set(TASKGRASP_ALL_MODULES taskgrasp_core taskgrasp_perception taskgrasp_sim)
+taskgrasp_module(grasp)
+target_link_libraries(taskgrasp_grasp PUBLIC taskgrasp_perception PRIVATE ${FFTW3_LIBRARY} Qhull::qhull_r)
+target_include_directories(taskgrasp_grasp SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
+
+set(TASKGRASP_ALL_MODULES taskgrasp_core taskgrasp_perception taskgrasp_sim taskgrasp_grasp)
 
 if(TASKGRASP_BUILD_TESTS)
   enable_testing()

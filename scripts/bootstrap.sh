@@ -13,6 +13,8 @@ APT_PACKAGES=(
   libeigen3-dev   # core: poses, clouds
   libpcl-dev      # core io, perception filters/normals/segmentation
   libembree-dev   # sim: ray caster
+  libfftw3-dev    # grasp: FFT cross-correlation
+  libqhull-dev    # grasp: force closure (grasp wrench space hull)
   libgtest-dev    # tests/cpp
   libbenchmark-dev  # benchmarks
 )

@@ -1,0 +1,80 @@
+// Stage 2a (thesis 4.6.4): cross-correlation of the object grid V_o with a gripper kernel,
+//   C(x) = sum over kernel voxels (o, v) of v * V_o(x + o)   (V_o = 0 outside its box),
+// evaluated at every voxel x of V_o. Positions with C(x) >= threshold (the number of contacts)
+// are grasp candidates. Two exact backends return identical candidates: FFT (FFTW, cost fixed by
+// the grid size) and sparse (cost set by the surface voxels times the contact voxels).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "taskgrasp/grasp/voxel_grid.hpp"
+
+namespace taskgrasp::grasp {
+
+struct Candidate {
+    std::int64_t voxel;  ///< linear index into V_o
+    std::int64_t value;  ///< C(x), exact
+    bool operator==(const Candidate& o) const { return voxel == o.voxel && value == o.value; }
+};
+
+enum class Backend { Fft, Sparse };
+std::string backend_name(Backend b);
+/// "fft" or "sparse"; throws UnknownName otherwise.
+Backend backend_from_name(const std::string& name);
+
+/// Correlation against one object grid; `candidates` may be called from several threads at once.
+class Correlator {
+   public:
+    virtual ~Correlator() = default;
+    /// Candidates sorted by voxel index. Throws InvalidInput when the kernel reaches further than
+    /// the extent the correlator was built for.
+    virtual std::vector<Candidate> candidates(const GripperKernel& kernel,
+                                              std::int64_t threshold) const = 0;
+    virtual Backend backend() const = 0;
+};
+
+/// FFT backend: V_o is zero-padded by `max_extent` voxels on the high side of each axis (so the
+/// circular correlation never wraps onto the grid) to sizes with factors 2, 3, 5, 7; its real-to-
+/// complex transform and the FFTW plans are made once here, and each call transforms the kernel,
+/// multiplies by the conjugate and transforms back. Values are exact after rounding because
+/// every term is an integer and the double-precision error is far below 0.5 (checked: the
+/// constructor throws InvalidInput when the largest possible |C| exceeds 2^40).
+class FftCorrelator final : public Correlator {
+   public:
+    FftCorrelator(const VoxelGrid& object, const Eigen::Vector3i& max_extent);
+    ~FftCorrelator() override;
+    std::vector<Candidate> candidates(const GripperKernel& kernel, std::int64_t threshold) const override;
+    Backend backend() const override { return Backend::Fft; }
+    /// C(x) at every voxel of V_o (x fastest), for tests and figures.
+    std::vector<std::int64_t> correlate(const GripperKernel& kernel) const;
+    /// Padded FFT sizes and the bytes one call needs for its buffers.
+    Eigen::Vector3i padded_dims() const { return padded_; }
+    static std::size_t bytes_per_call(const Eigen::Vector3i& padded);
+    static Eigen::Vector3i padded_dims_for(const Eigen::Vector3i& dims, const Eigen::Vector3i& max_extent);
+
+   private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+    Eigen::Vector3i padded_;
+};
+
+/// Sparse backend: scatters every positive kernel voxel over every non-zero object voxel into an
+/// accumulator, then checks the negative voxels only at positions that reached the threshold,
+/// nearest first, stopping as soon as the value falls below it (negatives can only lower it).
+/// Exact for object grids with non-negative values (throws InvalidInput otherwise).
+class SparseCorrelator final : public Correlator {
+   public:
+    explicit SparseCorrelator(const VoxelGrid& object);
+    std::vector<Candidate> candidates(const GripperKernel& kernel, std::int64_t threshold) const override;
+    Backend backend() const override { return Backend::Sparse; }
+    std::size_t nonzero_count() const { return nonzero_.size(); }
+
+   private:
+    const VoxelGrid& grid_;
+    std::vector<std::int64_t> nonzero_;
+};
+
+}  // namespace taskgrasp::grasp
