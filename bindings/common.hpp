@@ -40,5 +40,6 @@ inline std::vector<Pose> to_poses(const std::vector<Eigen::Matrix4d>& Ts, const 
 void bind_core(py::module_& m);
 void bind_perception(py::module_& m);
 void bind_sim(py::module_& m);
+void bind_grasp(py::module_& m);
 
 }  // namespace taskgrasp::bindings

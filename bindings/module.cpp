@@ -22,7 +22,7 @@ py::object make_exception(py::module_& m, const char* name, py::tuple bases, con
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
-    m.doc() = "taskgrasp C++ core (poses, point clouds, perception, simulated world and lidars)";
+    m.doc() = "taskgrasp C++ core (poses, point clouds, perception, simulated world and lidars, grasp planning)";
 
     static py::object base = make_exception(m, "TaskgraspError", py::make_tuple(py::handle(PyExc_Exception)),
                                             "Base of every taskgrasp error.");
@@ -59,4 +59,5 @@ PYBIND11_MODULE(_core, m) {
     bindings::bind_core(m);
     bindings::bind_perception(m);
     bindings::bind_sim(m);
+    bindings::bind_grasp(m);
 }

@@ -16,6 +16,7 @@ from taskgrasp.errors import (
     TaskgraspError,
     UnknownNameError,
 )
+from taskgrasp.grasp import Grasp, GraspPlan, GraspPlanner, GripperModel
 from taskgrasp.sim import Scan, Scene
 
 __version__ = "0.1.0"
@@ -24,6 +25,10 @@ __all__ = [
     "PointCloud",
     "Scene",
     "Scan",
+    "GraspPlanner",
+    "GraspPlan",
+    "Grasp",
+    "GripperModel",
     "Config",
     "default_config",
     "load_config",

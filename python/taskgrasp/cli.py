@@ -79,6 +79,50 @@ def _cmd_scene_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from taskgrasp.cloud import PointCloud
+    from taskgrasp.grasp import GraspPlanner
+
+    config = load_config(args.config)
+    overrides: dict = {}
+    if args.voxel is not None:
+        overrides["voxel"] = args.voxel
+    if args.bin_deg is not None:
+        overrides["bin_deg"] = args.bin_deg
+    if args.backend is not None:
+        overrides["backend"] = args.backend
+    if args.gripper is not None:
+        overrides["gripper"] = args.gripper
+    planner = GraspPlanner(None, overrides, config)
+    cloud = PointCloud.read(args.cloud)
+    table: object = "config"
+    if args.table is not None:
+        table = None if args.table == "none" else ("auto" if args.table == "auto" else _parse_float(args.table, "--table"))
+    task: object = "config" if args.task is None else (None if args.task == "none" else args.task)
+    plan = planner.plan(cloud, types=args.types, task=task, table=table)
+    plan.to_json(args.out)
+    st = plan.stats
+    counts = ", ".join(f"{k} {v}" for k, v in plan.counts.items())
+    print(f"plan {args.cloud}: {len(cloud)} points, gripper {planner.gripper.name}, voxel {st['voxel']:g} m, "
+          f"bins {st['bin_deg']:g} deg, backend {st['backend']}: {st['orientations_searched']} orientations "
+          f"searched per type, {st['orientations_kept']} kept, {st['correlations']} correlations; "
+          f"grasps: {counts}; table {plan.table.source}; {st['timing_s']['total']:.3f} s -> {args.out}")
+    if args.png:
+        from taskgrasp.viz import plot_grasps_png
+
+        plot_grasps_png(args.png, cloud.points, plan.grasps,
+                        f"{Path(args.cloud).name}: {counts} (task {plan.task or 'none'})")
+        print(f"picture -> {args.png}")
+    return 0
+
+
+def _parse_float(text: str, what: str) -> float:
+    try:
+        return float(text)
+    except ValueError as exc:
+        raise _core.InvalidInputError(f"{what} takes auto, none or a height in m, got {text!r}") from exc
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="taskgrasp", description=__doc__.split("\n")[0])
     parser.add_argument("--config", type=Path, default=None,
@@ -103,6 +147,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scene", required=True, help="preset name or scene YAML path")
     p.add_argument("--out", required=True, type=Path, help="output .ply, .obj or .stl")
     p.set_defaults(func=_cmd_scene_export)
+
+    p = sub.add_parser("plan", help="grasp poses for every grasp type on a point cloud (chapter 4)")
+    p.add_argument("cloud", type=Path, help="input .ply or .pcd with normals, world frame")
+    p.add_argument("--gripper", default=None, help="sdh, parallel or a gripper YAML file (default grasp.gripper)")
+    p.add_argument("--types", default=None, help="comma-separated grasp types (default: all of the gripper's)")
+    p.add_argument("--task", choices=["handover", "secure", "none"], default=None,
+                   help="rank the grasps for this task (4.6.6); default grasp.task")
+    p.add_argument("--voxel", type=float, default=None, metavar="M", help="voxel size V_res in m")
+    p.add_argument("--bin-deg", type=float, default=None, metavar="D",
+                   help="histogram bin and orientation step in degrees (must divide 180)")
+    p.add_argument("--backend", choices=["auto", "fft", "sparse"], default=None,
+                   help="correlation backend (same candidates either way)")
+    p.add_argument("--table", default=None, metavar="auto|none|HEIGHT_M",
+                   help="table plane: segmented from the cloud, none, or a height (default grasp.table)")
+    p.add_argument("--out", required=True, type=Path, help="output grasps.json")
+    p.add_argument("--png", type=Path, default=None, help="also write a picture of the grasps")
+    p.set_defaults(func=_cmd_plan)
     return parser
 
 

@@ -7,7 +7,11 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["plot_scan_png"]
+__all__ = ["plot_scan_png", "plot_grasps_png", "GRASP_COLORS"]
+
+# Thesis figures: lateral magenta, tripodal yellow, power red.
+GRASP_COLORS = {"lateral": "#e377c2", "tripodal": "#e6c700", "power": "#d62728", "pinch": "#17becf"}
+_FALLBACK = ["#2ca02c", "#9467bd", "#8c564b", "#1f77b4"]
 
 _KIND_COLORS = {"object": "#d62728", "table": "#8c564b", "floor": "#7f7f7f", "wall": "#bcbd22",
                 "obstacle": "#1f77b4"}
@@ -62,6 +66,53 @@ def plot_scan_png(path: str | Path, points_W: np.ndarray, kinds: Sequence[str],
     ax2.set_xlabel("x_W [m]")
     ax2.set_ylabel("y_W [m]")
     ax2.set_zlabel("z_W [m]")
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_grasps_png(path: str | Path, points_W: np.ndarray, grasps: Sequence, title: str,
+                    max_points: int = 30000, max_arrows: int = 400, arrow_length: float = 0.08) -> None:
+    """The cloud (grey, coloured by height) and every grasp as an arrow along its approach,
+    ending at the final grasp position, coloured by type (thesis colours); the best-ranked grasp
+    of each type is drawn thicker. ``grasps`` are ``taskgrasp.grasp.Grasp`` objects, best first."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(12, 6), dpi=110)
+    views = [(25, -60), (80, -90)]
+    types = list(dict.fromkeys(g.type for g in grasps))
+    colors = {t: GRASP_COLORS.get(t, _FALLBACK[i % len(_FALLBACK)]) for i, t in enumerate(types)}
+    shown = list(grasps)[:max_arrows]
+    for panel, (elev, azim) in enumerate(views):
+        ax = fig.add_subplot(1, 2, panel + 1, projection="3d")
+        sub = _subsample(len(points_W), max_points)
+        pts = points_W[sub]
+        ax.scatter(*pts.T, s=0.5, c=pts[:, 2], cmap="Greys", alpha=0.5)
+        best_seen: set[str] = set()
+        for g in shown:
+            end = g.T_W_Gf[:3, 3]
+            start = end - arrow_length * g.approach
+            first = g.type not in best_seen
+            best_seen.add(g.type)
+            ax.plot(*np.stack([start, end]).T, c=colors[g.type], lw=2.2 if first else 0.8)
+            ax.scatter(*end.reshape(3, 1), s=6 if first else 2, c=colors[g.type])
+        extent = [pts] + [np.stack([g.T_W_Gf[:3, 3], g.T_W_Gf[:3, 3] - arrow_length * g.approach]) for g in shown]
+        allp = np.vstack(extent)
+        if len(allp):
+            ax.set_box_aspect(np.maximum(np.ptp(allp, axis=0), 1e-3))
+        ax.view_init(elev=elev, azim=azim)
+        ax.set_xlabel("x_W [m]")
+        ax.set_ylabel("y_W [m]")
+        ax.set_zlabel("z_W [m]")
+        if panel == 0:
+            counts = {t: sum(1 for g in grasps if g.type == t) for t in types}
+            handles = [plt.Line2D([], [], c=colors[t], lw=2, label=f"{t} ({counts[t]})") for t in types]
+            ax.legend(handles=handles, loc="upper left", fontsize=8)
+    fig.suptitle(title)
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)

@@ -23,6 +23,7 @@ __all__ = [
     "VelodyneConfig",
     "PerceptionConfig",
     "TableSegmentationConfig",
+    "GraspConfig",
     "load_config",
     "default_config",
     "raw_defaults",
@@ -169,6 +170,132 @@ class PerceptionConfig:
         )
 
 
+def _angles(value: Any, step: float, where: str) -> tuple[float, ...]:
+    """A search axis: [start, stop) in deg at ``step`` rad, or {values: [deg, ...]}; in rad."""
+    if isinstance(value, Mapping):
+        if set(value) != {"values"} or not isinstance(value["values"], list) or not value["values"]:
+            raise InvalidInputError(f"{where} must be {{values: [deg, ...]}} with at least one angle")
+        out = []
+        for v in value["values"]:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise InvalidInputError(f"{where} values must be finite numbers (deg), got {v!r}")
+            out.append(math.radians(v))
+        return tuple(out)
+    if not (isinstance(value, (list, tuple)) and len(value) == 2):
+        raise InvalidInputError(f"{where} must be [start_deg, stop_deg] or {{values: [...]}}, got {value!r}")
+    start, stop = (_num({"v": v}, "v", where) for v in value)
+    if stop < start:
+        raise InvalidInputError(f"{where} needs stop >= start, got {value!r}")
+    n = 0
+    out = []
+    while True:
+        a = math.radians(start) + n * step
+        if a >= math.radians(stop) - 1e-9 * step:
+            break
+        out.append(a)
+        n += 1
+    if not out:
+        raise InvalidInputError(f"{where} holds no angle: {value!r}")
+    return tuple(out)
+
+
+def _optional_vec3(value: Any, where: str) -> tuple[float, float, float] | None:
+    if value == "auto" or value is None:
+        return None
+    if not (isinstance(value, (list, tuple)) and len(value) == 3):
+        raise InvalidInputError(f"{where} must be auto or three numbers, got {value!r}")
+    vec = tuple(_num({"v": v}, "v", where) for v in value)
+    return vec  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class GraspConfig:
+    """Grasp planner parameters (chapter 4); lengths in m, angles in rad.
+
+    ``object_box`` / ``box_center`` are None for auto; ``table`` is "auto", None (no table
+    filter) or a table height in m; ``task`` is None, "handover" or "secure"."""
+
+    gripper: str
+    types: tuple[str, ...]
+    voxel: float
+    bin: float
+    roll: tuple[float, ...]
+    pitch: tuple[float, ...]
+    yaw: tuple[float, ...]
+    normal_threshold: float
+    object_box: tuple[float, float, float] | None
+    box_center: tuple[float, float, float] | None
+    box_margin: float
+    backend: str
+    penalty: int
+    max_memory_mib: float
+    table: str | float | None
+    table_tolerance: float
+    quality: bool
+    quality_limit: int
+    friction: float
+    cone_edges: int
+    patch_radius: float
+    patch_points: int
+    task: str | None
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "GraspConfig":
+        w = "grasp"
+        bin_rad = math.radians(_num(d, "bin_deg", w, positive=True))
+        types = d["types"] or []
+        if not isinstance(types, list) or not all(isinstance(t, str) for t in types):
+            raise InvalidInputError("grasp.types must be a list of grasp-type names")
+        backend = d["backend"]
+        if backend not in ("auto", "fft", "sparse"):
+            raise InvalidInputError(f"grasp.backend must be auto, fft or sparse, got {backend!r}")
+        table = d["table"]
+        if table in ("none", None):
+            table = None
+        elif table != "auto":
+            table = _num(d, "table", w)
+        task = d["task"]
+        if task in ("none", None):
+            task = None
+        elif task not in ("handover", "secure"):
+            raise InvalidInputError(f"grasp.task must be none, handover or secure, got {task!r}")
+        penalty = d["penalty"]
+        if isinstance(penalty, bool) or not isinstance(penalty, int) or penalty >= 0:
+            raise InvalidInputError(f"grasp.penalty must be a negative integer, got {penalty!r}")
+        quality = d["quality"]
+        if not isinstance(quality, bool):
+            raise InvalidInputError(f"grasp.quality must be true or false, got {quality!r}")
+        gripper = d["gripper"]
+        if not isinstance(gripper, str) or not gripper:
+            raise InvalidInputError("grasp.gripper must be sdh, parallel or a YAML path")
+        s = d["search"]
+        return cls(
+            gripper=gripper,
+            types=tuple(types),
+            voxel=_num(d, "voxel", w, positive=True),
+            bin=bin_rad,
+            roll=_angles(s["roll_deg"], bin_rad, w + ".search.roll_deg"),
+            pitch=_angles(s["pitch_deg"], bin_rad, w + ".search.pitch_deg"),
+            yaw=_angles(s["yaw_deg"], bin_rad, w + ".search.yaw_deg"),
+            normal_threshold=_num(d, "normal_threshold", w),
+            object_box=_optional_vec3(d["object_box"], w + ".object_box"),
+            box_center=_optional_vec3(d["box_center"], w + ".box_center"),
+            box_margin=_num(d, "box_margin", w),
+            backend=backend,
+            penalty=penalty,
+            max_memory_mib=_num(d, "max_memory_mib", w, positive=True),
+            table=table,
+            table_tolerance=_num(d, "table_tolerance", w),
+            quality=quality,
+            quality_limit=_int(d, "quality_limit", w, 0),
+            friction=_num(d, "friction", w),
+            cone_edges=_int(d, "cone_edges", w, 3),
+            patch_radius=_num(d, "patch_radius", w),
+            patch_points=_int(d, "patch_points", w, 3),
+            task=task,
+        )
+
+
 @dataclass(frozen=True)
 class Config:
     """Every parameter of taskgrasp. ``raw`` keeps the merged YAML for sections not typed yet."""
@@ -179,6 +306,7 @@ class Config:
     perception: PerceptionConfig
     scene: Mapping[str, Any]
     scan_view: tuple[float, float, float]
+    grasp: GraspConfig
     raw: Mapping[str, Any] = field(repr=False)
 
     @classmethod
@@ -197,6 +325,7 @@ class Config:
             perception=PerceptionConfig.from_dict(d["perception"]),
             scene=d["scene"],
             scan_view=scan_view,
+            grasp=GraspConfig.from_dict(d["grasp"]),
             raw=d,
         )
 

@@ -54,3 +54,29 @@ scene:                        # defaults of preset and YAML scenes
 
 scan:
   view: [180.0, 30.0, 1.2]    # default viewpoint: azimuth deg, elevation deg, distance m
+
+grasp:                        # grasp planner (thesis chapter 4, table 4.1; appendix A)
+  gripper: sdh                # sdh, parallel, or the path of a gripper YAML file
+  types: []                   # grasp types to plan; empty: every type of the gripper
+  voxel: 0.01                 # V_res, m (table 4.1: typically 0.01 - 0.015)
+  bin_deg: 30.0               # histogram bin and orientation step (pi/6; pi/12 = 15)
+  search:                     # [start, stop) ranges at bin_deg steps, or {values: [...]}
+    roll_deg: [0.0, 360.0]
+    pitch_deg: [-90.0, 30.0]  # negative pitches point the approach down at the table
+    yaw_deg: [0.0, 360.0]
+  normal_threshold: 0.7794228634059948   # n_th = 0.9 cos(pi/6)
+  object_box: auto            # V_o: auto (the cloud's bounds + box_margin) or [sx, sy, sz] m
+  box_center: auto            # auto (the cloud's bounds' centre) or [x, y, z] in W
+  box_margin: 0.02
+  backend: auto               # auto (the faster by an operation count), fft or sparse
+  penalty: -255               # value of constraint voxels
+  max_memory_mib: 1024        # bound on the grids and FFT buffers
+  table: auto                 # auto (segment it from the cloud), none, or a table height in m
+  table_tolerance: 0.0        # how far a gripper box corner may dip below the table, m
+  quality: true               # force closure and epsilon (appendix A)
+  quality_limit: 200          # at most this many distinct contact sets, best first (0: all)
+  friction: 0.8               # mu of the friction cones (appendix A)
+  cone_edges: 6               # 6 edges: the pyramid keeps >= cos(30 deg) of the cone
+  patch_radius: 0.01          # finger patch radius, m (0: point contacts)
+  patch_points: 3
+  task: none                  # none, handover or secure (4.6.6)

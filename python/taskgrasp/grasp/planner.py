@@ -1,0 +1,388 @@
+"""``GraspPlanner``: grasp poses for every grasp type of a gripper on a (partial) point cloud.
+
+The algorithm is the C++ core's (thesis chapter 4): stage 1 matches surface-normal histograms
+to pick gripper orientations, stage 2a cross-correlates voxel grids (FFT or the exact sparse
+backend) to place them, stage 2b verifies every contact's normal, then grasps whose boxes pass
+below the table are dropped, each grasp gets a force-closure test (appendix A) and the task
+ranks of 4.6.6. All poses are in W (the cloud's frame), lengths in m, angles in rad.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from taskgrasp import _core
+from taskgrasp.cloud import PointCloud
+from taskgrasp.config import Config, GraspConfig, default_config
+from taskgrasp.errors import InvalidInputError, TaskgraspError
+from taskgrasp.grasp.gripper import GripperModel
+
+__all__ = ["Grasp", "GraspPlan", "GraspPlanner", "TASKS", "TablePlaneUsed"]
+
+TASKS = ("handover", "secure")
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """One grasp of one type. Poses are (4, 4) arrays in W: ``T_W_Gf`` the final grasp pose,
+    ``T_W_Gp`` the pre-grasp (back along the approach by the type's approach distance).
+
+    ``correlation`` is the stage-2a value, ``rank`` the stage-1 histogram rank of its
+    orientation, ``handover_rank`` / ``secure_rank`` the 4.6.6 counts of non-overlapping /
+    overlapping collision boxes with every other grasp, ``task_rank`` the one of the planned
+    task (None without a task). ``force_closure`` / ``epsilon`` (appendix A) are None for grasps
+    beyond ``grasp.quality_limit`` that were not evaluated. ``contacts`` / ``contact_normals`` (k, 3) are the touched object
+    points and their outward normals, fingers first, then the palm contact."""
+
+    type: str
+    T_W_Gf: np.ndarray
+    T_W_Gp: np.ndarray
+    correlation: int
+    rank: float
+    handover_rank: int
+    secure_rank: int
+    task_rank: int | None
+    force_closure: bool | None
+    epsilon: float | None
+    contacts: np.ndarray
+    contact_normals: np.ndarray
+    angles: tuple[float, float, float]
+
+    @property
+    def position(self) -> np.ndarray:
+        """Final grasp position in W (m)."""
+        return self.T_W_Gf[:3, 3].copy()
+
+    @property
+    def approach(self) -> np.ndarray:
+        """Unit approach direction in W (from the pre-grasp to the final grasp)."""
+        d = self.T_W_Gf[:3, 3] - self.T_W_Gp[:3, 3]
+        n = np.linalg.norm(d)
+        return d / n if n > 0 else self.T_W_Gf[:3, 2].copy()
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "type": self.type,
+            "T_W_Gf": np.asarray(self.T_W_Gf).tolist(),
+            "T_W_Gp": np.asarray(self.T_W_Gp).tolist(),
+            "correlation": int(self.correlation),
+            "rank": float(self.rank),
+            "task_rank": self.task_rank,
+            "handover_rank": int(self.handover_rank),
+            "secure_rank": int(self.secure_rank),
+            "force_closure": None if self.force_closure is None else bool(self.force_closure),
+            "epsilon": None if self.epsilon is None else float(self.epsilon),
+            "contacts": np.asarray(self.contacts).tolist(),
+            "contact_normals": np.asarray(self.contact_normals).tolist(),
+            "angles_rad": [float(a) for a in self.angles],
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "Grasp":
+        from taskgrasp.geometry import as_pose
+
+        try:
+            return cls(
+                type=str(d["type"]),
+                T_W_Gf=as_pose(d["T_W_Gf"], "T_W_Gf"),
+                T_W_Gp=as_pose(d["T_W_Gp"], "T_W_Gp"),
+                correlation=int(d.get("correlation", 0)),
+                rank=float(d.get("rank", 0.0)),
+                handover_rank=int(d.get("handover_rank", 0)),
+                secure_rank=int(d.get("secure_rank", 0)),
+                task_rank=None if d.get("task_rank") is None else int(d["task_rank"]),
+                force_closure=None if d.get("force_closure") is None else bool(d["force_closure"]),
+                epsilon=None if d.get("epsilon") is None else float(d["epsilon"]),
+                contacts=np.asarray(d.get("contacts", np.zeros((0, 3))), float).reshape(-1, 3),
+                contact_normals=np.asarray(d.get("contact_normals", np.zeros((0, 3))), float).reshape(-1, 3),
+                angles=tuple(float(a) for a in d.get("angles_rad", (0.0, 0.0, 0.0))),  # type: ignore[arg-type]
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            if isinstance(exc, TaskgraspError):
+                raise
+            raise InvalidInputError(f"grasp entry is missing or mistyped: {exc}") from exc
+
+
+@dataclass(frozen=True)
+class TablePlaneUsed:
+    """The table plane n.p + d = 0 the planner filtered against, and where it came from
+    ("segmented", "given"); None fields when there was none."""
+
+    plane: np.ndarray | None
+    source: str
+    removed_points: int = 0
+
+
+@dataclass(frozen=True)
+class GraspPlan:
+    """Result of ``GraspPlanner.plan``: grasps best first (by task rank when a task was given,
+    then force closure, correlation per contact and stage-1 rank), counts per type and the
+    planner's statistics."""
+
+    grasps: list[Grasp]
+    counts: dict[str, int]
+    stats: dict[str, Any]
+    task: str | None
+    table: TablePlaneUsed
+
+    def of_type(self, grasp_type: str) -> list[Grasp]:
+        return [g for g in self.grasps if g.type == grasp_type]
+
+    def best(self, grasp_type: str | None = None) -> Grasp | None:
+        gs = self.grasps if grasp_type is None else self.of_type(grasp_type)
+        return gs[0] if gs else None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "task": self.task,
+            "grasps": [g.to_dict() for g in self.grasps],
+            "counts": dict(self.counts),
+            "stats": self.stats,
+            "table_plane": None if self.table.plane is None else [float(v) for v in self.table.plane],
+            "table_source": self.table.source,
+        }
+
+    def to_json(self, path: str | Path) -> None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(json.dumps(self.to_dict(), indent=1))
+
+
+def _stats_dict(st: Any, types: Sequence[str]) -> dict[str, Any]:
+    return {
+        "orientations_searched": int(st.orientations_searched),
+        "duplicate_orientations": int(st.duplicate_orientations),
+        "orientations_kept": int(st.orientations_kept),
+        "correlations": int(st.correlations),
+        "backend": st.backend,
+        "threads": int(st.threads),
+        "contact_sets": int(st.contact_sets),
+        "force_closure_evaluations": int(st.quality_evaluations),
+        "points": int(st.points),
+        "points_outside_box": int(st.points_outside_box),
+        "surface_voxels": int(st.surface_voxels),
+        "histogram_normals": int(st.histogram_normals),
+        "grid_dims": [int(v) for v in st.grid_dims],
+        "grid_min": [float(v) for v in st.grid_min],
+        "fft_dims": [int(v) for v in st.fft_dims],
+        "timing_s": {
+            "stage1_histograms": st.histogram_s,
+            "stage2a_correlation": st.correlation_s,
+            "stage2b_verification": st.verification_s,
+            "force_closure": st.quality_s,
+            "task_ranking": st.ranking_s,
+            "total": st.total_s,
+        },
+        "per_type": {
+            t.type: {
+                "orientations_kept": int(t.orientations_kept),
+                "candidates": int(t.candidates),
+                "rejected_missing_contact": int(t.rejected_missing_contact),
+                "rejected_normals": int(t.rejected_normals),
+                "rejected_table": int(t.rejected_table),
+                "grasps": int(t.grasps),
+            }
+            for t in st.types
+        },
+        "types": list(types),
+    }
+
+
+class GraspPlanner:
+    """Plans grasps for a gripper. ``params`` is a ``GraspConfig`` or a mapping of overrides
+    of the ``grasp`` section of defaults.yaml (e.g. ``{"voxel": 0.015, "bin_deg": 15}``)."""
+
+    def __init__(
+        self,
+        gripper: GripperModel | str | None = None,
+        params: GraspConfig | Mapping[str, Any] | None = None,
+        config: Config | None = None,
+    ):
+        cfg = config or default_config()
+        # The YAML-level parameters behind self.params, so that with_params can add to them.
+        self._raw: dict[str, Any] = dict(cfg.raw["grasp"])
+        if params is None:
+            self.params = cfg.grasp
+        elif isinstance(params, GraspConfig):
+            self.params = params
+        elif isinstance(params, Mapping):
+            for key, value in params.items():
+                if key not in self._raw:
+                    raise InvalidInputError(f"unknown grasp parameter '{key}'; known: {sorted(self._raw)}")
+                self._raw[key] = value
+            self.params = GraspConfig.from_dict(self._raw)
+        else:
+            raise InvalidInputError("params must be a GraspConfig, a mapping or None")
+        if gripper is None:
+            gripper = self.params.gripper
+        self.gripper = gripper if isinstance(gripper, GripperModel) else GripperModel.named(gripper)
+        self._config = cfg
+        self._core_gripper = self.gripper._core()
+        self._core_gripper.validate()
+
+    def _core_params(self, threads: int | None) -> Any:
+        p = self.params
+        cp = _core.PlannerParams()
+        cp.resolution = p.voxel
+        cp.bin_rad = p.bin
+        search = _core.OrientationSearch()
+        search.roll, search.pitch, search.yaw = list(p.roll), list(p.pitch), list(p.yaw)
+        cp.search = search
+        cp.normal_threshold = p.normal_threshold
+        cp.box_margin = p.box_margin
+        if p.object_box is not None:
+            cp.box_size = np.asarray(p.object_box, float)
+            cp.box_center = np.asarray(p.box_center, float) if p.box_center is not None else np.zeros(3)
+        cp.backend = getattr(_core.BackendChoice, p.backend)
+        cp.penalty = p.penalty
+        cp.max_memory_bytes = int(p.max_memory_mib * 1024 * 1024)
+        cp.threads = self._config.threads if threads is None else int(threads)
+        cp.evaluate_quality = p.quality
+        cp.quality_limit = p.quality_limit
+        fc = _core.ForceClosureParams()
+        fc.friction, fc.cone_edges = p.friction, p.cone_edges
+        fc.patch_radius, fc.patch_points = p.patch_radius, p.patch_points
+        cp.force_closure = fc
+        return cp
+
+    def _table(self, cloud: PointCloud, table: Any) -> tuple[PointCloud, TablePlaneUsed]:
+        """The object points and the table plane to filter against."""
+        if table is None or (isinstance(table, str) and table == "none"):
+            return cloud, TablePlaneUsed(None, "none")
+        if isinstance(table, str):
+            if table != "auto":
+                raise InvalidInputError(f"table must be 'auto', None, a height (m) or a plane (4,), got {table!r}")
+            from taskgrasp.perception import segment_table_plane
+
+            try:
+                seg = segment_table_plane(cloud)
+            except InvalidInputError:
+                raise
+            except TaskgraspError:
+                return cloud, TablePlaneUsed(None, "none")
+            n, d = seg.plane[:3], seg.plane[3]
+            dist = cloud.points @ n + d
+            thr = self._config.perception.table.distance_threshold
+            below = int(np.sum(dist < -thr))
+            # A table supports the objects: almost nothing lies below it. A plane that does not
+            # (the top of a can in a cloud without table points) is not the table.
+            off_plane = max(1, len(dist) - len(seg.inliers))
+            if below > 0.02 * off_plane or len(seg.above.points) == 0:
+                return cloud, TablePlaneUsed(None, "none")
+            return seg.above, TablePlaneUsed(np.asarray(seg.plane, float), "segmented",
+                                             len(cloud.points) - len(seg.above.points))
+        arr = np.asarray(table, dtype=float).reshape(-1)
+        if arr.shape == (1,):
+            plane = np.array([0.0, 0.0, 1.0, -float(arr[0])])
+        elif arr.shape == (4,):
+            nrm = np.linalg.norm(arr[:3])
+            if not np.all(np.isfinite(arr)) or nrm < 1e-9:
+                raise InvalidInputError("table plane must be four finite numbers (n_x, n_y, n_z, d), n != 0")
+            plane = arr / nrm
+            if plane[2] < 0:
+                plane = -plane
+        else:
+            raise InvalidInputError(f"table must be 'auto', None, a height (m) or a plane (4,), got shape {arr.shape}")
+        if not np.all(np.isfinite(plane)):
+            raise InvalidInputError("table height must be finite")
+        dist = cloud.points @ plane[:3] + plane[3]
+        keep = dist > self._config.perception.table.distance_threshold
+        if not np.any(keep):
+            raise InvalidInputError("no point of the cloud lies above the given table")
+        return cloud.select(np.flatnonzero(keep)), TablePlaneUsed(plane, "given", int(np.sum(~keep)))
+
+    def plan(
+        self,
+        cloud: Any,
+        types: Iterable[str] | str | None = None,
+        task: str | None = "config",
+        table: Any = "config",
+        threads: int | None = None,
+    ) -> GraspPlan:
+        """Grasps on ``cloud`` (a PointCloud, Open3D cloud, or (points, normals) arrays in W,
+        normals required and unit, pointing out of the objects).
+
+        ``types``: names (or a comma-separated string) of the gripper's grasp types; default
+        the ``grasp.types`` setting, or all. ``task``: "handover", "secure" or None (default
+        ``grasp.task``). ``table``: "auto" (segment it from the cloud and drop its points),
+        None, a table height (m) or a plane (n_x, n_y, n_z, d); default ``grasp.table``.
+        Raises InvalidInputError for a cloud without normals, NaNs, an empty cloud or a bad
+        option; UnknownNameError for an unknown grasp type or task; ResourceLimitError when
+        the voxel grids would exceed ``grasp.max_memory_mib``."""
+        pc = PointCloud.from_any(cloud)
+        if pc.normals is None:
+            raise InvalidInputError("the cloud has no normals; the grasp planner needs outward unit "
+                                    "normals (estimate them with taskgrasp.perception.estimate_normals)")
+        if task == "config":
+            task = self.params.task
+        if task is not None and task not in TASKS:
+            from taskgrasp.errors import UnknownNameError
+
+            raise UnknownNameError(f"unknown task '{task}' (known: {', '.join(TASKS)}, or None)")
+        if isinstance(types, str):
+            types = [t.strip() for t in types.split(",") if t.strip()]
+        names = list(types) if types is not None else list(self.params.types)
+        if not names:
+            names = self.gripper.type_names
+        for n in names:
+            self.gripper.type(n)  # UnknownNameError before any work
+        if table == "config":
+            table = self.params.table
+        objects, used = self._table(pc, table)
+        cp = self._core_params(threads)
+        if used.plane is not None:
+            cp.has_table = True
+            cp.table_plane = np.asarray(used.plane, float)
+            cp.table_tolerance = self.params.table_tolerance
+        result = _core.plan_grasps(objects._core(), self._core_gripper, names, cp)
+
+        n = len(result.grasps)
+        grasps = []
+        for g in result.grasps:
+            secure = int(g.overlaps)
+            handover = 2 * (n - 1) - secure
+            grasps.append(Grasp(
+                type=g.type,
+                T_W_Gf=np.asarray(g.T_W_Gf),
+                T_W_Gp=np.asarray(g.T_W_Gp),
+                correlation=int(g.correlation),
+                rank=float(g.rank),
+                handover_rank=handover,
+                secure_rank=secure,
+                task_rank=None if task is None else (handover if task == "handover" else secure),
+                force_closure=bool(g.force_closure) if g.quality_evaluated else None,
+                epsilon=float(g.epsilon) if g.quality_evaluated else None,
+                contacts=np.asarray(g.contacts),
+                contact_normals=np.asarray(g.contact_normals),
+                angles=tuple(float(a) for a in g.angles),  # type: ignore[arg-type]
+            ))
+        # Best first: task rank, then force closure (in closure, not evaluated, not in closure),
+        # then the correlation per contact (types with more contacts reach higher values), then
+        # the stage-1 rank; the sort is stable, so ties keep the planner's order.
+        per_contact = {n: self.gripper.type(n).contact_count for n in names}
+        closure = {True: 0, None: 1, False: 2}
+        grasps.sort(key=lambda g: (-(g.task_rank or 0), closure[g.force_closure],
+                                   -g.correlation / per_contact[g.type], -g.rank))
+        counts = {name: 0 for name in names}
+        for g in grasps:
+            counts[g.type] += 1
+        stats = _stats_dict(result.stats, names)
+        stats["voxel"] = self.params.voxel
+        stats["bin_deg"] = math.degrees(self.params.bin)
+        return GraspPlan(grasps, counts, stats, task, used)
+
+    def with_params(self, **overrides: Any) -> "GraspPlanner":
+        """This planner with some ``grasp`` parameters changed (names as in defaults.yaml, e.g.
+        ``voxel=0.015, bin_deg=15``); the gripper is kept. (When the planner was built from a
+        GraspConfig object, the overrides apply on top of the configuration file's values.)"""
+        merged = dict(self._raw)
+        for key, value in overrides.items():
+            if key not in merged:
+                raise InvalidInputError(f"unknown grasp parameter '{key}'; known: {sorted(merged)}")
+            merged[key] = value
+        return GraspPlanner(self.gripper, merged, self._config)
