@@ -111,6 +111,7 @@ void bind_grasp(py::module_& m) {
         .def_readwrite("has_table", &PlannerParams::has_table)
         .def_readwrite("table_plane", &PlannerParams::table_plane)
         .def_readwrite("table_tolerance", &PlannerParams::table_tolerance)
+        .def_readwrite("suppress_neighbours", &PlannerParams::suppress_neighbours)
         .def_readwrite("evaluate_quality", &PlannerParams::evaluate_quality)
         .def_readwrite("quality_limit", &PlannerParams::quality_limit)
         .def_readwrite("force_closure", &PlannerParams::force_closure);
@@ -140,6 +141,7 @@ void bind_grasp(py::module_& m) {
         .def_readonly("rejected_missing_contact", &TypeStats::rejected_missing_contact)
         .def_readonly("rejected_normals", &TypeStats::rejected_normals)
         .def_readonly("rejected_table", &TypeStats::rejected_table)
+        .def_readonly("suppressed", &TypeStats::suppressed)
         .def_readonly("grasps", &TypeStats::grasps);
     py::class_<PlanStats>(m, "PlanStats")
         .def_readonly("orientations_searched", &PlanStats::orientations_searched)
@@ -214,7 +216,7 @@ void bind_grasp(py::module_& m) {
               {
                   py::gil_scoped_release nogil;
                   c = b == Backend::Fft ? FftCorrelator(g, k.extent).candidates(k, threshold)
-                                        : SparseCorrelator(g).candidates(k, threshold);
+                                        : SparseCorrelator(g, k.extent).candidates(k, threshold);
               }
               return candidates_to_tuple(c, g);
           },

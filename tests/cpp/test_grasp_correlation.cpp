@@ -87,13 +87,27 @@ TEST(SparseCorrelation, SameCandidatesAsFftOnRandomGrids) {
         const VoxelGrid g = random_grid(rng, dims, 0.15 + 0.02 * trial, 1 + trial % 3);
         const GripperKernel k = random_kernel(rng, 1 + trial % 3, 4 + trial % 5, trial % 7, trial % 2 ? -255 : -2);
         const FftCorrelator fft(g, k.extent);
-        const SparseCorrelator sparse(g);
+        const SparseCorrelator sparse(g, k.extent);
         for (std::int64_t threshold : {1, 2, 3, 5}) {
             const auto a = fft.candidates(k, threshold);
             const auto b = sparse.candidates(k, threshold);
             EXPECT_EQ(a, b) << "trial " << trial << " threshold " << threshold;
             total += a.size();
         }
+        // With contact paths (each positive voxel its own contact) the contact filter applies
+        // alike: the filtered candidates are the unfiltered ones where every path touches.
+        GripperKernel kc = k;
+        for (const auto& kv : k.voxels) {
+            if (kv.value > 0) kc.contact_paths.push_back({kv.offset});
+        }
+        const auto all = fft.candidates(kc, 1);
+        const auto a = fft.candidates(kc, 1, true);
+        EXPECT_EQ(a, sparse.candidates(kc, 1, true)) << "trial " << trial;
+        std::vector<Candidate> expected;
+        for (const auto& c : all) {
+            if (every_contact_touches(g, kc, g.voxel_of_linear(c.voxel))) expected.push_back(c);
+        }
+        EXPECT_EQ(a, expected);
     }
     EXPECT_GT(total, 100u);  // the comparison is not between empty lists
 }
@@ -101,11 +115,31 @@ TEST(SparseCorrelation, SameCandidatesAsFftOnRandomGrids) {
 TEST(SparseCorrelation, NegativeObjectValuesAreRejected) {
     VoxelGrid g(Eigen::Vector3d::Zero(), {2, 2, 2}, 0.01);
     g.at({1, 1, 1}) = -1;
-    EXPECT_THROW(SparseCorrelator{g}, InvalidInput);
+    EXPECT_THROW((SparseCorrelator{g, Eigen::Vector3i(1, 1, 1)}), InvalidInput);
 }
 
 TEST(CorrelationBackend, NamesRoundTripAndUnknownIsTyped) {
     EXPECT_EQ(backend_from_name(backend_name(Backend::Fft)), Backend::Fft);
     EXPECT_EQ(backend_from_name(backend_name(Backend::Sparse)), Backend::Sparse);
     EXPECT_THROW(backend_from_name("gpu"), UnknownName);
+}
+
+TEST(SparseCorrelation, KernelBeyondPaddingIsRejected) {
+    VoxelGrid g(Eigen::Vector3d::Zero(), {4, 4, 4}, 0.01);
+    g.at({1, 1, 1}) = 1;
+    GripperKernel k;
+    k.voxels.push_back({Eigen::Vector3i(0, 0, 3), 1});
+    k.extent = {0, 0, 3};
+    const SparseCorrelator sparse(g, Eigen::Vector3i(2, 2, 2));
+    EXPECT_THROW(sparse.candidates(k, 1), InvalidInput);
+}
+
+TEST(Correlation, ThresholdBelowOneIsRejectedByBoth) {
+    VoxelGrid g(Eigen::Vector3d::Zero(), {3, 3, 3}, 0.01);
+    g.at({1, 1, 1}) = 1;
+    GripperKernel k;
+    k.voxels.push_back({Eigen::Vector3i(1, 0, 0), 1});
+    k.extent = {1, 0, 0};
+    EXPECT_THROW(FftCorrelator(g, k.extent).candidates(k, 0), InvalidInput);
+    EXPECT_THROW(SparseCorrelator(g, k.extent).candidates(k, 0), InvalidInput);
 }

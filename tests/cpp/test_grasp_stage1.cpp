@@ -153,12 +153,13 @@ TEST(GripperKernel, ContactsArePositiveBoxesWinAndPathsCloseInOrder) {
     const double res = 0.01;
     const GripperKernel k = make_kernel(t, Eigen::Matrix3d::Identity(), res);
     ASSERT_EQ(k.contact_paths.size(), 3u);
-    // Finger a closes along +y from y = -5.5 cm to -1.75 cm: voxels -6 (rounded -5.5) .. -2;
-    // -6 is also where its spacing starts, and the contact keeps it.
+    // Finger a closes along +y from y = -5.5 cm to -1.75 cm: the voxels whose centres it spans,
+    // -5 .. -2 (the end at -5.5 is a voxel boundary and does not reach into -6); its spacing
+    // from -7 to -5.5 cm is -7 .. -6.
     const auto& a = k.contact_paths[0];
     ASSERT_FALSE(a.empty());
     for (std::size_t i = 1; i < a.size(); ++i) EXPECT_EQ(a[i].y(), a[i - 1].y() + 1);
-    EXPECT_EQ(a.front().y(), -6);
+    EXPECT_EQ(a.front().y(), -5);
     EXPECT_EQ(a.back().y(), -2);
     int positives = 0, penalties = 0;
     for (const auto& kv : k.voxels) {
@@ -168,7 +169,10 @@ TEST(GripperKernel, ContactsArePositiveBoxesWinAndPathsCloseInOrder) {
             EXPECT_EQ(kv.value, -255);  // finger spacing
         }
         if (kv.offset == Eigen::Vector3i(0, -6, 0)) {
-            EXPECT_EQ(kv.value, 1);  // contact over its own spacing
+            EXPECT_EQ(kv.value, -255);  // the spacing starts where the contact ends
+        }
+        if (kv.offset == Eigen::Vector3i(0, -5, 0)) {
+            EXPECT_EQ(kv.value, 1);
         }
         if (kv.offset == Eigen::Vector3i(0, 0, -12)) {
             EXPECT_EQ(kv.value, -255);  // wrist box
@@ -187,9 +191,20 @@ TEST(GripperKernel, ContactsArePositiveBoxesWinAndPathsCloseInOrder) {
     GraspType boxed = t;
     boxed.constraints.push_back({Eigen::Vector3d(-0.01, -0.035, -0.01), Eigen::Vector3d(0.01, -0.025, 0.01)});
     const GripperKernel kb = make_kernel(boxed, Eigen::Matrix3d::Identity(), res);
-    // The box spans y in [-3.5, -2.5] cm: voxels -4 and -3.
-    ASSERT_EQ(kb.contact_paths[0].size(), k.contact_paths[0].size() - 2);
-    for (const auto& o : kb.contact_paths[0]) EXPECT_TRUE(o.y() != -4 && o.y() != -3) << o.transpose();
+    // The box spans y in [-3.5, -2.5] cm: it fills voxel -3 and only touches -4 and -2.
+    ASSERT_EQ(kb.contact_paths[0].size(), k.contact_paths[0].size() - 1);
+    for (const auto& o : kb.contact_paths[0]) EXPECT_NE(o.y(), -3) << o.transpose();
+    // A rotated 12 x 12 x 10 cm box marks at least its volume (1440 voxels of 1 cm) and at most
+    // the volume of the box grown by half a voxel on every side (13 x 13 x 11), plus the finger's
+    // spacing voxels.
+    const Eigen::Matrix3d Rx = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    GraspType only_box = t;
+    only_box.fingers.resize(1);
+    only_box.has_palm_contact = false;
+    int box_voxels = 0;
+    for (const auto& kv : make_kernel(only_box, Rx, res).voxels) box_voxels += kv.value < 0 ? 1 : 0;
+    EXPECT_GE(box_voxels, 1440);
+    EXPECT_LE(box_voxels, 13 * 13 * 11 + 2);
     EXPECT_THROW(make_kernel(t, Eigen::Matrix3d::Identity(), 0.0), InvalidInput);
     EXPECT_THROW(make_kernel(t, Eigen::Matrix3d::Identity(), res, 1), InvalidInput);
 }

@@ -105,3 +105,24 @@ def box_mesh_files(tmp_path_factory) -> dict[str, Path]:
     files["half"] = folder / "half_mm.obj"
     assert open3d.io.write_triangle_mesh(str(files["half"]), half)
     return files
+
+
+# -- grasp planner (test_grasp_*.py) ---------------------------------------------------------
+# Clouds sampled on the true surfaces (exact outward normals), a few thousand points, so that
+# a full SDH plan takes well under a second.
+
+#: Points per sampled object cloud of the grasp tests.
+GRASP_CLOUD_POINTS = 3000
+
+
+@pytest.fixture(scope="session")
+def box_surface(box_scene) -> tuple[tg.PointCloud, np.ndarray]:
+    """3000 points (seed 1) on the preset box (0.09 x 0.06 x 0.15 m) with true normals, and
+    their element ids."""
+    return box_scene.sample_surface(GRASP_CLOUD_POINTS, seed=1)
+
+
+@pytest.fixture(scope="session")
+def tin_can_surface(tin_can_scene) -> tuple[tg.PointCloud, np.ndarray]:
+    """3000 points (seed 1) on the standing tin can (d 0.105 m, h 0.22 m) with true normals."""
+    return tin_can_scene.sample_surface(GRASP_CLOUD_POINTS, seed=1)

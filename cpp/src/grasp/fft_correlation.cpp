@@ -155,11 +155,16 @@ std::vector<std::int64_t> FftCorrelator::correlate(const GripperKernel& kernel) 
     return out;
 }
 
-std::vector<Candidate> FftCorrelator::candidates(const GripperKernel& kernel, std::int64_t threshold) const {
+std::vector<Candidate> FftCorrelator::candidates(const GripperKernel& kernel, std::int64_t threshold,
+                                                 bool require_contacts) const {
+    if (threshold < 1) throw InvalidInput("candidate threshold must be >= 1 (the number of contacts)");
     const auto values = correlate(kernel);
     std::vector<Candidate> out;
     for (std::size_t i = 0; i < values.size(); ++i) {
-        if (values[i] >= threshold) out.push_back({static_cast<std::int64_t>(i), values[i]});
+        if (values[i] < threshold) continue;
+        const auto li = static_cast<std::int64_t>(i);
+        if (require_contacts && !every_contact_touches(impl_->grid, kernel, impl_->grid.voxel_of_linear(li))) continue;
+        out.push_back({li, values[i]});
     }
     return out;
 }

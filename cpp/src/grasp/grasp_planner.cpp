@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <unordered_set>
 
 #include "taskgrasp/core/error.hpp"
 #include "taskgrasp/core/threads.hpp"
@@ -67,8 +68,9 @@ enum class Verdict { Ok, MissingContact, Normals, Table };
 
 // Stage 2b: each contact touches the first surface voxel along its closing path; the nearest
 // cloud point there must have a normal facing the pad within n_th.
+// `nearest[v]` is the cloud point nearest the centre of surface voxel v (-1 elsewhere).
 Verdict verify(const Eigen::Vector3i& x, const GripperKernel& kernel, const std::vector<ContactVector>& contacts,
-               const Eigen::Matrix3d& R, const VoxelGrid& grid, const perception::NearestNeighbors& nn,
+               const Eigen::Matrix3d& R, const VoxelGrid& grid, const std::vector<int>& nearest,
                const PointCloud& ds, double n_th, Points& pts, Points& nrm, std::vector<int>& ids) {
     const int k = static_cast<int>(contacts.size());
     pts.resize(k, 3);
@@ -79,7 +81,7 @@ Verdict verify(const Eigen::Vector3i& x, const GripperKernel& kernel, const std:
         for (const auto& o : kernel.contact_paths[c]) {
             const Eigen::Vector3i y = x + o;
             if (!grid.contains(y) || grid.at(y) == 0) continue;
-            const int i = nn.nearest(grid.center_of(y));
+            const int i = nearest[static_cast<std::size_t>(grid.linear(y))];
             const Eigen::Vector3d n = ds.normals.row(i).transpose();
             if (n.dot(-(R * contacts[c].normal)) < n_th) return Verdict::Normals;
             pts.row(c) = ds.points.row(i);
@@ -93,6 +95,44 @@ Verdict verify(const Eigen::Vector3i& x, const GripperKernel& kernel, const std:
     return Verdict::Ok;
 }
 
+// Greedy non-maximum suppression over one orientation's grasps (in voxel order): the best
+// correlation first, each kept grasp removing the others in its 3 x 3 x 3 neighbourhood.
+// Returns how many were removed; the survivors keep their voxel order.
+std::size_t suppress_neighbours(const VoxelGrid& grid, const std::vector<std::int64_t>& voxels,
+                                std::vector<Grasp>& grasps, std::vector<std::vector<int>>& ids) {
+    const std::size_t n = grasps.size();
+    std::vector<std::size_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return grasps[a].correlation > grasps[b].correlation; });
+    std::unordered_set<std::int64_t> kept_voxels;
+    std::vector<char> keep(n, 0);
+    for (std::size_t i : order) {
+        const Eigen::Vector3i x = grid.voxel_of_linear(voxels[i]);
+        bool near = false;
+        for (int dz = -1; dz <= 1 && !near; ++dz)
+            for (int dy = -1; dy <= 1 && !near; ++dy)
+                for (int dx = -1; dx <= 1 && !near; ++dx) {
+                    const Eigen::Vector3i y = x + Eigen::Vector3i(dx, dy, dz);
+                    near = grid.contains(y) && kept_voxels.count(grid.linear(y)) > 0;
+                }
+        if (near) continue;
+        keep[i] = 1;
+        kept_voxels.insert(voxels[i]);
+    }
+    std::vector<Grasp> g2;
+    std::vector<std::vector<int>> i2;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!keep[i]) continue;
+        g2.push_back(std::move(grasps[i]));
+        i2.push_back(std::move(ids[i]));
+    }
+    const std::size_t removed = n - g2.size();
+    grasps = std::move(g2);
+    ids = std::move(i2);
+    return removed;
+}
+
 }  // namespace
 
 OrientationSearch default_search(double step) {
@@ -100,20 +140,47 @@ OrientationSearch default_search(double step) {
             angle_range(0.0, 2 * kPi, step)};
 }
 
-void count_overlaps(std::vector<Grasp>& grasps, int threads) {
-    const std::size_t n = grasps.size();
+namespace {
+
+// For every box, how many other boxes overlap it: a sweep along x over the boxes sorted by
+// min.x, so only pairs that overlap in x are tested (each once).
+std::vector<int> overlap_counts(const std::vector<AlignedBox>& boxes) {
+    const std::size_t n = boxes.size();
+    std::vector<std::size_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return boxes[a].min.x() < boxes[b].min.x(); });
     std::vector<int> counts(n, 0);
-#pragma omp parallel for schedule(dynamic, 64) num_threads(resolve_threads(threads))
-    for (std::size_t i = 0; i < n; ++i) {
-        int c = 0;
-        for (std::size_t j = 0; j < n; ++j) {
-            if (i == j) continue;
-            c += grasps[i].tips_W.overlaps(grasps[j].tips_W) ? 1 : 0;
-            c += grasps[i].wrist_W.overlaps(grasps[j].wrist_W) ? 1 : 0;
+    for (std::size_t a = 0; a < n; ++a) {
+        const AlignedBox& bi = boxes[order[a]];
+        for (std::size_t b = a + 1; b < n; ++b) {
+            const AlignedBox& bj = boxes[order[b]];
+            if (bj.min.x() > bi.max.x()) break;
+            if (bi.overlaps(bj)) {
+                ++counts[order[a]];
+                ++counts[order[b]];
+            }
         }
-        counts[i] = c;
     }
-    for (std::size_t i = 0; i < n; ++i) grasps[i].overlaps = counts[i];
+    return counts;
+}
+
+}  // namespace
+
+void count_overlaps(std::vector<Grasp>& grasps, int threads) {
+    std::vector<AlignedBox> tips, wrists;
+    for (const auto& g : grasps) {
+        tips.push_back(g.tips_W);
+        wrists.push_back(g.wrist_W);
+    }
+    std::vector<int> t, w;
+#pragma omp parallel sections num_threads(std::min(2, resolve_threads(threads)))
+    {
+#pragma omp section
+        t = overlap_counts(tips);
+#pragma omp section
+        w = overlap_counts(wrists);
+    }
+    for (std::size_t i = 0; i < grasps.size(); ++i) grasps[i].overlaps = t[i] + w[i];
 }
 
 PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
@@ -208,10 +275,14 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
         backend = sparse_ops < fft_ops ? Backend::Sparse : Backend::Fft;
     }
     st.backend = backend_name(backend);
-    const double grid_bytes = 4.0 * double(grid.voxel_count());
+    // V_o and stage 2b's voxel -> nearest point table (4 bytes a voxel each), plus the backend's
+    // buffers: the object spectrum and per-thread FFT buffers, or the padded copy and per-thread
+    // accumulators.
+    const double grid_bytes = 8.0 * double(grid.voxel_count());
     const double needed = backend == Backend::Fft
                               ? grid_bytes + 8.0 * n_fft + threads * double(FftCorrelator::bytes_per_call(padded))
-                              : grid_bytes * (1.0 + 2.0 * threads);
+                              : grid_bytes + double(SparseCorrelator::bytes_for(dims, extent)) +
+                                    threads * 8.0 * double(grid.voxel_count());
     if (needed > double(params.max_memory_bytes)) {
         throw ResourceLimit("grasp planning at " + std::to_string(res) + " m voxels needs about " + mib(needed) +
                             " for its grids, more than the bound of " + mib(double(params.max_memory_bytes)) +
@@ -223,9 +294,14 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
         st.fft_dims = fft->padded_dims();
         correlator = std::move(fft);
     } else {
-        correlator = std::make_unique<SparseCorrelator>(grid);
+        correlator = std::make_unique<SparseCorrelator>(grid, extent);
     }
     const perception::NearestNeighbors nn(ds.points);
+    // Stage 2b looks up the cloud point at a surface voxel many times: once per voxel here.
+    std::vector<int> nearest(static_cast<std::size_t>(grid.voxel_count()), -1);
+    for (std::size_t i = 0; i < nearest.size(); ++i) {
+        if (grid.values()[i] != 0) nearest[i] = nn.nearest(grid.center_of(grid.voxel_of_linear(std::int64_t(i))));
+    }
 
     // Stages 2a and 2b, orientations in parallel; results kept in orientation order.
     const auto t_corr = Clock::now();
@@ -240,20 +316,21 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
         const int needed_value = type.contact_count();
         std::vector<std::vector<Grasp>> per_match(w.matches.size());
         std::vector<std::vector<std::vector<int>>> per_match_ids(w.matches.size());
-        std::vector<std::array<std::size_t, 4>> counts(w.matches.size(), {0, 0, 0, 0});
+        std::vector<std::array<std::size_t, 5>> counts(w.matches.size(), {0, 0, 0, 0, 0});
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(+ : corr_thread_s, verify_thread_s)
         for (std::size_t m = 0; m < w.matches.size(); ++m) {
             const auto t0 = Clock::now();
             const Eigen::Matrix3d R = w.matches[m].orientation.R_W_g;
             const GripperKernel kernel = make_kernel(type, R, res, params.penalty);
-            const auto cands = correlator->candidates(kernel, needed_value);
+            const auto cands = correlator->candidates(kernel, needed_value, /*require_contacts=*/true);
             const auto t1 = Clock::now();
             counts[m][0] = cands.size();
             Points pts, nrm;
             std::vector<int> ids;
+            std::vector<std::int64_t> voxels;  // of the grasps kept, for the suppression
             for (const auto& c : cands) {
                 const Eigen::Vector3i x = grid.voxel_of_linear(c.voxel);
-                const Verdict v = verify(x, kernel, contacts, R, grid, nn, ds, params.normal_threshold, pts, nrm, ids);
+                const Verdict v = verify(x, kernel, contacts, R, grid, nearest, ds, params.normal_threshold, pts, nrm, ids);
                 if (v == Verdict::MissingContact) {
                     ++counts[m][1];
                     continue;
@@ -283,6 +360,10 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
                 per_match[m].push_back(std::move(g));
                 ids.resize(type.fingers.size());  // force closure uses the fingers only
                 per_match_ids[m].push_back(ids);
+                voxels.push_back(c.voxel);
+            }
+            if (params.suppress_neighbours) {
+                counts[m][4] = suppress_neighbours(grid, voxels, per_match[m], per_match_ids[m]);
             }
             corr_thread_s += std::chrono::duration<double>(t1 - t0).count();
             verify_thread_s += seconds_since(t1);
@@ -292,6 +373,7 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
             ts.rejected_missing_contact += counts[m][1];
             ts.rejected_normals += counts[m][2];
             ts.rejected_table += counts[m][3];
+            ts.suppressed += counts[m][4];
             ts.grasps += per_match[m].size();
             for (auto& g : per_match[m]) result.grasps.push_back(std::move(g));
             for (auto& ids : per_match_ids[m]) finger_ids.push_back(std::move(ids));

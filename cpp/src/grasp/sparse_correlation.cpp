@@ -6,59 +6,126 @@
 
 namespace taskgrasp::grasp {
 
-SparseCorrelator::SparseCorrelator(const VoxelGrid& object) : grid_(object) {
+std::size_t SparseCorrelator::bytes_for(const Eigen::Vector3i& dims, const Eigen::Vector3i& e) {
+    const Eigen::Vector3i p = dims + 2 * e;
+    const std::size_t n = static_cast<std::size_t>(dims.x()) * dims.y() * dims.z();
+    return sizeof(std::int32_t) * static_cast<std::size_t>(p.x() + 1) * p.y() * p.z() + sizeof(std::int64_t) * n;
+}
+
+SparseCorrelator::SparseCorrelator(const VoxelGrid& object, const Eigen::Vector3i& max_extent)
+    : grid_(object), extent_(max_extent) {
+    if ((max_extent.array() < 0).any()) throw InvalidInput("kernel extent must be >= 0 voxels");
+    padded_ = object.dims() + 2 * max_extent;
+    const std::size_t row = static_cast<std::size_t>(padded_.x()) + 1;
+    prefix_.assign(row * padded_.y() * padded_.z(), 0);
     const auto& v = object.values();
+    std::int64_t total = 0;
     for (std::size_t i = 0; i < v.size(); ++i) {
         if (v[i] < 0) throw InvalidInput("the sparse correlation backend needs an object grid >= 0");
-        if (v[i] != 0) nonzero_.push_back(static_cast<std::int64_t>(i));
+        total += v[i];
+        if (v[i] == 0) continue;
+        const Eigen::Vector3i x = object.voxel_of_linear(static_cast<std::int64_t>(i));
+        surface_.push_back({x.x(), x.y(), x.z(), v[i], static_cast<std::int64_t>(i)});
+        const Eigen::Vector3i q = x + extent_;
+        prefix_[(q.y() + static_cast<std::size_t>(padded_.y()) * q.z()) * row + q.x() + 1] = v[i];
+    }
+    // 32-bit prefix sums halve the memory the penalty look-ups walk; a row's sum is at most the
+    // grid's total.
+    if (total > 2147483647LL) throw InvalidInput("object grid values too large for the sparse backend");
+    for (std::size_t r = 0; r < prefix_.size(); r += row) {
+        for (std::size_t x = 1; x < row; ++x) prefix_[r + x] += prefix_[r + x - 1];
     }
 }
 
-std::vector<Candidate> SparseCorrelator::candidates(const GripperKernel& kernel,
-                                                    std::int64_t threshold) const {
+std::vector<Candidate> SparseCorrelator::candidates(const GripperKernel& kernel, std::int64_t threshold,
+                                                    bool require_contacts) const {
+    // Positions no positive voxel reaches are never visited, so a threshold <= 0 (which they
+    // could meet) is not supported.
+    if (threshold < 1) throw InvalidInput("candidate threshold must be >= 1 (the number of contacts)");
+    if ((kernel.extent.array() > extent_.array()).any()) {
+        throw InvalidInput("gripper kernel reaches further than the sparse grid was padded for");
+    }
     const Eigen::Vector3i d = grid_.dims();
     const auto& values = grid_.values();
     // One accumulator per thread, kept all-zero between calls by clearing what was touched, so
     // a call costs what it scatters and not the size of the grid.
+    struct Touched {
+        std::int64_t linear;
+        int x, y, z;
+    };
     thread_local std::vector<std::int64_t> acc;
-    thread_local std::vector<std::int64_t> touched;
+    thread_local std::vector<Touched> touched;
     if (acc.size() < values.size()) acc.assign(values.size(), 0);
     touched.clear();
 
-    std::vector<Eigen::Vector3i> surface;
-    surface.reserve(nonzero_.size());
-    for (std::int64_t i : nonzero_) surface.push_back(grid_.voxel_of_linear(i));
-    std::vector<KernelVoxel> negatives;
+    const int nx = d.x(), ny = d.y(), nz = d.z();
     for (const auto& kv : kernel.voxels) {
-        if (kv.value < 0) {
-            negatives.push_back(kv);
-            continue;
-        }
+        if (kv.value < 0) continue;
         // C(x) gets v * V(s) from every object voxel s = x + o.
-        for (std::size_t j = 0; j < surface.size(); ++j) {
-            const Eigen::Vector3i x = surface[j] - kv.offset;
-            if ((x.array() < 0).any() || (x.array() >= d.array()).any()) continue;
-            const std::int64_t li = grid_.linear(x);
-            if (acc[li] == 0) touched.push_back(li);
-            acc[li] += static_cast<std::int64_t>(kv.value) * values[nonzero_[j]];
+        const int ox = kv.offset.x(), oy = kv.offset.y(), oz = kv.offset.z();
+        const std::int64_t o_lin = grid_.linear(kv.offset);
+        for (const SurfaceVoxel& sv : surface_) {
+            const int x = sv.x - ox, y = sv.y - oy, z = sv.z - oz;
+            if (static_cast<unsigned>(x) >= static_cast<unsigned>(nx) ||
+                static_cast<unsigned>(y) >= static_cast<unsigned>(ny) ||
+                static_cast<unsigned>(z) >= static_cast<unsigned>(nz)) {
+                continue;
+            }
+            const std::int64_t li = sv.linear - o_lin;
+            if (acc[li] == 0) touched.push_back({li, x, y, z});
+            acc[li] += static_cast<std::int64_t>(kv.value) * sv.value;
         }
     }
-    // Nearest penalties first: they are the likeliest to hit the object next to the contacts.
-    std::sort(negatives.begin(), negatives.end(), [](const KernelVoxel& a, const KernelVoxel& b) {
-        return a.offset.squaredNorm() < b.offset.squaredNorm();
-    });
+    // Penalty runs as (start, end) offsets into the prefix sums, nearest the centre first so the
+    // check below usually stops after a few.
+    const std::vector<KernelRun> made = kernel.runs.empty() ? negative_runs(kernel.voxels) : std::vector<KernelRun>{};
+    const std::vector<KernelRun>& runs = kernel.runs.empty() ? made : kernel.runs;
+    const std::int64_t row = padded_.x() + 1, rows_y = padded_.y();
+    // Contact paths as prefix offsets too: one voxel's value is a difference of neighbours.
+    std::vector<std::vector<std::int64_t>> paths;
+    if (require_contacts) {
+        for (const auto& path : kernel.contact_paths) {
+            paths.emplace_back();
+            for (const auto& o : path) paths.back().push_back((o.y() + rows_y * o.z()) * row + o.x());
+        }
+    }
+    auto touches_every_contact = [&](std::int64_t base) {
+        for (const auto& path : paths) {
+            bool hit = false;
+            for (std::int64_t off : path) {
+                const auto i = static_cast<std::size_t>(base + off);
+                if (prefix_[i + 1] != prefix_[i]) {
+                    hit = true;
+                    break;
+                }
+            }
+            if (!hit) return false;
+        }
+        return true;
+    };
+    struct Span {
+        std::int64_t first, last;  // prefix indices: sum = prefix[last] - prefix[first]
+        int value;
+    };
+    std::vector<Span> spans;
+    spans.reserve(runs.size());
+    for (const auto& r : runs) {
+        const std::int64_t start = (r.offset.y() + rows_y * r.offset.z()) * row + r.offset.x();
+        spans.push_back({start, start + r.length, r.value});
+    }
     std::vector<Candidate> out;
-    for (std::int64_t li : touched) {
+    for (const Touched& t : touched) {
+        const std::int64_t li = t.linear;
         std::int64_t value = acc[li];
         acc[li] = 0;
         if (value < threshold) continue;
-        const Eigen::Vector3i x = grid_.voxel_of_linear(li);
-        for (const auto& kv : negatives) {
-            const Eigen::Vector3i y = x + kv.offset;
-            if ((y.array() < 0).any() || (y.array() >= d.array()).any()) continue;
-            const int w = values[grid_.linear(y)];
+        const std::int64_t base = (t.y + extent_.y() + rows_y * (t.z + extent_.z())) * row + t.x + extent_.x();
+        if (require_contacts && !touches_every_contact(base)) continue;
+        for (const auto& sp : spans) {
+            const std::int64_t w = prefix_[static_cast<std::size_t>(base + sp.last)] -
+                                   prefix_[static_cast<std::size_t>(base + sp.first)];
             if (w == 0) continue;
-            value += static_cast<std::int64_t>(kv.value) * w;
+            value += static_cast<std::int64_t>(sp.value) * w;
             if (value < threshold) break;
         }
         if (value >= threshold) out.push_back({li, value});

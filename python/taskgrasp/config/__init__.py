@@ -170,6 +170,13 @@ class PerceptionConfig:
         )
 
 
+def _bool(d: Mapping[str, Any], key: str, where: str) -> bool:
+    value = d[key]
+    if not isinstance(value, bool):
+        raise InvalidInputError(f"{where}.{key} must be true or false, got {value!r}")
+    return value
+
+
 def _angles(value: Any, step: float, where: str) -> tuple[float, ...]:
     """A search axis: [start, stop) in deg at ``step`` rad, or {values: [deg, ...]}; in rad."""
     if isinstance(value, Mapping):
@@ -231,6 +238,7 @@ class GraspConfig:
     max_memory_mib: float
     table: str | float | None
     table_tolerance: float
+    suppress_neighbours: bool
     quality: bool
     quality_limit: int
     friction: float
@@ -242,7 +250,10 @@ class GraspConfig:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "GraspConfig":
         w = "grasp"
-        bin_rad = math.radians(_num(d, "bin_deg", w, positive=True))
+        bin_deg = _num(d, "bin_deg", w, positive=True)
+        if bin_deg > 90 or abs(180 / bin_deg - round(180 / bin_deg)) > 1e-6:
+            raise InvalidInputError(f"grasp.bin_deg must divide 180 and be at most 90 (30, 15, 10, ...), got {bin_deg!r}")
+        bin_rad = math.radians(bin_deg)
         types = d["types"] or []
         if not isinstance(types, list) or not all(isinstance(t, str) for t in types):
             raise InvalidInputError("grasp.types must be a list of grasp-type names")
@@ -269,6 +280,8 @@ class GraspConfig:
         if not isinstance(gripper, str) or not gripper:
             raise InvalidInputError("grasp.gripper must be sdh, parallel or a YAML path")
         s = d["search"]
+        if not isinstance(s, Mapping) or set(s) != {"roll_deg", "pitch_deg", "yaw_deg"}:
+            raise InvalidInputError("grasp.search must give roll_deg, pitch_deg and yaw_deg")
         return cls(
             gripper=gripper,
             types=tuple(types),
@@ -286,6 +299,7 @@ class GraspConfig:
             max_memory_mib=_num(d, "max_memory_mib", w, positive=True),
             table=table,
             table_tolerance=_num(d, "table_tolerance", w),
+            suppress_neighbours=_bool(d, "suppress_neighbours", w),
             quality=quality,
             quality_limit=_int(d, "quality_limit", w, 0),
             friction=_num(d, "friction", w),

@@ -73,6 +73,7 @@ grasp:                        # grasp planner (thesis chapter 4, table 4.1; appe
   max_memory_mib: 1024        # bound on the grids and FFT buffers
   table: auto                 # auto (segment it from the cloud), none, or a table height in m
   table_tolerance: 0.0        # how far a gripper box corner may dip below the table, m
+  suppress_neighbours: true   # one grasp per orientation and 3x3x3 voxels (the best correlation)
   quality: true               # force closure and epsilon (appendix A)
   quality_limit: 200          # at most this many distinct contact sets, best first (0: all)
   friction: 0.8               # mu of the friction cones (appendix A)

@@ -19,7 +19,7 @@ import numpy as np
 
 from taskgrasp import _core
 from taskgrasp.cloud import PointCloud
-from taskgrasp.config import Config, GraspConfig, default_config
+from taskgrasp.config import Config, GraspConfig, _merge, default_config
 from taskgrasp.errors import InvalidInputError, TaskgraspError
 from taskgrasp.grasp.gripper import GripperModel
 
@@ -185,6 +185,7 @@ def _stats_dict(st: Any, types: Sequence[str]) -> dict[str, Any]:
                 "rejected_missing_contact": int(t.rejected_missing_contact),
                 "rejected_normals": int(t.rejected_normals),
                 "rejected_table": int(t.rejected_table),
+                "suppressed_neighbours": int(t.suppressed),
                 "grasps": int(t.grasps),
             }
             for t in st.types
@@ -211,10 +212,8 @@ class GraspPlanner:
         elif isinstance(params, GraspConfig):
             self.params = params
         elif isinstance(params, Mapping):
-            for key, value in params.items():
-                if key not in self._raw:
-                    raise InvalidInputError(f"unknown grasp parameter '{key}'; known: {sorted(self._raw)}")
-                self._raw[key] = value
+            # Nested sections (search) merge key by key, as a config file's do.
+            self._raw = _merge(self._raw, params, "grasp.")
             self.params = GraspConfig.from_dict(self._raw)
         else:
             raise InvalidInputError("params must be a GraspConfig, a mapping or None")
@@ -242,6 +241,7 @@ class GraspPlanner:
         cp.penalty = p.penalty
         cp.max_memory_bytes = int(p.max_memory_mib * 1024 * 1024)
         cp.threads = self._config.threads if threads is None else int(threads)
+        cp.suppress_neighbours = p.suppress_neighbours
         cp.evaluate_quality = p.quality
         cp.quality_limit = p.quality_limit
         fc = _core.ForceClosureParams()
@@ -380,9 +380,4 @@ class GraspPlanner:
         """This planner with some ``grasp`` parameters changed (names as in defaults.yaml, e.g.
         ``voxel=0.015, bin_deg=15``); the gripper is kept. (When the planner was built from a
         GraspConfig object, the overrides apply on top of the configuration file's values.)"""
-        merged = dict(self._raw)
-        for key, value in overrides.items():
-            if key not in merged:
-                raise InvalidInputError(f"unknown grasp parameter '{key}'; known: {sorted(merged)}")
-            merged[key] = value
-        return GraspPlanner(self.gripper, merged, self._config)
+        return GraspPlanner(self.gripper, _merge(self._raw, overrides, "grasp."), self._config)

@@ -25,14 +25,21 @@ std::string backend_name(Backend b);
 /// "fft" or "sparse"; throws UnknownName otherwise.
 Backend backend_from_name(const std::string& name);
 
+/// Whether every contact path of `kernel` placed at voxel x crosses a non-zero voxel of `object`
+/// (a necessary condition of stage 2b, where each contact must touch the surface).
+bool every_contact_touches(const VoxelGrid& object, const GripperKernel& kernel, const Eigen::Vector3i& x);
+
 /// Correlation against one object grid; `candidates` may be called from several threads at once.
 class Correlator {
    public:
     virtual ~Correlator() = default;
-    /// Candidates sorted by voxel index. Throws InvalidInput when the kernel reaches further than
-    /// the extent the correlator was built for.
-    virtual std::vector<Candidate> candidates(const GripperKernel& kernel,
-                                              std::int64_t threshold) const = 0;
+    /// Candidates sorted by voxel index. With `require_contacts`, only positions where
+    /// every_contact_touches holds (both backends apply it the same way; the planner uses it so
+    /// that the sparse backend skips the penalty check of positions stage 2b would drop). Throws
+    /// InvalidInput for a threshold < 1 or a kernel that reaches further than the extent the
+    /// correlator was built for.
+    virtual std::vector<Candidate> candidates(const GripperKernel& kernel, std::int64_t threshold,
+                                              bool require_contacts = false) const = 0;
     virtual Backend backend() const = 0;
 };
 
@@ -46,7 +53,8 @@ class FftCorrelator final : public Correlator {
    public:
     FftCorrelator(const VoxelGrid& object, const Eigen::Vector3i& max_extent);
     ~FftCorrelator() override;
-    std::vector<Candidate> candidates(const GripperKernel& kernel, std::int64_t threshold) const override;
+    std::vector<Candidate> candidates(const GripperKernel& kernel, std::int64_t threshold,
+                                      bool require_contacts = false) const override;
     Backend backend() const override { return Backend::Fft; }
     /// C(x) at every voxel of V_o (x fastest), for tests and figures.
     std::vector<std::int64_t> correlate(const GripperKernel& kernel) const;
@@ -64,17 +72,29 @@ class FftCorrelator final : public Correlator {
 /// Sparse backend: scatters every positive kernel voxel over every non-zero object voxel into an
 /// accumulator, then checks the negative voxels only at positions that reached the threshold,
 /// nearest first, stopping as soon as the value falls below it (negatives can only lower it).
-/// Exact for object grids with non-negative values (throws InvalidInput otherwise).
+/// Exact for object grids with non-negative values (throws InvalidInput otherwise). The object
+/// is copied into a grid padded by `max_extent` on every side as prefix sums along x, so a run of
+/// penalty voxels costs one difference and no bounds checks.
 class SparseCorrelator final : public Correlator {
    public:
-    explicit SparseCorrelator(const VoxelGrid& object);
-    std::vector<Candidate> candidates(const GripperKernel& kernel, std::int64_t threshold) const override;
+    SparseCorrelator(const VoxelGrid& object, const Eigen::Vector3i& max_extent);
+    std::vector<Candidate> candidates(const GripperKernel& kernel, std::int64_t threshold,
+                                      bool require_contacts = false) const override;
     Backend backend() const override { return Backend::Sparse; }
-    std::size_t nonzero_count() const { return nonzero_.size(); }
+    std::size_t nonzero_count() const { return surface_.size(); }
+    /// Bytes of the padded copy and of one thread's accumulator.
+    static std::size_t bytes_for(const Eigen::Vector3i& dims, const Eigen::Vector3i& max_extent);
 
    private:
     const VoxelGrid& grid_;
-    std::vector<std::int64_t> nonzero_;
+    Eigen::Vector3i extent_, padded_;
+    struct SurfaceVoxel {
+        int x, y, z, value;
+        std::int64_t linear;
+    };
+    std::vector<SurfaceVoxel> surface_;       ///< the non-zero voxels of grid_
+    /// Per row (y, z) of the padded grid, px + 1 exclusive prefix sums along x.
+    std::vector<std::int32_t> prefix_;
 };
 
 }  // namespace taskgrasp::grasp

@@ -37,6 +37,10 @@ struct PlannerParams {
     bool has_table = false;            ///< drop grasps whose boxes pass below `table_plane`
     Eigen::Vector4d table_plane = Eigen::Vector4d(0, 0, 1, 0);  ///< n.p + d = 0, n up
     double table_tolerance = 0.0;      ///< how far (m) a box corner may dip below the plane
+    /// Keep one grasp per orientation and 3 x 3 x 3 voxels (greedily the highest correlation,
+    /// ties to the lower voxel index): grasps one voxel apart are the same grasp at the grid's
+    /// resolution, and counting each would flood the task ranking with copies.
+    bool suppress_neighbours = true;
     bool evaluate_quality = true;      ///< run the force-closure test
     /// The test costs milliseconds per grasp (a 6-D convex hull), so it runs on at most this
     /// many distinct finger-contact sets, those of the grasps with the highest correlation per
@@ -74,6 +78,7 @@ struct TypeStats {
     std::size_t rejected_missing_contact = 0;  ///< a contact segment crosses no surface voxel
     std::size_t rejected_normals = 0;    ///< a contact normal disagrees beyond n_th
     std::size_t rejected_table = 0;      ///< a box corner below the table plane
+    std::size_t suppressed = 0;          ///< verified but within a voxel of a better one
     std::size_t grasps = 0;
 };
 

@@ -58,21 +58,37 @@ struct KernelVoxel {
     int value;
 };
 
+/// `length` negative voxels of one value in a row along x, starting at `offset`.
+struct KernelRun {
+    Eigen::Vector3i offset;
+    int length;
+    int value;
+};
+
+/// The negative voxels of `voxels` merged into runs along x, the runs nearest the grasp centre
+/// first (the sparse backend sums a run with one prefix-sum difference instead of voxel by voxel).
+std::vector<KernelRun> negative_runs(const std::vector<KernelVoxel>& voxels);
+
 /// The gripper grid V_g of one grasp type at one orientation: voxel offsets (in voxels of W's
 /// axes) from the voxel of the grasp centre. Positive voxels are the contact vectors (value 1),
 /// negative ones the spacing segments and constraint boxes (value `penalty`). Where samples share
 /// a voxel, constraint boxes win over contacts and contacts over spacing segments.
 struct GripperKernel {
-    std::vector<KernelVoxel> voxels;  ///< sorted by offset (z, y, x), unique
+    /// Unique offsets: the positives, then the negatives run by run.
+    std::vector<KernelVoxel> voxels;
     /// Per contact (fingers, then palm), its positive voxels in the order the contact closes.
     std::vector<std::vector<Eigen::Vector3i>> contact_paths;
+    /// The negatives of `voxels` as runs (negative_runs); may be left empty by hand-made kernels.
+    std::vector<KernelRun> runs;
     Eigen::Vector3i extent = Eigen::Vector3i::Zero();  ///< max |offset| on each axis
     int positive_count = 0, negative_count = 0;
 };
 
 /// Rasterises `type` rotated by R_W_g at `resolution` (m): the contact and spacing segments are
-/// sampled every resolution/4 and the constraint boxes on a lattice of resolution/2, and each
-/// sample marks the voxel that contains it (thesis: the model is a point cloud put into V_g).
+/// sampled at the midpoints of pieces of at most resolution/4 (never at their ends, which may sit
+/// on voxel boundaries) and each sample marks the voxel that contains it (thesis: the
+/// model is a point cloud put into V_g); a constraint box marks every voxel whose centre lies in
+/// the box grown by half a voxel along the box's axes.
 /// Throws InvalidInput for resolution <= 0 or penalty >= 0.
 GripperKernel make_kernel(const GraspType& type, const Eigen::Matrix3d& R_W_g, double resolution,
                           int penalty = -255);

@@ -1,0 +1,220 @@
+"""Grasp-planner benchmark at the thesis settings (4.8.1, figure 4.11).
+
+The complete tin can + drill model (``tin_can_drill`` scene, ~30k points sampled on the true
+surfaces, as the thesis's 30,438-point model) in the thesis's 50 x 60 x 30 cm object box:
+
+1. stage times for the three SDH types at bin/step pi/6 and pi/12, both correlation backends,
+   1 and 2 threads (median of the repetitions), and whether both backends gave identical grasps;
+2. time of one correlation against the total number of voxels for V_res 0.25 - 3.0 cm, both
+   backends (figure 4.11).
+
+Stage times come from the planner's own clock (C++ steady_clock), so Python adds nothing.
+Writes benchmarks/results/bench_grasp.json, docs/grasp_benchmarks.md and two PNG charts.
+Reports; never asserts a timing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+import taskgrasp as tg
+
+ROOT = Path(__file__).resolve().parent.parent
+SEARCH_STAGES = ("stage1_histograms", "stage2a_correlation", "stage2b_verification")
+
+
+def model_cloud(points: int) -> tuple[tg.PointCloud, float, list[float]]:
+    scene = tg.Scene.preset("tin_can_drill")
+    cloud, _ = scene.sample_surface(points, seed=0)
+    lo, hi = cloud.points.min(axis=0), cloud.points.max(axis=0)
+    return cloud, scene.table_height, [float(v) for v in (lo + hi) / 2]
+
+
+def planner(center: list[float], **overrides) -> tg.GraspPlanner:
+    params = {"object_box": [0.5, 0.6, 0.3], "box_center": center, "max_memory_mib": 12000}
+    params.update(overrides)
+    return tg.GraspPlanner("sdh", params)
+
+
+def signature(plan: tg.GraspPlan) -> list[tuple]:
+    return sorted((g.type, tuple(np.round(g.T_W_Gf, 9).ravel()), g.correlation) for g in plan.grasps)
+
+
+def stage_runs(cloud, table, center, reps: int) -> list[dict]:
+    rows = []
+    combos = [(bin_deg, backend, threads) for bin_deg in (30, 15) for backend in ("sparse", "fft")
+              for threads in (1, 2)]
+    reference: dict[int, list] = {}
+    for bin_deg, backend, threads in tqdm(combos, desc="stage timings", unit="config"):
+        p = planner(center, bin_deg=bin_deg, backend=backend, quality=False)
+        timings = []
+        for _ in range(reps):
+            plan = p.plan(cloud, table=table, threads=threads)
+            timings.append(plan.stats["timing_s"])
+        med = {k: statistics.median(t[k] for t in timings) for k in timings[0]}
+        med["search"] = statistics.median(sum(t[k] for k in SEARCH_STAGES) for t in timings)
+        sig = signature(plan)
+        identical = reference.setdefault(bin_deg, sig) == sig
+        rows.append({
+            "bin_deg": bin_deg, "backend": backend, "threads": threads, "timing_s": med,
+            "orientations_searched": plan.stats["orientations_searched"],
+            "orientations_kept": plan.stats["orientations_kept"],
+            "correlations": plan.stats["correlations"], "grasps": dict(plan.counts),
+            "identical_to_first_backend": identical,
+            "grid_dims": plan.stats["grid_dims"], "fft_dims": plan.stats["fft_dims"],
+        })
+    return rows
+
+
+def voxel_runs(cloud, table, center, reps: int) -> list[dict]:
+    rows = []
+    # One orientation per type keeps the run short; the time per correlation is what figure 4.11 shows.
+    search = {"roll_deg": {"values": [0]}, "pitch_deg": {"values": [0]}, "yaw_deg": [0, 360]}
+    resolutions = [0.0025, 0.005, 0.0075, 0.01, 0.015, 0.02, 0.025, 0.03]
+    for res in tqdm(resolutions, desc="voxel sizes", unit="size"):
+        for backend in ("fft", "sparse"):
+            p = planner(center, voxel=res, backend=backend, search=search, quality=False)
+            per_corr = []
+            for _ in range(reps):
+                plan = p.plan(cloud, types=["lateral"], table=table, threads=1)
+                n = max(1, plan.stats["correlations"])
+                per_corr.append(plan.stats["timing_s"]["stage2a_correlation"] / n)
+            dims = plan.stats["grid_dims"]
+            rows.append({"voxel_m": res, "backend": backend, "voxels": int(np.prod(dims)),
+                         "fft_voxels": int(np.prod(plan.stats["fft_dims"])) if backend == "fft" else None,
+                         "surface_voxels": plan.stats["surface_voxels"],
+                         "correlations": plan.stats["correlations"],
+                         "s_per_correlation": statistics.median(per_corr)})
+    return rows
+
+
+def write_doc(result: dict, doc: Path, img_dir: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    lines = [
+        "# Grasp planner benchmarks",
+        "",
+        f"Measured {result['date']} on {result['machine']}, median of {result['repetitions']} runs. "
+        "Regenerate with `make bench` (or `python benchmarks/bench_grasp.py`); raw JSON in "
+        "`benchmarks/results/bench_grasp.json`.",
+        "",
+        f"Model: `tin_can_drill`, {result['points']} points sampled on the true surfaces (the "
+        "thesis's complete model had 30,438), object box V_o 50 x 60 x 30 cm, V_res 1 cm, the three "
+        "SDH types, table 4.1's search, force closure off (it is timed separately below). "
+        "*search* = stage 1 + stage 2a + stage 2b, the part the targets (pi/6 < 0.2 s, pi/12 < 1 s) refer to.",
+        "",
+        "| step | backend | threads | orientations searched / kept | stage 1 s | stage 2a s | stage 2b s | search s | L / T / P | same grasps as sparse |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in result["stages"]:
+        t = r["timing_s"]
+        g = r["grasps"]
+        lines.append(
+            f"| pi/{180 // r['bin_deg']} | {r['backend']} | {r['threads']} | {r['orientations_searched']} / "
+            f"{r['orientations_kept']} | {t['stage1_histograms']:.4f} | {t['stage2a_correlation']:.4f} | "
+            f"{t['stage2b_verification']:.4f} | **{t['search']:.3f}** | {g.get('lateral', 0)} / "
+            f"{g.get('tripodal', 0)} / {g.get('power', 0)} | {'yes' if r['identical_to_first_backend'] else 'NO'} |")
+    q = result["quality"]
+    lines += [
+        "",
+        f"Force closure (appendix A, {q['cone_edges']}-edge cones, {q['patch_points']}-point patches) on the "
+        f"{q['evaluated']} best distinct contact sets of the pi/6 run: {q['seconds']:.3f} s on 2 threads "
+        f"({1000 * q['seconds'] / max(1, q['evaluated']):.1f} ms a set).",
+        "",
+        "## Correlation time against grid size (figure 4.11)",
+        "",
+        "| V_res cm | voxels of V_o | FFT voxels (padded) | surface voxels | FFT ms / correlation | sparse ms / correlation |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    by_res: dict[float, dict] = {}
+    for r in result["voxels"]:
+        by_res.setdefault(r["voxel_m"], {})[r["backend"]] = r
+    for res, d in sorted(by_res.items()):
+        f, s = d["fft"], d["sparse"]
+        lines.append(f"| {100 * res:g} | {f['voxels']:,} | {f['fft_voxels']:,} | {f['surface_voxels']:,} | "
+                     f"{1000 * f['s_per_correlation']:.2f} | {1000 * s['s_per_correlation']:.3f} |")
+    lines += [
+        "",
+        "![stage times](img/grasp_stage_times.png)",
+        "",
+        "![correlation time against voxels](img/grasp_fft_voxels.png)",
+        "",
+        "The FFT's time grows with the padded grid (roughly N log N, slope ~1 on the log-log plot, as",
+        "the thesis found); the sparse backend's grows with the surface voxels times the contact voxels,",
+        "which is why it wins on thin surface grids. `backend: auto` picks by an operation count",
+        "calibrated on these numbers (docs/decisions.md).",
+        "",
+    ]
+    doc.write_text("\n".join(lines))
+
+    img_dir.mkdir(parents=True, exist_ok=True)
+    fig, ax = plt.subplots(figsize=(8, 3.8), dpi=110)
+    labels = [f"pi/{180 // r['bin_deg']} {r['backend']} {r['threads']}t" for r in result["stages"]]
+    left = np.zeros(len(labels))
+    for stage, color in zip(SEARCH_STAGES, ("#1f77b4", "#ff7f0e", "#2ca02c")):
+        vals = np.array([r["timing_s"][stage] for r in result["stages"]])
+        ax.barh(labels, vals, left=left, color=color, label=stage)
+        left += vals
+    ax.set_xscale("log")
+    ax.set_xlabel("seconds (log)")
+    ax.set_title("grasp search, tin can + drill, V_res 1 cm")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(img_dir / "grasp_stage_times.png")
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
+    for backend, color in (("fft", "#d62728"), ("sparse", "#1f77b4")):
+        rows = sorted((r for r in result["voxels"] if r["backend"] == backend), key=lambda r: r["voxels"])
+        ax.loglog([r["voxels"] for r in rows], [1000 * r["s_per_correlation"] for r in rows], "o-",
+                  color=color, label=backend)
+    ax.set_xlabel("voxels in V_o")
+    ax.set_ylabel("ms per correlation")
+    ax.set_title("correlation time vs grid size (fig. 4.11)")
+    ax.legend()
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(img_dir / "grasp_fft_voxels.png")
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--repetitions", type=int, default=3)
+    parser.add_argument("--points", type=int, default=30000)
+    parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "bench_grasp.json")
+    args = parser.parse_args()
+    cloud, table, center = model_cloud(args.points)
+    result = {
+        "date": f"{datetime.now(timezone.utc):%Y-%m-%d}",
+        "machine": f"{platform.machine()}, {__import__('os').cpu_count()} CPUs",
+        "repetitions": args.repetitions,
+        "points": len(cloud),
+        "stages": stage_runs(cloud, table, center, args.repetitions),
+        "voxels": voxel_runs(cloud, table, center, args.repetitions),
+    }
+    p = planner(center)
+    plan = p.plan(cloud, table=table, threads=2)
+    result["quality"] = {"seconds": plan.stats["timing_s"]["force_closure"],
+                         "evaluated": plan.stats["force_closure_evaluations"],
+                         "contact_sets": plan.stats["contact_sets"],
+                         "cone_edges": p.params.cone_edges, "patch_points": p.params.patch_points}
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(result, indent=1))
+    write_doc(result, ROOT / "docs" / "grasp_benchmarks.md", ROOT / "docs" / "img")
+    print(f"wrote {args.out} and docs/grasp_benchmarks.md")
+
+
+if __name__ == "__main__":
+    main()
