@@ -43,12 +43,15 @@ test-python:
 	$(PY) -m pytest tests/python
 
 demo: build
-	$(VENV)/bin/taskgrasp scan --scene tin_can --seed 0 --out $(OUT)/demo/tin_can_scan.ply \
-	  --png $(OUT)/demo/tin_can_scan.png
-	@echo "demo: cloud in $(OUT)/demo/tin_can_scan.ply, picture in $(OUT)/demo/tin_can_scan.png"
+	$(VENV)/bin/taskgrasp scan --scene tin_can --seed 0 --views 4 --crop \
+	  --out $(OUT)/demo/tin_can_scan.ply --png $(OUT)/demo/tin_can_scan.png
+	$(VENV)/bin/taskgrasp plan $(OUT)/demo/tin_can_scan.ply --task handover \
+	  --out $(OUT)/demo/tin_can_grasps.json --png $(OUT)/demo/tin_can_grasps.png
+	@echo "demo: model $(OUT)/demo/tin_can_scan.ply ($(OUT)/demo/tin_can_scan.png), grasps $(OUT)/demo/tin_can_grasps.json ($(OUT)/demo/tin_can_grasps.png)"
 
 bench: build
 	$(PY) benchmarks/run_benchmarks.py --build-dir $(BUILD_DIR) --out benchmarks/results
+	$(PY) benchmarks/bench_grasp.py --out benchmarks/results/bench_grasp.json
 
 clean:
 	rm -rf build $(OUT)

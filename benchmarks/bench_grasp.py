@@ -114,7 +114,7 @@ def write_doc(result: dict, doc: Path, img_dir: Path) -> None:
         "SDH types, table 4.1's search, force closure off (it is timed separately below). "
         "*search* = stage 1 + stage 2a + stage 2b, the part the targets (pi/6 < 0.2 s, pi/12 < 1 s) refer to.",
         "",
-        "| step | backend | threads | orientations searched / kept | stage 1 s | stage 2a s | stage 2b s | search s | L / T / P | same grasps as sparse |",
+        "| step | backend | threads | orientations per type / kept (3 types) | stage 1 s | stage 2a s | stage 2b s | search s | L / T / P | same grasps as sparse |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in result["stages"]:
@@ -152,8 +152,8 @@ def write_doc(result: dict, doc: Path, img_dir: Path) -> None:
         "",
         "The FFT's time grows with the padded grid (roughly N log N, slope ~1 on the log-log plot, as",
         "the thesis found); the sparse backend's grows with the surface voxels times the contact voxels,",
-        "which is why it wins on thin surface grids. `backend: auto` picks by an operation count",
-        "calibrated on these numbers (docs/decisions.md).",
+        "which is why it wins on thin surface grids. `backend: auto` picks by an estimated time per",
+        "correlation calibrated on these numbers (docs/grasp.md).",
         "",
     ]
     doc.write_text("\n".join(lines))

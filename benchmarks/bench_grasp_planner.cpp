@@ -87,8 +87,6 @@ void BM_GraspSearch(benchmark::State& state) {
     }
     state.counters["grasps"] = static_cast<double>(grasps);
     state.counters["correlations"] = static_cast<double>(correlations);
-    state.counters["correlations_per_s"] =
-        benchmark::Counter(static_cast<double>(correlations), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 }  // namespace

@@ -99,6 +99,7 @@ void bind_grasp(py::module_& m) {
         .def(py::init<>())
         .def_readwrite("resolution", &PlannerParams::resolution)
         .def_readwrite("bin_rad", &PlannerParams::bin_rad)
+        .def_readwrite("bin_tolerance", &PlannerParams::bin_tolerance)
         .def_readwrite("search", &PlannerParams::search)
         .def_readwrite("normal_threshold", &PlannerParams::normal_threshold)
         .def_readwrite("box_center", &PlannerParams::box_center)
@@ -193,9 +194,10 @@ void bind_grasp(py::module_& m) {
           },
           py::arg("normals"), py::arg("bin_rad"), "Returns (bin per normal, bins, rows, azimuth bins).");
     m.def("match_orientations",
-          [](const Points& normals, const GraspType& type, double bin_rad, const OrientationSearch& s) {
+          [](const Points& normals, const GraspType& type, double bin_rad, const OrientationSearch& s,
+             double tolerance) {
               type.validate();
-              NormalHistogram h(bin_rad);
+              NormalHistogram h(bin_rad, tolerance);
               h.add_all(normals);
               std::vector<py::tuple> out;
               for (const auto& mo : match_orientations(h, type, distinct_orientations(s))) {
@@ -204,7 +206,7 @@ void bind_grasp(py::module_& m) {
               return out;
           },
           py::arg("normals"), py::arg("type"), py::arg("bin_rad"), py::arg("search"),
-          "Stage 1: [(roll, pitch, yaw, rank)] of the orientations that match.");
+          py::arg("tolerance") = 0.0, "Stage 1: [(roll, pitch, yaw, rank)] of the orientations that match.");
     m.def("correlation_candidates",
           [](const py::array_t<int, py::array::c_style | py::array::forcecast>& grid,
              const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& offsets, const Eigen::VectorXi& values,

@@ -38,34 +38,62 @@ def _cmd_scenes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _in_region(scene, points: np.ndarray) -> np.ndarray:
+    """Indices of the points inside the scene's object region O."""
+    T_region, size = scene.object_region
+    rel = (points - T_region[:3, 3]) @ T_region[:3, :3]
+    return np.flatnonzero(np.all(np.abs(rel) <= np.asarray(size) / 2, axis=1))
+
+
 def _cmd_scan(args: argparse.Namespace) -> int:
+    from taskgrasp.cloud import PointCloud
     from taskgrasp.sim import Scene
 
     config = load_config(args.config)
     scene = Scene.load(args.scene, config)
     view = args.view or config.scan_view
-    scan = scene.scan(view=view, seed=args.seed)
-    if len(scan) == 0:
-        raise _core.InvalidInputError(f"the scan from view {view} saw nothing; choose another view")
-    est = scan.estimate_normals()
-    est.cloud.write(args.out)
+    if args.views < 1:
+        raise _core.InvalidInputError(f"--views must be >= 1, got {args.views}")
     element_kind = {e.id: e.kind for e in scene.elements}
-    kinds = [element_kind[i] for i in scan.element_ids]
-    on_objects = sum(k == "object" for k in kinds)
-    st = scan.stats
-    print(f"scan {scene.name} view az={view[0]:g} el={view[1]:g} d={view[2]:g} m seed={args.seed}: "
-          f"{st['rays']} rays, {st['returns']} returns ({on_objects} on objects), "
-          f"{st['no_hit']} no hit, {st['grazing']} grazing, {st['out_of_range']} out of range, "
-          f"{est.dropped} without normal; {len(est.cloud)} points with normals -> {args.out} "
-          f"({scan.duration_s:.1f} s sweep)")
+    clouds, kinds, sensors, lines = [], [], [], []
+    for k in range(args.views):
+        # Further views step 45 deg around the object (thesis 4.8.1, experiment 4), each with
+        # its own noise seed; the sensor poses are exact, so the views merge without registration.
+        v = (view[0] + 45.0 * k, view[1], view[2])
+        scan = scene.scan(view=v, seed=args.seed + k)
+        if len(scan) == 0:
+            raise _core.InvalidInputError(f"the scan from view {v} saw nothing; choose another view")
+        est = scan.estimate_normals()
+        scan_kinds = [element_kind[i] for i in scan.element_ids]
+        cloud = est.cloud
+        kept_kinds = [scan_kinds[i] for i in est.kept_indices]
+        if args.crop:
+            inside = _in_region(scene, cloud.points)
+            cloud = cloud.select(inside)
+            kept_kinds = [kept_kinds[i] for i in inside]
+        clouds.append(cloud)
+        kinds += kept_kinds
+        sensors.append(scan.sensor_poses[len(scan.sensor_poses) // 2, :3, 3])
+        st = scan.stats
+        lines.append(f"scan {scene.name} view az={v[0]:g} el={v[1]:g} d={v[2]:g} m seed={args.seed + k}: "
+                     f"{st['rays']} rays, {st['returns']} returns "
+                     f"({sum(x == 'object' for x in scan_kinds)} on objects), {st['no_hit']} no hit, "
+                     f"{st['grazing']} grazing, {st['out_of_range']} out of range, {est.dropped} without "
+                     f"normal; {len(cloud)} points with normals -> {args.out} ({scan.duration_s:.1f} s sweep)")
+    merged = PointCloud(np.vstack([c.points for c in clouds]), np.vstack([c.normals for c in clouds]))
+    if len(merged) == 0:
+        raise _core.InvalidInputError("no point of the scan lies in the object region; choose another view")
+    merged.write(args.out)
+    print("\n".join(lines))
+    if args.views > 1:
+        print(f"scan {scene.name}: {args.views} views merged, {len(merged)} points with normals"
+              f"{' in the object region' if args.crop else ''} -> {args.out}")
     if args.png:
         from taskgrasp.viz import plot_scan_png
 
         T_region, size = scene.object_region
-        idx = est.kept_indices
-        plot_scan_png(args.png, est.cloud.points, [kinds[i] for i in idx], T_region[:3, 3], size,
-                      scan.sensor_poses[len(scan.sensor_poses) // 2, :3, 3], scene.name,
-                      normals_W=est.cloud.normals)
+        plot_scan_png(args.png, merged.points, kinds, T_region[:3, 3], size, np.array(sensors), scene.name,
+                      normals_W=merged.normals)
         print(f"picture -> {args.png}")
     return 0
 
@@ -139,6 +167,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="noise seed (same seed, same scan)")
     p.add_argument("--view", type=_parse_view, default=None, metavar="AZ_DEG,EL_DEG,DIST_M",
                    help="viewpoint around the object region (default: scan.view of the config)")
+    p.add_argument("--views", type=int, default=1, metavar="N",
+                   help="merge N sweeps, the view's azimuth stepping 45 deg each (exact poses)")
+    p.add_argument("--crop", action="store_true",
+                   help="write only the points in the object region O (objects and the table top around them)")
     p.add_argument("--out", required=True, type=Path, help="output .ply or .pcd (world frame, normals)")
     p.add_argument("--png", type=Path, default=None, help="also write a picture of the cloud")
     p.set_defaults(func=_cmd_scan)

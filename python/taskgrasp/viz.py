@@ -41,7 +41,7 @@ def plot_scan_png(path: str | Path, points_W: np.ndarray, kinds: Sequence[str],
         sel = idx[kinds_arr[idx] == kind]
         if len(sel):
             ax.scatter(*points_W[sel].T, s=0.3, c=color, label=f"{kind} ({np.sum(kinds_arr == kind)})")
-    ax.scatter(*sensor_W.reshape(1, 3).T, s=4, c="k", marker="^", label="sensor")
+    ax.scatter(*np.asarray(sensor_W).reshape(-1, 3).T, s=4, c="k", marker="^", label="sensor")
     ax.set_title(f"{title}: whole scan")
     ax.set_xlabel("x_W [m]")
     ax.set_ylabel("y_W [m]")
@@ -87,10 +87,19 @@ def plot_grasps_png(path: str | Path, points_W: np.ndarray, grasps: Sequence, ti
     types = list(dict.fromkeys(g.type for g in grasps))
     colors = {t: GRASP_COLORS.get(t, _FALLBACK[i % len(_FALLBACK)]) for i, t in enumerate(types)}
     shown = list(grasps)[:max_arrows]
+    # Focus on the grasps: the points within 5 cm of the arrows' bounds (a cropped scan also
+    # holds the table top around the objects).
+    focus = points_W
+    if shown:
+        ends = np.array([g.T_W_Gf[:3, 3] for g in shown])
+        starts = np.array([g.T_W_Gf[:3, 3] - arrow_length * g.approach for g in shown])
+        lo = np.minimum(ends.min(axis=0), starts.min(axis=0)) - 0.05
+        hi = np.maximum(ends.max(axis=0), starts.max(axis=0)) + 0.05
+        focus = points_W[np.all((points_W >= lo) & (points_W <= hi), axis=1)]
     for panel, (elev, azim) in enumerate(views):
         ax = fig.add_subplot(1, 2, panel + 1, projection="3d")
-        sub = _subsample(len(points_W), max_points)
-        pts = points_W[sub]
+        sub = _subsample(len(focus), max_points)
+        pts = focus[sub]
         ax.scatter(*pts.T, s=0.5, c=pts[:, 2], cmap="Greys", alpha=0.5)
         best_seen: set[str] = set()
         for g in shown:

@@ -86,6 +86,35 @@ TEST(NormalHistogram, CountsAndBadInput) {
     EXPECT_NO_THROW(NormalHistogram{kPi / 7});               // the thesis's figure 4.5
 }
 
+TEST(NormalHistogram, SoftBinsCountNormalsNearAnEdgeOnBothSides) {
+    // The library cone's sides: normals 15.4 deg above horizontal, polar angle 74.6 deg, just
+    // inside the 60 deg row whose edge is at 75 deg.
+    const Eigen::Vector3d side = spherical(74.6, 0), horizontal(1, 0, 0);
+    NormalHistogram hard(kBin), soft(kBin, 5 * kPi / 180);
+    hard.add(side);
+    soft.add(side);
+    EXPECT_DOUBLE_EQ(hard.count(hard.bin_of(horizontal)), 0.0);
+    EXPECT_DOUBLE_EQ(soft.count(soft.bin_of(horizontal)), 1.0);
+    EXPECT_DOUBLE_EQ(soft.count(soft.bin_of(side)), 1.0);
+    // Near a corner a normal counts in up to four bins; in the middle of a bin in one.
+    NormalHistogram corner(kBin, 5 * kPi / 180);
+    corner.add(spherical(74, 14));
+    double total = 0;
+    for (int b = 0; b < corner.size(); ++b) total += corner.count(b);
+    EXPECT_DOUBLE_EQ(total, 4.0);
+    NormalHistogram middle(kBin, 5 * kPi / 180);
+    middle.add(spherical(60, 30));
+    total = 0;
+    for (int b = 0; b < middle.size(); ++b) total += middle.count(b);
+    EXPECT_DOUBLE_EQ(total, 1.0);
+    // Next to a cap: the cap and the ring row.
+    NormalHistogram cap(kBin, 5 * kPi / 180);
+    cap.add(spherical(13, 0));
+    EXPECT_DOUBLE_EQ(cap.count(0), 1.0);
+    EXPECT_DOUBLE_EQ(cap.count(cap.bin_of(spherical(30, 0))), 1.0);
+    EXPECT_THROW((NormalHistogram{kBin, kBin}), InvalidInput);
+}
+
 TEST(OrientationSearch, ThesisRangeHas576CombinationsAndApproachFollowsPitchAndYaw) {
     const auto roll = angle_range(0, 2 * kPi, kBin), pitch = angle_range(-kPi / 2, kPi / 6, kBin),
                yaw = angle_range(0, 2 * kPi, kBin);

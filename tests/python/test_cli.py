@@ -201,3 +201,25 @@ def test_console_script_subprocess(tmp_path):
     assert r.stdout == ""
     err = r.stderr.strip().splitlines()
     assert len(err) == 1 and "tin_can_drill" in err[0], r.stderr
+
+
+def test_scan_views_merge_and_crop_to_the_object_region(capsys, tmp_path):
+    # --views 2 merges a second sweep 45 deg further round; --crop keeps the region O only.
+    out_file = tmp_path / "m.ply"
+    code, out, err = _run(capsys, "scan", "--scene", "tin_can", "--views", "2", "--crop", "--out", out_file)
+    assert code == 0, err
+    views = [SUMMARY.match(l) for l in out.strip().splitlines() if SUMMARY.match(l)]
+    assert [float(m["az"]) for m in views] == [180.0, 225.0]
+    assert [m["seed"] for m in views] == ["0", "1"]
+    cloud = tg.PointCloud.read(out_file)
+    assert len(cloud) == sum(int(m["points"]) for m in views)
+    scene = tg.Scene.preset("tin_can")
+    T, size = scene.object_region
+    rel = (cloud.points - T[:3, 3]) @ T[:3, :3]
+    assert np.all(np.abs(rel) <= size / 2 + 1e-9)
+    # the first view's cropped points are the single-view scan's points inside O
+    full = _expected_cloud("tin_can", 0)
+    rel_full = (full.points - T[:3, 3]) @ T[:3, :3]
+    inside = np.all(np.abs(rel_full) <= size / 2, axis=1)
+    np.testing.assert_array_equal(cloud.points[: int(views[0]["points"])], full.points[inside])
+    assert _run(capsys, "scan", "--scene", "tin_can", "--views", "0", "--out", out_file)[0] == 2

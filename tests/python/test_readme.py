@@ -15,7 +15,8 @@ def test_readme_quick_start_runs(tmp_path, capsys):
     os.chdir(tmp_path)
     try:
         namespace: dict = {}
-        exec(compile(blocks[0], "README.md", "exec"), namespace)
+        for block in blocks:  # the blocks build on each other, as a reader runs them
+            exec(compile(block, "README.md", "exec"), namespace)
     finally:
         os.chdir(cwd)
     assert (tmp_path / "scan.ply").is_file()
@@ -25,3 +26,10 @@ def test_readme_quick_start_runs(tmp_path, capsys):
     assert abs(table.height - namespace["scene"].table_height) < 0.005
     assert len(namespace["truth"]) == 5000
     assert len(namespace["model"]) > 0
+    # The grasp example finds grasps of every SDH type on the two objects, best first, and
+    # writes them.
+    plan = namespace["plan"]
+    assert all(plan.counts[t] > 0 for t in ("lateral", "tripodal", "power"))
+    assert plan.grasps[0].task_rank == max(g.task_rank for g in plan.grasps)
+    assert (tmp_path / "grasps.json").is_file()
+    assert namespace["fine"].params.voxel == 0.0075

@@ -243,7 +243,7 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
     st.grid_min = box_min;
     const PointCloud ds = perception::voxel_downsample(in_box, res);
     st.histogram_normals = ds.size();
-    NormalHistogram histogram(params.bin_rad);
+    NormalHistogram histogram(params.bin_rad, params.bin_tolerance);
     histogram.add_all(ds.normals);
     const OrientationSearch search =
         params.search.roll.empty() || params.search.pitch.empty() || params.search.yaw.empty()
@@ -253,13 +253,12 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
     st.orientations_searched = orientations.size();
     std::vector<TypeWork> work;
     std::size_t kernels = 0;
-    double positive_voxels = 0, negative_voxels = 0;
+    double positive_voxels = 0;
     for (const auto* t : types) {
         work.push_back({t, match_orientations(histogram, *t, orientations), gripper_boxes(*t, res)});
         kernels += work.back().matches.size();
         const auto k0 = make_kernel(*t, Eigen::Matrix3d::Identity(), res, params.penalty);
         positive_voxels = std::max(positive_voxels, double(k0.positive_count));
-        negative_voxels = std::max(negative_voxels, double(k0.negative_count));
     }
     st.histogram_s = seconds_since(t_hist);
 
@@ -267,11 +266,13 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
     const double n_fft = double(padded.x()) * padded.y() * padded.z();
     Backend backend = params.backend == BackendChoice::Fft ? Backend::Fft : Backend::Sparse;
     if (params.backend == BackendChoice::Auto) {
-        // Operation counts per correlation: two FFTs of the padded grid, against a scatter of
-        // every contact voxel over every surface voxel plus penalty checks at a share of the
-        // reached positions (constants from benchmarks/bench_grasp.cpp, see docs/benchmarks.md).
-        const double fft_ops = 2.0 * n_fft * std::log2(n_fft);
-        const double sparse_ops = double(st.surface_voxels) * positive_voxels * (1.0 + 0.05 * negative_voxels / 16.0);
+        // Estimated time per correlation: the FFT backend's two transforms of the padded grid,
+        // ~0.74 ns x N log2 N; the sparse backend's scatter of every contact voxel over every
+        // surface voxel plus its penalty checks, ~12 ns x S x P (both measured on the tin can +
+        // drill model, docs/grasp_benchmarks.md). Surface grids make the sparse one faster at
+        // every resolution measured; the FFT wins on dense (volume-filled) object grids.
+        const double fft_ops = 0.74 * n_fft * std::log2(n_fft);
+        const double sparse_ops = 12.0 * double(st.surface_voxels) * positive_voxels;
         backend = sparse_ops < fft_ops ? Backend::Sparse : Backend::Fft;
     }
     st.backend = backend_name(backend);

@@ -170,6 +170,13 @@ class PerceptionConfig:
         )
 
 
+def _tolerance(d: Mapping[str, Any], bin_deg: float) -> float:
+    tol = _num(d, "bin_tolerance_deg", "grasp")
+    if not 0 <= tol < bin_deg / 2:
+        raise InvalidInputError(f"grasp.bin_tolerance_deg must be in [0, bin_deg / 2), got {tol!r}")
+    return math.radians(tol)
+
+
 def _bool(d: Mapping[str, Any], key: str, where: str) -> bool:
     value = d[key]
     if not isinstance(value, bool):
@@ -226,6 +233,7 @@ class GraspConfig:
     types: tuple[str, ...]
     voxel: float
     bin: float
+    bin_tolerance: float
     roll: tuple[float, ...]
     pitch: tuple[float, ...]
     yaw: tuple[float, ...]
@@ -287,6 +295,7 @@ class GraspConfig:
             types=tuple(types),
             voxel=_num(d, "voxel", w, positive=True),
             bin=bin_rad,
+            bin_tolerance=_tolerance(d, bin_deg),
             roll=_angles(s["roll_deg"], bin_rad, w + ".search.roll_deg"),
             pitch=_angles(s["pitch_deg"], bin_rad, w + ".search.pitch_deg"),
             yaw=_angles(s["yaw_deg"], bin_rad, w + ".search.yaw_deg"),

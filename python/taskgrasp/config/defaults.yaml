@@ -60,6 +60,7 @@ grasp:                        # grasp planner (thesis chapter 4, table 4.1; appe
   types: []                   # grasp types to plan; empty: every type of the gripper
   voxel: 0.01                 # V_res, m (table 4.1: typically 0.01 - 0.015)
   bin_deg: 30.0               # histogram bin and orientation step (pi/6; pi/12 = 15)
+  bin_tolerance_deg: 5.0      # object normals this close to a bin edge count on both sides (0: hard bins)
   search:                     # [start, stop) ranges at bin_deg steps, or {values: [...]}
     roll_deg: [0.0, 360.0]
     pitch_deg: [-90.0, 30.0]  # negative pitches point the approach down at the table

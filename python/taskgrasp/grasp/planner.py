@@ -229,6 +229,7 @@ class GraspPlanner:
         cp = _core.PlannerParams()
         cp.resolution = p.voxel
         cp.bin_rad = p.bin
+        cp.bin_tolerance = p.bin_tolerance
         search = _core.OrientationSearch()
         search.roll, search.pitch, search.yaw = list(p.roll), list(p.pitch), list(p.yaw)
         cp.search = search

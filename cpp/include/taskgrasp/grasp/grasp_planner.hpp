@@ -21,6 +21,7 @@ enum class BackendChoice { Auto, Fft, Sparse };
 struct PlannerParams {
     double resolution = 0.01;          ///< V_res, voxel edge of V_o and V_g
     double bin_rad = 0.5235987755982988;  ///< histogram bin (pi/6); must divide pi
+    double bin_tolerance = 0.0;        ///< soft binning of object normals (NormalHistogram)
     OrientationSearch search;          ///< empty axes: table 4.1 at `bin_rad`
     double normal_threshold = 0.7794228634059948;  ///< n_th = 0.9 cos(pi/6)
     /// Object box V_o, axis-aligned in W: when box_size is zero, the cloud's bounds grown by

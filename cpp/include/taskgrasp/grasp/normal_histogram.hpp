@@ -22,8 +22,13 @@ namespace taskgrasp::grasp {
 class NormalHistogram {
    public:
     /// Throws InvalidInput unless bin_rad is in [pi/180, pi/2] and pi / bin_rad is an integer
-    /// (within 1e-6).
-    explicit NormalHistogram(double bin_rad);
+    /// (within 1e-6), and tolerance_rad is in [0, bin_rad / 2).
+    ///
+    /// `tolerance_rad` > 0 makes `add` soft: a normal also counts in the neighbouring bins whose
+    /// edge it lies within that angle of (in polar angle, and in azimuth). Hard bins put a normal
+    /// just past an edge on one side only, so a surface whose normals sit 0.4 deg beyond an edge
+    /// (the library cone's sides at 30 deg bins) would never match contacts on the other side.
+    explicit NormalHistogram(double bin_rad, double tolerance_rad = 0.0);
 
     double bin_rad() const { return bin_rad_; }
     int rows() const { return rows_; }            ///< elevation rows including the two caps
@@ -36,13 +41,15 @@ class NormalHistogram {
     int row_of(int bin) const;
     int azimuth_of(int bin) const;
 
-    void add(const Eigen::Vector3d& n, double weight = 1.0) { counts_[bin_of(n)] += weight; }
+    /// Counts `n` in its bin (and, with a tolerance, in the neighbours whose edge is near).
+    void add(const Eigen::Vector3d& n, double weight = 1.0);
     /// Adds every row of `normals`; throws InvalidInput for non-finite or zero normals.
     void add_all(const Points& normals);
     double count(int bin) const { return counts_.at(bin); }
 
    private:
-    double bin_rad_;
+    int bin_at(int row, int az) const;
+    double bin_rad_, tolerance_;
     int rows_, azimuth_;
     std::vector<double> counts_;
 };
