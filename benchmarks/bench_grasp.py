@@ -39,7 +39,9 @@ def model_cloud(points: int) -> tuple[tg.PointCloud, float, list[float]]:
 
 
 def planner(center: list[float], **overrides) -> tg.GraspPlanner:
-    params = {"object_box": [0.5, 0.6, 0.3], "box_center": center, "max_memory_mib": 12000}
+    # The thesis's settings: its object box, and hard histogram bins (no soft-bin tolerance).
+    params = {"object_box": [0.5, 0.6, 0.3], "box_center": center, "max_memory_mib": 12000,
+              "bin_tolerance_deg": 0.0}
     params.update(overrides)
     return tg.GraspPlanner("sdh", params)
 
@@ -50,11 +52,13 @@ def signature(plan: tg.GraspPlan) -> list[tuple]:
 
 def stage_runs(cloud, table, center, reps: int) -> list[dict]:
     rows = []
-    combos = [(bin_deg, backend, threads) for bin_deg in (30, 15) for backend in ("sparse", "fft")
+    combos = [(bin_deg, backend, threads, 0.0) for bin_deg in (30, 15) for backend in ("sparse", "fft")
               for threads in (1, 2)]
-    reference: dict[int, list] = {}
-    for bin_deg, backend, threads in tqdm(combos, desc="stage timings", unit="config"):
-        p = planner(center, bin_deg=bin_deg, backend=backend, quality=False)
+    # taskgrasp's default soft bins keep more orientations: timed too, sparse on 2 threads.
+    combos += [(30, "sparse", 2, 5.0), (15, "sparse", 2, 5.0)]
+    reference: dict[tuple, list] = {}
+    for bin_deg, backend, threads, tolerance in tqdm(combos, desc="stage timings", unit="config"):
+        p = planner(center, bin_deg=bin_deg, backend=backend, quality=False, bin_tolerance_deg=tolerance)
         timings = []
         for _ in range(reps):
             plan = p.plan(cloud, table=table, threads=threads)
@@ -62,9 +66,10 @@ def stage_runs(cloud, table, center, reps: int) -> list[dict]:
         med = {k: statistics.median(t[k] for t in timings) for k in timings[0]}
         med["search"] = statistics.median(sum(t[k] for k in SEARCH_STAGES) for t in timings)
         sig = signature(plan)
-        identical = reference.setdefault(bin_deg, sig) == sig
+        identical = reference.setdefault((bin_deg, tolerance), sig) == sig
         rows.append({
-            "bin_deg": bin_deg, "backend": backend, "threads": threads, "timing_s": med,
+            "bin_deg": bin_deg, "backend": backend, "threads": threads, "bin_tolerance_deg": tolerance,
+            "timing_s": med,
             "orientations_searched": plan.stats["orientations_searched"],
             "orientations_kept": plan.stats["orientations_kept"],
             "correlations": plan.stats["correlations"], "grasps": dict(plan.counts),
@@ -111,20 +116,25 @@ def write_doc(result: dict, doc: Path, img_dir: Path) -> None:
         "",
         f"Model: `tin_can_drill`, {result['points']} points sampled on the true surfaces (the "
         "thesis's complete model had 30,438), object box V_o 50 x 60 x 30 cm, V_res 1 cm, the three "
-        "SDH types, table 4.1's search, force closure off (it is timed separately below). "
+        "SDH types, table 4.1's search, force closure off (it is timed separately below), hard "
+        "histogram bins as in the thesis (soft 0) unless the row says 5 deg, taskgrasp's default. "
         "*search* = stage 1 + stage 2a + stage 2b, the part the targets (pi/6 < 0.2 s, pi/12 < 1 s) refer to.",
         "",
-        "| step | backend | threads | orientations per type / kept (3 types) | stage 1 s | stage 2a s | stage 2b s | search s | L / T / P | same grasps as sparse |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| step | soft bins | backend | threads | orientations per type / kept (3 types) | stage 1 s | stage 2a s | stage 2b s | search s | L / T / P | same grasps as the first row of its step |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
+    seen: set = set()
     for r in result["stages"]:
         t = r["timing_s"]
         g = r["grasps"]
+        key = (r["bin_deg"], r.get("bin_tolerance_deg", 0.0))
+        same = "reference" if key not in seen else ("yes" if r["identical_to_first_backend"] else "NO")
+        seen.add(key)
         lines.append(
-            f"| pi/{180 // r['bin_deg']} | {r['backend']} | {r['threads']} | {r['orientations_searched']} / "
+            f"| pi/{180 // r['bin_deg']} | {r['bin_tolerance_deg']:g} deg | {r['backend']} | {r['threads']} | {r['orientations_searched']} / "
             f"{r['orientations_kept']} | {t['stage1_histograms']:.4f} | {t['stage2a_correlation']:.4f} | "
             f"{t['stage2b_verification']:.4f} | **{t['search']:.3f}** | {g.get('lateral', 0)} / "
-            f"{g.get('tripodal', 0)} / {g.get('power', 0)} | {'yes' if r['identical_to_first_backend'] else 'NO'} |")
+            f"{g.get('tripodal', 0)} / {g.get('power', 0)} | {same} |")
     q = result["quality"]
     lines += [
         "",
@@ -160,7 +170,8 @@ def write_doc(result: dict, doc: Path, img_dir: Path) -> None:
 
     img_dir.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(8, 3.8), dpi=110)
-    labels = [f"pi/{180 // r['bin_deg']} {r['backend']} {r['threads']}t" for r in result["stages"]]
+    labels = [f"pi/{180 // r['bin_deg']} {r['backend']} {r['threads']}t"
+              + (f" soft {r['bin_tolerance_deg']:g}" if r.get("bin_tolerance_deg") else "") for r in result["stages"]]
     left = np.zeros(len(labels))
     for stage, color in zip(SEARCH_STAGES, ("#1f77b4", "#ff7f0e", "#2ca02c")):
         vals = np.array([r["timing_s"][stage] for r in result["stages"]])

@@ -759,3 +759,19 @@ def test_bad_table_is_rejected(box_surface, table):
     cloud, _ = box_surface
     with pytest.raises(InvalidInputError):
         GraspPlanner("sdh").plan(cloud, table=table)
+
+
+def test_numpy_pairs_and_open3d_clouds_plan_like_point_clouds(box_scene, box_surface):
+    # The planner accepts what users hold: a (points, normals) pair and an Open3D cloud give the
+    # same grasps as the PointCloud they were made from.
+    cloud, _ = box_surface
+    planner = GraspPlanner("sdh", {"quality": False})
+    ref = planner.plan(cloud, types=["lateral"], table=box_scene.table_height, task=None)
+    pair = planner.plan((cloud.points, cloud.normals), types=["lateral"], table=box_scene.table_height,
+                        task=None)
+    o3d = planner.plan(cloud.to_open3d(), types=["lateral"], table=box_scene.table_height, task=None)
+    assert ref.counts["lateral"] > 0
+    for other in (pair, o3d):
+        assert len(other.grasps) == len(ref.grasps)
+        for a, b in zip(ref.grasps, other.grasps):
+            np.testing.assert_allclose(a.T_W_Gf, b.T_W_Gf, atol=1e-12)

@@ -11,11 +11,11 @@
 #include <unordered_set>
 
 #include "taskgrasp/core/error.hpp"
+#include "grasp_quality.hpp"
 #include "taskgrasp/core/threads.hpp"
 #include "taskgrasp/grasp/correlation.hpp"
 #include "taskgrasp/grasp/normal_histogram.hpp"
 #include "taskgrasp/grasp/voxel_grid.hpp"
-#include "taskgrasp/perception/clusters.hpp"
 #include "taskgrasp/perception/filters.hpp"
 #include "taskgrasp/perception/nearest_neighbors.hpp"
 
@@ -252,11 +252,9 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
     const auto orientations = distinct_orientations(search, &st.duplicate_orientations);
     st.orientations_searched = orientations.size();
     std::vector<TypeWork> work;
-    std::size_t kernels = 0;
     double positive_voxels = 0;
     for (const auto* t : types) {
         work.push_back({t, match_orientations(histogram, *t, orientations), gripper_boxes(*t, res)});
-        kernels += work.back().matches.size();
         const auto k0 = make_kernel(*t, Eigen::Matrix3d::Identity(), res, params.penalty);
         positive_voxels = std::max(positive_voxels, double(k0.positive_count));
     }
@@ -389,83 +387,12 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
     st.correlation_s = thread_s > 0 ? loop_s * corr_thread_s / thread_s : 0.0;
     st.verification_s = loop_s - st.correlation_s;
 
-    // Force closure of the finger contacts (appendix A): patch normals averaged over the cloud
-    // around each contact, torques about the centroid of the object (cluster) that is touched.
+    // Force closure of the finger contacts (appendix A).
     const auto t_quality = Clock::now();
     if (params.evaluate_quality && !result.grasps.empty()) {
-        const auto labels = perception::euclidean_cluster_labels(ds, 1.5 * res * std::sqrt(3.0));
-        const int n_clusters = 1 + *std::max_element(labels.begin(), labels.end());
-        std::vector<Eigen::Vector3d> com(n_clusters, Eigen::Vector3d::Zero());
-        std::vector<int> members(n_clusters, 0);
-        for (std::size_t i = 0; i < labels.size(); ++i) {
-            com[labels[i]] += ds.points.row(i).transpose();
-            ++members[labels[i]];
-        }
-        for (int c = 0; c < n_clusters; ++c) com[c] /= members[c];
-        std::vector<double> reach(n_clusters, 0.0);
-        for (std::size_t i = 0; i < labels.size(); ++i) {
-            reach[labels[i]] = std::max(reach[labels[i]], (ds.points.row(i).transpose() - com[labels[i]]).norm());
-        }
-        // Neighbouring candidates often touch the same cloud points; the test depends on those
-        // points only, so each distinct set is evaluated once.
-        std::map<std::vector<int>, int> unique_index;
-        std::vector<const std::vector<int>*> unique_sets;
-        std::vector<double> set_score;  // best correlation per contact among the set's grasps
-        std::vector<int> set_of(result.grasps.size());
-        std::map<std::string, double> contacts_of;
-        for (const auto* t : types) contacts_of[t->name] = t->contact_count();
-        for (std::size_t gi = 0; gi < result.grasps.size(); ++gi) {
-            const auto [it, fresh] = unique_index.emplace(finger_ids[gi], static_cast<int>(unique_sets.size()));
-            const Grasp& g = result.grasps[gi];
-            const double score = double(g.correlation) / contacts_of.at(g.type);
-            if (fresh) {
-                unique_sets.push_back(&it->first);
-                set_score.push_back(score);
-            }
-            set_of[gi] = it->second;
-            set_score[it->second] = std::max(set_score[it->second], score);
-        }
-        std::vector<int> order(unique_sets.size());
-        for (std::size_t u = 0; u < order.size(); ++u) order[u] = static_cast<int>(u);
-        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return set_score[a] > set_score[b]; });
-        const std::size_t evaluated = params.quality_limit == 0 ? order.size() : std::min(order.size(), params.quality_limit);
-        std::vector<char> done(unique_sets.size(), 0);
-        std::vector<GraspQuality> quality(unique_sets.size());
-        const double patch = params.force_closure.patch_radius;
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
-        for (std::size_t oi = 0; oi < evaluated; ++oi) {
-            const int u = order[oi];
-            done[u] = 1;
-            const auto& ids = *unique_sets[u];
-            const int k = static_cast<int>(ids.size());
-            Points pts(k, 3), nrm(k, 3);
-            std::map<int, int> votes;
-            for (int c = 0; c < k; ++c) {
-                const Eigen::Vector3d p = ds.points.row(ids[c]).transpose();
-                pts.row(c) = p.transpose();
-                Eigen::Vector3d n = Eigen::Vector3d::Zero();
-                if (patch > 0) {
-                    for (int i : nn.within(p, patch)) n += ds.normals.row(i).transpose();
-                }
-                if (n.norm() < 1e-9) n = ds.normals.row(ids[c]).transpose();
-                nrm.row(c) = n.normalized().transpose();
-                ++votes[labels[ids[c]]];
-            }
-            int cluster = votes.begin()->first;
-            for (const auto& [label, count] : votes) {
-                if (count > votes.at(cluster)) cluster = label;
-            }
-            quality[u] = evaluate_force_closure(pts, nrm, com[cluster], std::max(reach[cluster], res),
-                                                params.force_closure);
-        }
-        for (std::size_t gi = 0; gi < result.grasps.size(); ++gi) {
-            const int u = set_of[gi];
-            result.grasps[gi].quality_evaluated = done[u] != 0;
-            result.grasps[gi].force_closure = quality[u].force_closure;
-            result.grasps[gi].epsilon = quality[u].epsilon;
-        }
-        st.quality_evaluations = evaluated;
-        st.contact_sets = unique_sets.size();
+        const QualitySummary q = evaluate_grasp_quality(result.grasps, finger_ids, ds, nn, types, params, threads);
+        st.quality_evaluations = q.evaluated;
+        st.contact_sets = q.contact_sets;
     }
     st.quality_s = seconds_since(t_quality);
 
