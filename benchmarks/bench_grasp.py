@@ -169,18 +169,20 @@ def write_doc(result: dict, doc: Path, img_dir: Path) -> None:
     doc.write_text("\n".join(lines))
 
     img_dir.mkdir(parents=True, exist_ok=True)
-    fig, ax = plt.subplots(figsize=(8, 3.8), dpi=110)
+    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
     labels = [f"pi/{180 // r['bin_deg']} {r['backend']} {r['threads']}t"
               + (f" soft {r['bin_tolerance_deg']:g}" if r.get("bin_tolerance_deg") else "") for r in result["stages"]]
-    left = np.zeros(len(labels))
-    for stage, color in zip(SEARCH_STAGES, ("#1f77b4", "#ff7f0e", "#2ca02c")):
-        vals = np.array([r["timing_s"][stage] for r in result["stages"]])
-        ax.barh(labels, vals, left=left, color=color, label=stage)
-        left += vals
+    y = np.arange(len(labels))
+    # One bar per stage (a log axis cannot stack), from a floor of 0.1 ms.
+    floor = 1e-4
+    for k, (stage, color) in enumerate(zip(SEARCH_STAGES, ("#1f77b4", "#ff7f0e", "#2ca02c"))):
+        vals = np.array([max(r["timing_s"][stage], floor) for r in result["stages"]])
+        ax.barh(y + (k - 1) * 0.27, vals - floor, left=floor, height=0.25, color=color, label=stage)
+    ax.set_yticks(y, labels)
     ax.set_xscale("log")
     ax.set_xlabel("seconds (log)")
-    ax.set_title("grasp search, tin can + drill, V_res 1 cm")
-    ax.legend(fontsize=7)
+    ax.set_title("grasp search stages, tin can + drill, V_res 1 cm")
+    ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     fig.savefig(img_dir / "grasp_stage_times.png")
     plt.close(fig)

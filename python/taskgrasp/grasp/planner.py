@@ -20,7 +20,7 @@ import numpy as np
 from taskgrasp import _core
 from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config, GraspConfig, _merge, default_config
-from taskgrasp.errors import InvalidInputError, TaskgraspError
+from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
 from taskgrasp.grasp.gripper import GripperModel
 
 __all__ = ["Grasp", "GraspPlan", "GraspPlanner", "TASKS", "TablePlaneUsed"]
@@ -263,9 +263,9 @@ class GraspPlanner:
             try:
                 seg = segment_table_plane(cloud)
             except InvalidInputError:
-                raise
+                raise  # a bad cloud is the caller's error
             except TaskgraspError:
-                return cloud, TablePlaneUsed(None, "none")
+                return cloud, TablePlaneUsed(None, "none")  # no horizontal plane: no table
             n, d = seg.plane[:3], seg.plane[3]
             dist = cloud.points @ n + d
             thr = self._config.perception.table.distance_threshold
@@ -322,8 +322,6 @@ class GraspPlanner:
         if task == "config":
             task = self.params.task
         if task is not None and task not in TASKS:
-            from taskgrasp.errors import UnknownNameError
-
             raise UnknownNameError(f"unknown task '{task}' (known: {', '.join(TASKS)}, or None)")
         if isinstance(types, str):
             types = [t.strip() for t in types.split(",") if t.strip()]
