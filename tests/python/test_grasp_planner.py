@@ -775,3 +775,20 @@ def test_numpy_pairs_and_open3d_clouds_plan_like_point_clouds(box_scene, box_sur
         assert len(other.grasps) == len(ref.grasps)
         for a, b in zip(ref.grasps, other.grasps):
             np.testing.assert_allclose(a.T_W_Gf, b.T_W_Gf, atol=1e-12)
+
+
+def test_fixed_object_box_is_centred_on_the_cloud_unless_given(box_scene, box_surface):
+    # object_box with box_center auto sits on the object points' bounds, so the thesis's
+    # 50 x 60 x 30 cm box finds the same grasps as the tight automatic box; a box centred far
+    # away holds no point at all.
+    cloud, _ = box_surface
+    auto = GraspPlanner("sdh", {"quality": False}).plan(cloud, types=["lateral"], table=0.72, task=None)
+    fixed = GraspPlanner("sdh", {"quality": False, "object_box": [0.5, 0.6, 0.3]}).plan(
+        cloud, types=["lateral"], table=0.72, task=None)
+    assert fixed.stats["grid_dims"] == [50, 60, 30]
+    assert fixed.stats["points_outside_box"] == 0
+    assert fixed.counts["lateral"] > 0
+    assert abs(fixed.counts["lateral"] - auto.counts["lateral"]) <= 0.1 * auto.counts["lateral"]
+    with pytest.raises(InvalidInputError):
+        GraspPlanner("sdh", {"object_box": [0.5, 0.6, 0.3], "box_center": [10.0, 10.0, 10.0]}).plan(
+            cloud, types=["lateral"], table=0.72)

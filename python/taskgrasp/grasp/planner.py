@@ -224,7 +224,7 @@ class GraspPlanner:
         self._core_gripper = self.gripper._core()
         self._core_gripper.validate()
 
-    def _core_params(self, threads: int | None) -> Any:
+    def _core_params(self, threads: int | None, cloud: PointCloud) -> Any:
         p = self.params
         cp = _core.PlannerParams()
         cp.resolution = p.voxel
@@ -237,7 +237,9 @@ class GraspPlanner:
         cp.box_margin = p.box_margin
         if p.object_box is not None:
             cp.box_size = np.asarray(p.object_box, float)
-            cp.box_center = np.asarray(p.box_center, float) if p.box_center is not None else np.zeros(3)
+            # box_center auto: the centre of the object points' bounds.
+            center = (cloud.points.min(axis=0) + cloud.points.max(axis=0)) / 2
+            cp.box_center = np.asarray(p.box_center, float) if p.box_center is not None else center
         cp.backend = getattr(_core.BackendChoice, p.backend)
         cp.penalty = p.penalty
         cp.max_memory_bytes = int(p.max_memory_mib * 1024 * 1024)
@@ -333,7 +335,7 @@ class GraspPlanner:
         if table == "config":
             table = self.params.table
         objects, used = self._table(pc, table)
-        cp = self._core_params(threads)
+        cp = self._core_params(threads, objects)
         if used.plane is not None:
             cp.has_table = True
             cp.table_plane = np.asarray(used.plane, float)
