@@ -23,6 +23,7 @@ SparseCorrelator::SparseCorrelator(const VoxelGrid& object, const Eigen::Vector3
     for (std::size_t i = 0; i < v.size(); ++i) {
         if (v[i] < 0) throw InvalidInput("the sparse correlation backend needs an object grid >= 0");
         total += v[i];
+        max_value_ = std::max<std::int64_t>(max_value_, v[i]);
         if (v[i] == 0) continue;
         const Eigen::Vector3i x = object.voxel_of_linear(static_cast<std::int64_t>(i));
         surface_.push_back({x.x(), x.y(), x.z(), v[i], static_cast<std::int64_t>(i)});
@@ -53,11 +54,16 @@ std::vector<Candidate> SparseCorrelator::candidates(const GripperKernel& kernel,
         std::int64_t linear;
         int x, y, z;
     };
-    thread_local std::vector<std::int64_t> acc;
+    // 32-bit sums halve the memory traffic of the scatter; the sum of the positive kernel values
+    // times the largest object value bounds every accumulated value.
+    thread_local std::vector<std::int32_t> acc;
     thread_local std::vector<Touched> touched;
     if (acc.size() < values.size()) acc.assign(values.size(), 0);
     touched.clear();
 
+    std::int64_t positive_sum = 0;
+    for (const auto& kv : kernel.voxels) positive_sum += std::max(kv.value, 0);
+    if (positive_sum * max_value_ > 2147483647LL) throw InvalidInput("kernel and object values too large for the sparse backend");
     const int nx = d.x(), ny = d.y(), nz = d.z();
     for (const auto& kv : kernel.voxels) {
         if (kv.value < 0) continue;
@@ -73,7 +79,7 @@ std::vector<Candidate> SparseCorrelator::candidates(const GripperKernel& kernel,
             }
             const std::int64_t li = sv.linear - o_lin;
             if (acc[li] == 0) touched.push_back({li, x, y, z});
-            acc[li] += static_cast<std::int64_t>(kv.value) * sv.value;
+            acc[li] += kv.value * sv.value;
         }
     }
     // Penalty runs as (start, end) offsets into the prefix sums, nearest the centre first so the

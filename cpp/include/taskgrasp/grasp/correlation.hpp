@@ -93,6 +93,7 @@ class SparseCorrelator final : public Correlator {
         std::int64_t linear;
     };
     std::vector<SurfaceVoxel> surface_;       ///< the non-zero voxels of grid_
+    std::int64_t max_value_ = 0;              ///< largest value of grid_
     /// Per row (y, z) of the padded grid, px + 1 exclusive prefix sums along x.
     std::vector<std::int32_t> prefix_;
 };
