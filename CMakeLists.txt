@@ -75,7 +75,13 @@ taskgrasp_module(grasp)
 target_link_libraries(taskgrasp_grasp PUBLIC taskgrasp_perception PRIVATE ${FFTW3_LIBRARY} Qhull::qhull_r)
 target_include_directories(taskgrasp_grasp SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
 
-set(TASKGRASP_ALL_MODULES taskgrasp_core taskgrasp_perception taskgrasp_sim taskgrasp_grasp)
+taskgrasp_module(mapping)
+target_link_libraries(taskgrasp_mapping PUBLIC taskgrasp_core)
+
+taskgrasp_module(nbv)
+target_link_libraries(taskgrasp_nbv PUBLIC taskgrasp_mapping)
+
+set(TASKGRASP_ALL_MODULES taskgrasp_core taskgrasp_perception taskgrasp_sim taskgrasp_grasp taskgrasp_mapping taskgrasp_nbv)
 
 if(TASKGRASP_BUILD_TESTS)
   enable_testing()

@@ -60,4 +60,5 @@ PYBIND11_MODULE(_core, m) {
     bindings::bind_perception(m);
     bindings::bind_sim(m);
     bindings::bind_grasp(m);
+    bindings::bind_nbv(m);
 }

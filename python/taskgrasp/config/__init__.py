@@ -24,6 +24,8 @@ __all__ = [
     "PerceptionConfig",
     "TableSegmentationConfig",
     "GraspConfig",
+    "ObjectMapConfig",
+    "NbvConfig",
     "load_config",
     "default_config",
     "raw_defaults",
@@ -320,6 +322,67 @@ class GraspConfig:
 
 
 @dataclass(frozen=True)
+class ObjectMapConfig:
+    """Object map M: cell edge (m), sensor model and the free / occupied thresholds of 3.4.1."""
+
+    resolution: float
+    prob_hit: float
+    prob_miss: float
+    clamp_min: float
+    clamp_max: float
+    max_range: float
+    free_below: float
+    occupied_above: float
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "ObjectMapConfig":
+        w = "object_map"
+        return cls(**{k: _num(d, k, w, positive=True) for k in (
+            "resolution", "prob_hit", "prob_miss", "clamp_min", "clamp_max", "max_range",
+            "free_below", "occupied_above")})
+
+
+@dataclass(frozen=True)
+class NbvConfig:
+    """NBV candidates (ring radii and heights in m) and ranking (omega, count threshold)."""
+
+    views: int
+    inner_radius: float
+    outer_radius: float
+    height_range: tuple[float, float]
+    omega: float
+    min_count: int
+    selector: str
+    beam_stride: int
+    line_stride: int
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "NbvConfig":
+        w = "nbv"
+        hr = d["height_range"]
+        if not (isinstance(hr, (list, tuple)) and len(hr) == 2):
+            raise InvalidInputError("nbv.height_range must be [z_min, z_max] in m")
+        z0, z1 = (_num({"v": v}, "v", w + ".height_range") for v in hr)
+        omega = _num(d, "omega", w)
+        if not 0.0 <= omega <= 1.0:
+            raise InvalidInputError(f"nbv.omega must be in [0, 1], got {omega!r}")
+        selector = d["selector"]
+        if selector not in ("cr", "random", "frontier"):
+            raise InvalidInputError(f"nbv.selector must be cr, random or frontier, got {selector!r}")
+        return cls(
+            views=_int(d, "views", w, 1),
+            inner_radius=_num(d, "inner_radius", w),
+            outer_radius=_num(d, "outer_radius", w, positive=True),
+            height_range=(z0, z1),
+            omega=omega,
+            min_count=_int(d, "min_count", w, 0),
+            selector=selector,
+            beam_stride=_int(d, "beam_stride", w, 1),
+            line_stride=_int(d, "line_stride", w, 1),
+        )
+
+
+@dataclass(frozen=True)
 class Config:
     """Every parameter of taskgrasp. ``raw`` keeps the merged YAML for sections not typed yet."""
 
@@ -330,6 +393,8 @@ class Config:
     scene: Mapping[str, Any]
     scan_view: tuple[float, float, float]
     grasp: GraspConfig
+    object_map: ObjectMapConfig
+    nbv: NbvConfig
     raw: Mapping[str, Any] = field(repr=False)
 
     @classmethod
@@ -349,6 +414,8 @@ class Config:
             scene=d["scene"],
             scan_view=scan_view,
             grasp=GraspConfig.from_dict(d["grasp"]),
+            object_map=ObjectMapConfig.from_dict(d["object_map"]),
+            nbv=NbvConfig.from_dict(d["nbv"]),
             raw=d,
         )
 

@@ -82,3 +82,24 @@ grasp:                        # grasp planner (thesis chapter 4, table 4.1; appe
   patch_radius: 0.01          # finger patch radius, m (0: point contacts)
   patch_points: 3
   task: none                  # none, handover or secure (4.6.6)
+
+object_map:                   # object map M (2.8, 3.4.1; appendix B, model octomap server)
+  resolution: 0.008
+  prob_hit: 0.75
+  prob_miss: 0.35
+  clamp_min: 0.12
+  clamp_max: 0.98
+  max_range: 5.0
+  free_below: 0.4             # p_min of 3.4.1 (the thesis gives no value): one miss (0.35) is free
+  occupied_above: 0.6         # p_max: one hit (0.75) is occupied
+
+nbv:                          # next-best-view candidates and ranking (3.3, 3.4.2, 3.7.1)
+  views: 300
+  inner_radius: 1.0
+  outer_radius: 1.5
+  height_range: [0.9, 1.4]    # z in W of the ring: the arm's reach band
+  omega: 0.4                  # desired frontier share (swept 0.3 .. 0.7 in 3.7.2)
+  min_count: 10               # a view needs more occupied and more frontier hits than this
+  selector: cr                # cr, random or frontier
+  beam_stride: 4              # ranking casts every 4th Hokuyo beam ...
+  line_stride: 8              # ... of every 8th sweep line
