@@ -81,7 +81,8 @@ void bind_nbv(py::module_& m) {
         .def_readwrite("omega", &RankParams::omega)
         .def_readwrite("min_count", &RankParams::min_count)
         .def_readwrite("max_range", &RankParams::max_range)
-        .def_readwrite("threads", &RankParams::threads);
+        .def_readwrite("threads", &RankParams::threads)
+        .def_readwrite("target_W", &RankParams::target_W);
     py::class_<ViewRank>(m, "ViewRank")
         .def(py::init<>())
         .def_readwrite("occupied", &ViewRank::occupied)

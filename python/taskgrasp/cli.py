@@ -144,6 +144,44 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def _parse_pose_error(text: str) -> tuple[float, float]:
+    try:
+        m, deg = (float(v) for v in text.split(","))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"--pose-error takes M,DEG (two numbers), got {text!r}") from exc
+    return m, deg
+
+
+def _cmd_model(args: argparse.Namespace) -> int:
+    import json as _json
+
+    from taskgrasp.modelling import ObjectModeller
+    from taskgrasp.sim import Scene
+
+    config = load_config(args.config)
+    scene = Scene.load(args.scene, config)
+    modeller = ObjectModeller(scene, config, omega=args.omega, selector=args.selector,
+                              registration=args.registration, pose_error=args.pose_error, seed=args.seed)
+    result = modeller.run(max_views=args.max_views, progress=True)
+    args.out.mkdir(parents=True, exist_ok=True)
+    if result.model is not None:
+        result.model.write(args.out / "model.ply")
+    doc = result.to_dict()
+    doc.update({"scene": scene.name, "omega": modeller.omega, "selector": modeller.selector,
+                "registration": modeller.registration, "seed": args.seed,
+                "pose_error": {"max_m": args.pose_error[0], "max_deg": args.pose_error[1]}})
+    (args.out / "model.json").write_text(_json.dumps(doc, indent=1))
+    print(f"model {scene.name}: {len(result.views)} views, coverage {result.coverage:.3f}, "
+          f"terminated {result.terminated}, views to 90 % {result.views_to_90}, to 95 % {result.views_to_95} "
+          f"-> {args.out}/model.ply, model.json")
+    if args.png:
+        from taskgrasp.viz import plot_model_png
+
+        plot_model_png(args.png, modeller, f"{scene.name}: {len(result.views)} views, coverage {result.coverage:.2f}")
+        print(f"picture -> {args.png}")
+    return 0
+
+
 def _parse_float(text: str, what: str) -> float:
     try:
         return float(text)
@@ -196,6 +234,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, type=Path, help="output grasps.json")
     p.add_argument("--png", type=Path, default=None, help="also write a picture of the grasps")
     p.set_defaults(func=_cmd_plan)
+
+    p = sub.add_parser("model", help="model the objects with the next-best-view loop (chapter 3)")
+    p.add_argument("--scene", required=True, help="preset name or scene YAML path")
+    p.add_argument("--omega", type=float, default=None, help="desired frontier share (default nbv.omega)")
+    p.add_argument("--selector", choices=["cr", "random", "frontier"], default=None,
+                   help="next-view rule: composite rank, or a baseline")
+    p.add_argument("--registration", choices=["none"], default="none",
+                   help="scan registration (none: merge at the believed poses)")
+    p.add_argument("--pose-error", type=_parse_pose_error, default=(0.0, 0.0), metavar="M,DEG",
+                   help="simulated base-pose error: max offset (m) and yaw (deg)")
+    p.add_argument("--max-views", type=int, default=10, help="stop after this many scans")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, type=Path, help="output directory (model.ply, model.json)")
+    p.add_argument("--png", type=Path, default=None, help="also write the views (coloured by rank) and the model")
+    p.set_defaults(func=_cmd_model)
     return parser
 
 

@@ -54,10 +54,12 @@ def sensor_directions(config: Config | None = None) -> np.ndarray:
 
 def rank_views(object_map: ObjectMap, views: ArrayLike, config: Config | None = None,
                blocked: Sequence[bool] | None = None, omega: float | None = None,
-               directions_E: ArrayLike | None = None, threads: int = 0) -> list[ViewRank]:
+               directions_E: ArrayLike | None = None, threads: int = 0,
+               target_W: ArrayLike | None = None) -> list[ViewRank]:
     """CR of every view (3.4.2): occupied and frontier hits of the sensor rays in M, zero when
-    ``blocked[i]`` (W occludes the object), when the ray at the box centre meets neither, or when
-    a count is at most ``nbv.min_count``. ``omega`` defaults to ``nbv.omega``."""
+    ``blocked[i]`` (W occludes the object), when the ray at the object (``target_W``, default
+    the box centre) meets neither, or when a count is at most ``nbv.min_count``. ``omega``
+    defaults to ``nbv.omega``."""
     cfg = config or default_config()
     p = _core.RankParams()
     p.omega = cfg.nbv.omega if omega is None else float(omega)
@@ -66,6 +68,8 @@ def rank_views(object_map: ObjectMap, views: ArrayLike, config: Config | None = 
     p.min_count = cfg.nbv.min_count
     p.max_range = cfg.hokuyo.range.max_range
     p.threads = threads
+    if target_W is not None:
+        p.target_W = np.asarray(target_W, dtype=float).reshape(3)
     V = np.asarray(views, dtype=float).reshape(-1, 4, 4)
     dirs = sensor_directions(cfg) if directions_E is None else np.asarray(directions_E, dtype=float).reshape(-1, 3)
     flags = [] if blocked is None else [1 if b else 0 for b in blocked]

@@ -7,7 +7,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["plot_scan_png", "plot_grasps_png", "GRASP_COLORS"]
+__all__ = ["plot_scan_png", "plot_grasps_png", "plot_model_png", "GRASP_COLORS"]
 
 # Thesis figures: lateral magenta, tripodal yellow, power red.
 GRASP_COLORS = {"lateral": "#e377c2", "tripodal": "#e6c700", "power": "#d62728", "pinch": "#17becf"}
@@ -122,6 +122,42 @@ def plot_grasps_png(path: str | Path, points_W: np.ndarray, grasps: Sequence, ti
             handles = [plt.Line2D([], [], c=colors[t], lw=2, label=f"{t} ({counts[t]})") for t in types]
             ax.legend(handles=handles, loc="upper left", fontsize=8)
     fig.suptitle(title)
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_model_png(path: str | Path, modeller, title: str, arrow_length: float = 0.12) -> None:
+    """The candidate views as arrows coloured by their last composite rank (warm = high, black =
+    zero, as in thesis figures 3.9 - 3.10), the scanned views numbered, and the model cloud."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(12, 6), dpi=110)
+    ranks = modeller.last_ranks
+    cr = np.array([r.cr for r in ranks]) if ranks else np.zeros(len(modeller.views))
+    cmap = plt.get_cmap("autumn_r")
+    for panel, (elev, azim) in enumerate([(35, -60), (89, -90)]):
+        ax = fig.add_subplot(1, 2, panel + 1, projection="3d")
+        for T, c in zip(modeller.views, cr):
+            start = T[:3, 3]
+            end = start + arrow_length * T[:3, 0]
+            ax.plot(*np.stack([start, end]).T, c="k" if c <= 0 else cmap(c), lw=0.8)
+        for rec in modeller.records:
+            p = rec.T_W_E[:3, 3]
+            ax.scatter(*p.reshape(3, 1), s=25, c="#1f77b4")
+            ax.text(*p, str(rec.index + 1), fontsize=8)
+        if modeller.model is not None and len(modeller.model):
+            pts = modeller.model.points[_subsample(len(modeller.model), 20000)]
+            ax.scatter(*pts.T, s=0.5, c=pts[:, 2], cmap="viridis")
+        ax.view_init(elev=elev, azim=azim)
+        ax.set_xlabel("x_W [m]")
+        ax.set_ylabel("y_W [m]")
+        ax.set_zlabel("z_W [m]")
+    fig.suptitle(title + " (views: warm = high rank, black = zero; blue = scanned)")
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)

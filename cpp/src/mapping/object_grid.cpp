@@ -225,13 +225,16 @@ void ObjectGrid::classify(int threads) {
                     ++oc;
                     continue;
                 }
-                // Unknown: a frontier when a face neighbour is free.
-                const bool frontier = (x > 0 && states_[c - 1] == CellState::kFree) ||
+                // Unknown: a frontier when never observed and a face neighbour is free. Cells
+                // observed with a probability between the thresholds are unknown too (they stop
+                // rays) but not frontiers: with 1 cm range noise on 0.8 cm cells the surface layer
+                // is such, and counting it kept every view's frontier count up forever.
+                const bool frontier = !observed_[static_cast<std::size_t>(c)] && ((x > 0 && states_[c - 1] == CellState::kFree) ||
                                       (x + 1 < nx && states_[c + 1] == CellState::kFree) ||
                                       (y > 0 && states_[c - sy] == CellState::kFree) ||
                                       (y + 1 < ny && states_[c + sy] == CellState::kFree) ||
                                       (z > 0 && states_[c - sz] == CellState::kFree) ||
-                                      (z + 1 < nz && states_[c + sz] == CellState::kFree);
+                                      (z + 1 < nz && states_[c + sz] == CellState::kFree));
                 if (frontier) {
                     out[static_cast<std::size_t>(c)] = CellState::kFrontier;
                     ++fo;

@@ -71,7 +71,8 @@ std::vector<ViewRank> rank_views(const mapping::ObjectGrid& map, const std::vect
     }
     using mapping::CellState;
     std::vector<ViewRank> ranks(views.size());
-    const Eigen::Vector3d center = map.T_W_O().translation();
+    const Eigen::Vector3d center = p.target_W ? *p.target_W : map.T_W_O().translation();
+    if (!center.allFinite()) throw InvalidInput("NBV target must be finite");
     const int nt = resolve_threads(p.threads);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(nt)
     for (std::size_t i = 0; i < views.size(); ++i) {

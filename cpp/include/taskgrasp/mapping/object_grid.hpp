@@ -100,8 +100,9 @@ class ObjectGrid {
     std::optional<CellState> first_non_free(const Eigen::Vector3d& origin_W, const Eigen::Vector3d& dir_W,
                                             double max_dist, Eigen::Vector3i* cell = nullptr) const;
 
-    /// Recomputes states and counts from the log-odds (frontier: an unknown cell sharing a face
-    /// with a free one).
+    /// Recomputes states and counts from the log-odds. Frontier: an unknown cell never observed
+    /// that shares a face with a free one (3.4.1; observed cells whose probability lies between
+    /// the thresholds are unknown but not frontiers, see object_grid.cpp).
     void classify(int threads = 0);
 
    private:

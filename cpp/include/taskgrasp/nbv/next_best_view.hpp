@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,9 @@ struct RankParams {
     int min_count = 10;        ///< a view needs more occupied and more frontier hits than this
     double max_range = 5.0;    ///< sensor range (m)
     int threads = 0;
+    /// The object of interest (W) the zero-information ray aims at (3.4.2: "a ray cast from a
+    /// sampled view pose to OI"); unset: the centre of M's box, which need not be on the object.
+    std::optional<Eigen::Vector3d> target_W;
 };
 
 /// One view's counts and rank.
@@ -56,7 +60,8 @@ struct ViewRank {
 /// ray uncounted; free cells let it pass). CR_i = cos angle(w_d, w_i) with
 /// w_i = (eta_FR_i / max eta_FR, eta_OC_i / max eta_OC) over all views, zero when either count is
 /// at most min_count, when `blocked[i]` (W occludes the object; empty: nothing blocked), or when
-/// the ray from the view to the box centre ends on neither an occupied nor a frontier cell.
+/// the ray from the view to the object (params.target_W, else the box centre) ends on neither an
+/// occupied nor a frontier cell.
 /// Views run in parallel. Throws InvalidInput for omega outside [0, 1], min_count < 0, a blocked
 /// list of the wrong size or non-rigid poses.
 std::vector<ViewRank> rank_views(const mapping::ObjectGrid& map, const std::vector<Pose>& views,

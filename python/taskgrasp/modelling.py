@@ -1,0 +1,260 @@
+"""The modelling loop (thesis 3.3 - 3.5): scan from the next best view, update the object map M,
+add the scan to the point-cloud model, re-rank the views, until every composite rank is zero.
+
+``ObjectModeller`` runs one view at a time (``step``) so that a state machine can interleave
+grasp planning after every scan; ``run`` loops to termination or a view limit. On the simulated
+robot the sensor reaches each chosen view with a pose error (the base's: a planar offset and a
+yaw about the vertical), while the robot believes it is exactly at the view: the scan is taken
+from the true pose and expressed from the believed one, as a real robot's would be.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from taskgrasp import nbv
+from taskgrasp.cloud import PointCloud
+from taskgrasp.config import Config, default_config
+from taskgrasp.errors import InvalidInputError, UnknownNameError
+from taskgrasp.mapping import ObjectMap
+from taskgrasp.perception import estimate_normals, voxel_downsample
+
+__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "REGISTRATIONS"]
+
+#: Registration methods of the modelling loop; "none" merges scans at their believed poses.
+REGISTRATIONS = ("none",)
+
+
+@dataclass(frozen=True)
+class ViewRecord:
+    """One scan of the loop. ``T_W_E`` is the commanded (believed) sensor pose, ``T_W_E_true``
+    where the sensor really was; ``cr``, ``occupied``, ``frontier`` the chosen view's rank and
+    counts (0 for the first, unranked view); ``coverage`` the model's coverage after this scan;
+    ``ts_cm`` the transform similarity of the registration against the ideal (None without
+    registration); ``timing_s`` the seconds of each step."""
+
+    index: int
+    view: int
+    T_W_E: np.ndarray
+    T_W_E_true: np.ndarray
+    cr: float
+    occupied: int
+    frontier: int
+    points: int
+    coverage: float
+    ts_cm: float | None
+    registration_failed: bool
+    map_counts: dict[str, int]
+    timing_s: dict[str, float]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "index": self.index, "view": self.view, "T_W_E": self.T_W_E.tolist(),
+            "T_W_E_true": self.T_W_E_true.tolist(), "cr": self.cr, "occupied": self.occupied,
+            "frontier": self.frontier, "points": self.points, "coverage": self.coverage,
+            "ts_cm": self.ts_cm, "registration_failed": self.registration_failed,
+            "map_counts": self.map_counts, "timing_s": self.timing_s,
+        }
+
+
+@dataclass
+class ModellingResult:
+    """Every view, the final coverage, whether the loop terminated (all CR zero), and the
+    views needed to reach 90 % / 95 % coverage (None if never)."""
+
+    views: list[ViewRecord]
+    coverage: float
+    terminated: bool
+    views_to_90: int | None
+    views_to_95: int | None
+    model: PointCloud | None = field(repr=False, default=None)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"views": [v.to_dict() for v in self.views], "coverage": self.coverage,
+                "terminated": self.terminated, "views_to_90": self.views_to_90,
+                "views_to_95": self.views_to_95}
+
+
+def _pose_error(rng: np.random.Generator, max_translation: float, max_yaw: float) -> np.ndarray:
+    """A base-like pose error: a planar offset uniform in a disc of radius max_translation (m)
+    and a yaw uniform in [-max_yaw, max_yaw] (rad) about the vertical."""
+    r = max_translation * math.sqrt(rng.uniform())
+    a = rng.uniform(0, 2 * math.pi)
+    yaw = rng.uniform(-max_yaw, max_yaw) if max_yaw > 0 else 0.0
+    E = np.eye(4)
+    E[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
+    E[:2, 3] = [r * math.cos(a), r * math.sin(a)]
+    return E
+
+
+class ObjectModeller:
+    """Models the objects in a simulated scene's object region O, one view at a time.
+
+    ``omega`` and ``selector`` default to the ``nbv`` section; ``pose_error`` is (max offset m,
+    max yaw deg) of the simulated base error; ``registration`` one of REGISTRATIONS."""
+
+    def __init__(self, scene: Any, config: Config | None = None, omega: float | None = None,
+                 selector: str | None = None, registration: str = "none",
+                 pose_error: tuple[float, float] = (0.0, 0.0), seed: int = 0,
+                 register: Callable[..., Any] | None = None):
+        self.config = config or default_config()
+        self.scene = scene
+        self.omega = self.config.nbv.omega if omega is None else float(omega)
+        if not 0.0 <= self.omega <= 1.0:
+            raise InvalidInputError(f"omega must be in [0, 1], got {self.omega!r}")
+        self.selector = selector or self.config.nbv.selector
+        if self.selector not in ("cr", "random", "frontier"):
+            raise UnknownNameError(f"unknown NBV selector '{self.selector}' (known: cr, random, frontier)")
+        if registration not in REGISTRATIONS:
+            raise UnknownNameError(f"unknown registration '{registration}' (known: {', '.join(REGISTRATIONS)})")
+        self.registration = registration
+        if len(pose_error) != 2 or not all(math.isfinite(v) and v >= 0 for v in pose_error):
+            raise InvalidInputError(f"pose_error must be (metres >= 0, degrees >= 0), got {pose_error!r}")
+        self.pose_error = (float(pose_error[0]), math.radians(float(pose_error[1])))
+        self.seed = int(seed)
+        self._rng = np.random.default_rng(self.seed)
+        T_O, size = scene.object_region
+        self.map = ObjectMap(T_O, size, self.config)
+        self.views = nbv.sample_views(T_O[:3, 3], self.config, seed=self.seed)
+        self.model: PointCloud | None = None
+        self.records: list[ViewRecord] = []
+        self.terminated = False
+        # Coverage is of the observable surface: samples on a face resting on the table (facing
+        # down within a centimetre of it) can never be seen and are left out.
+        truth, _ = scene.sample_surface(5000, seed=self.seed + 1)
+        table_z = getattr(scene, "table_height", None)
+        keep = np.ones(len(truth.points), bool)
+        if table_z is not None:
+            keep = ~((truth.normals[:, 2] < -0.9) & (truth.points[:, 2] < table_z + 0.01))
+        self._truth = truth.points[keep]
+        self.last_ranks: list[nbv.ViewRank] | None = None
+
+    # -- one view -------------------------------------------------------------------------
+    def next_view(self) -> tuple[int, nbv.ViewRank | None] | None:
+        """The view to scan next and its rank, or None when modelling has terminated. The first
+        view is a random candidate (nothing to rank yet, 3.4.2 / figure 3.4)."""
+        if not self.records:
+            return int(self._rng.integers(len(self.views))), None
+        # A view already scanned is not offered again: from the same pose the sensor would see
+        # the same surfaces (its frontier count stays up only through noise at silhouettes).
+        visited = np.zeros(len(self.views), bool)
+        visited[[r.view for r in self.records]] = True
+        ranks = nbv.rank_views(self.map, self.views, self.config, omega=self.omega, blocked=visited,
+                               target_W=self.object_estimate())
+        self.last_ranks = ranks
+        if self.selector == "cr" and nbv.terminated(ranks):
+            return None
+        i = nbv.select_view(ranks, self.selector, seed=self.seed + len(self.records), blocked=visited)
+        return None if i is None else (i, ranks[i])
+
+    def step(self) -> ViewRecord | None:
+        """Scan from the next best view and update M and the model; None once terminated."""
+        t0 = time.perf_counter()
+        choice = self.next_view()
+        t_rank = time.perf_counter() - t0
+        if choice is None:
+            self.terminated = True
+            return None
+        index, rank = choice
+        T_cmd = self.views[index]
+        E = _pose_error(self._rng, *self.pose_error)
+        # The error moves the whole base: rotate about the vertical through the sensor.
+        T_true = T_cmd.copy()
+        T_true[:3, :3] = E[:3, :3] @ T_cmd[:3, :3]
+        T_true[:3, 3] = T_cmd[:3, 3] + E[:3, 3]
+        t1 = time.perf_counter()
+        scan = self.scene.scan(T_W_E=T_true, seed=self.seed + 1000 + len(self.records))
+        t_scan = time.perf_counter() - t1
+        if len(scan.points_W) == 0:
+            raise InvalidInputError(f"the scan from view {index} saw nothing")
+        # What the robot measures: the returns as seen from where it believes the sensor was.
+        believed = T_cmd @ np.linalg.inv(T_true)
+        pts = scan.points_W @ believed[:3, :3].T + believed[:3, 3]
+        origins = scan.origins_W @ believed[:3, :3].T + believed[:3, 3]
+        t2 = time.perf_counter()
+        self.map.insert_rays(origins, pts)
+        t_map = time.perf_counter() - t2
+        t3 = time.perf_counter()
+        cloud = self._prepare(pts, origins)
+        self._merge(cloud)
+        t_model = time.perf_counter() - t3
+        coverage = self.coverage()
+        rec = ViewRecord(
+            index=len(self.records), view=index, T_W_E=T_cmd, T_W_E_true=T_true,
+            cr=0.0 if rank is None else rank.cr, occupied=0 if rank is None else rank.occupied,
+            frontier=0 if rank is None else rank.frontier, points=len(cloud), coverage=coverage,
+            ts_cm=None, registration_failed=False, map_counts=self.map.counts(),
+            timing_s={"rank": t_rank, "scan": t_scan, "map": t_map, "model": t_model},
+        )
+        self.records.append(rec)
+        return rec
+
+    def object_estimate(self) -> np.ndarray | None:
+        """Centroid (W) of the model's points above the table: where the NBV ranking's
+        zero-information ray aims (3.4.2). None before any object point is seen."""
+        if self.model is None or len(self.model) == 0:
+            return None
+        pts = self.model.points
+        table_z = getattr(self.scene, "table_height", None)
+        if table_z is not None:
+            pts = pts[pts[:, 2] > table_z + 0.015]
+        return pts.mean(axis=0) if len(pts) else None
+
+    def _prepare(self, pts: np.ndarray, origins: np.ndarray) -> PointCloud:
+        """The scan's points inside O with normals oriented to the sensor, downsampled
+        (appendix B)."""
+        T_O, size = self.scene.object_region
+        rel = (pts - T_O[:3, 3]) @ T_O[:3, :3]
+        inside = np.all(np.abs(rel) <= np.asarray(size) / 2, axis=1)
+        if not np.any(inside):
+            return PointCloud(np.zeros((0, 3)), np.zeros((0, 3)))
+        est = estimate_normals(PointCloud(pts[inside]), origins[inside], k=self.config.perception.normals_k)
+        return voxel_downsample(est.cloud, self.config.perception.voxel_leaf)
+
+    def _merge(self, cloud: PointCloud) -> None:
+        if len(cloud) == 0:
+            return
+        if self.model is None:
+            self.model = cloud
+            return
+        merged = PointCloud(np.vstack([self.model.points, cloud.points]),
+                            np.vstack([self.model.normals, cloud.normals]))
+        self.model = voxel_downsample(merged, 0.0065)  # appendix B merge leaf
+
+    def coverage(self, tolerance: float = 0.01) -> float:
+        """Fraction of true-surface samples of the objects (the faces resting on the table left
+        out) within ``tolerance`` (m) of a model point (0 before any scan)."""
+        if self.model is None or len(self.model) == 0:
+            return 0.0
+        from scipy.spatial import cKDTree
+
+        d, _ = cKDTree(self.model.points).query(self._truth, distance_upper_bound=tolerance)
+        return float(np.mean(np.isfinite(d)))
+
+    def run(self, max_views: int = 10, progress: bool = False) -> ModellingResult:
+        """Steps until termination or ``max_views`` scans."""
+        if max_views < 1:
+            raise InvalidInputError("max_views must be >= 1")
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=max_views, desc="modelling", unit="view")
+        while len(self.records) < max_views:
+            rec = self.step()
+            if rec is None:
+                break
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(coverage=f"{rec.coverage:.2f}")
+        if bar is not None:
+            bar.close()
+        cov = [r.coverage for r in self.records]
+        first = lambda thr: next((i + 1 for i, c in enumerate(cov) if c >= thr), None)  # noqa: E731
+        return ModellingResult(self.records, cov[-1] if cov else 0.0, self.terminated, first(0.9), first(0.95),
+                               self.model)

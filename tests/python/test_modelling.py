@@ -1,0 +1,76 @@
+"""The modelling loop on the simulated robot: coverage grows, the loop terminates, and the CLI
+writes what it says."""
+
+import json
+
+import numpy as np
+import pytest
+
+import taskgrasp as tg
+from taskgrasp.cli import main
+from taskgrasp.errors import InvalidInputError, UnknownNameError
+from taskgrasp.modelling import ObjectModeller
+
+
+@pytest.fixture(scope="module")
+def tin_can_run():
+    m = ObjectModeller(tg.Scene.preset("tin_can"), seed=0)
+    return m, m.run(max_views=10)
+
+
+def test_the_tin_can_reaches_90_percent_and_terminates(tin_can_run):
+    # Thesis 3.4.2: the loop ends when every CR is zero; the tin can is covered in a few views.
+    m, res = tin_can_run
+    assert res.terminated
+    assert res.coverage >= 0.9
+    assert res.views_to_90 is not None and res.views_to_90 <= len(res.views) <= 10
+    cov = [v.coverage for v in res.views]
+    assert all(b >= a - 1e-9 for a, b in zip(cov, cov[1:]))  # merging never loses coverage
+    assert len({v.view for v in res.views}) == len(res.views)  # no view scanned twice
+    assert res.views[0].cr == 0.0 and all(v.cr > 0 for v in res.views[1:])  # first view unranked
+
+
+def test_the_same_seed_gives_the_same_run(tin_can_run):
+    _, res = tin_can_run
+    again = ObjectModeller(tg.Scene.preset("tin_can"), seed=0).run(max_views=10)
+    assert [v.view for v in again.views] == [v.view for v in res.views]
+    np.testing.assert_array_equal(again.model.points, res.model.points)
+
+
+def test_pose_error_moves_the_true_sensor_pose_within_the_bounds():
+    m = ObjectModeller(tg.Scene.preset("box"), pose_error=(0.05, 5.0), seed=3)
+    rec = m.step()
+    d = rec.T_W_E_true[:3, 3] - rec.T_W_E[:3, 3]
+    assert 0 < np.hypot(d[0], d[1]) <= 0.05 + 1e-12 and abs(d[2]) < 1e-12
+    R = rec.T_W_E[:3, :3].T @ rec.T_W_E_true[:3, :3]
+    assert np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))) <= 5.0 + 1e-9
+
+
+def test_bad_input_is_typed():
+    scene = tg.Scene.preset("box")
+    with pytest.raises(InvalidInputError):
+        ObjectModeller(scene, omega=1.5)
+    with pytest.raises(UnknownNameError):
+        ObjectModeller(scene, selector="best")
+    with pytest.raises(UnknownNameError):
+        ObjectModeller(scene, registration="icp")
+    with pytest.raises(InvalidInputError):
+        ObjectModeller(scene, pose_error=(-0.1, 0.0))
+    with pytest.raises(InvalidInputError):
+        ObjectModeller(scene).run(max_views=0)
+
+
+def test_model_cli_writes_the_model_and_its_record(tmp_path, capsys):
+    out = tmp_path / "run"
+    code = main(["model", "--scene", "box", "--max-views", "6", "--seed", "1", "--out", str(out),
+                 "--png", str(out / "m.png")])
+    assert code == 0
+    doc = json.loads((out / "model.json").read_text())
+    for key in ("views", "coverage", "terminated", "views_to_90", "views_to_95"):
+        assert key in doc
+    for v in doc["views"]:
+        for key in ("T_W_E", "cr", "occupied", "frontier", "coverage", "ts_cm", "registration_failed", "timing_s"):
+            assert key in v
+    assert tg.PointCloud.read(out / "model.ply").has_normals
+    assert (out / "m.png").read_bytes()[:4] == b"\x89PNG"
+    assert main(["model", "--scene", "box", "--omega", "2", "--out", str(out)]) == 2
