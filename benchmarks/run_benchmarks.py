@@ -70,6 +70,9 @@ def summarise(results: list[Path], doc: Path, chart: Path) -> None:
         "  planner's own clock) on the complete tin can + drill model at V_res 1 cm, pi/6 and pi/12,",
         "  both correlation backends (args: pi_over, fft, threads); `benchmarks/bench_grasp.py`",
         "  breaks it down per stage and sweeps the voxel size: docs/grasp_benchmarks.md.",
+        "- `bench_object_map` inserts one full wrist sweep of the tin-can scene (109,802 rays, about",
+        "  17k of them through the box) into the object map M (0.70 x 0.70 x 0.50 m at 0.8 cm;",
+        "  target under 50 ms) and ranks the 300 NBV candidates on it (target under 0.2 s).",
         "- Debian's Google Benchmark library reports that it was itself built as DEBUG; that",
         "  affects only its own timing loop, not the code measured (built Release, -O3).",
         "- Timings on this shared 2-core machine vary by about 10 % between runs.",
@@ -86,7 +89,7 @@ def summarise(results: list[Path], doc: Path, chart: Path) -> None:
     fig, ax = plt.subplots(figsize=(8, 3.5), dpi=110)
     ax.barh([n for n, _ in rated], [v for _, v in rated], color="#1f77b4")
     ax.set_xlabel("million per second (rays or points)")
-    ax.set_title("ray caster and lidar throughput")
+    ax.set_title("ray caster, lidar and object-map throughput")
     fig.tight_layout()
     chart.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(chart)
