@@ -133,6 +133,7 @@ class ObjectModeller:
             keep = ~((truth.normals[:, 2] < -0.9) & (truth.points[:, 2] < table_z + 0.01))
         self._truth = truth.points[keep]
         self.last_ranks: list[nbv.ViewRank] | None = None
+        self._B0: np.ndarray | None = None
 
     # -- one view -------------------------------------------------------------------------
     def next_view(self) -> tuple[int, nbv.ViewRank | None] | None:
@@ -174,6 +175,9 @@ class ObjectModeller:
             raise InvalidInputError(f"the scan from view {index} saw nothing")
         # What the robot measures: the returns as seen from where it believes the sensor was.
         believed = T_cmd @ np.linalg.inv(T_true)
+        if self._B0 is None:
+            # The model lives in the first scan's believed frame: truth maps into it by B0.
+            self._B0 = believed
         pts = scan.points_W @ believed[:3, :3].T + believed[:3, 3]
         origins = scan.origins_W @ believed[:3, :3].T + believed[:3, 3]
         t2 = time.perf_counter()
@@ -228,12 +232,15 @@ class ObjectModeller:
 
     def coverage(self, tolerance: float = 0.01) -> float:
         """Fraction of true-surface samples of the objects (the faces resting on the table left
-        out) within ``tolerance`` (m) of a model point (0 before any scan)."""
+        out) within ``tolerance`` (m) of a model point (0 before any scan). The model lives in the
+        frame the first scan was believed to be taken in, so the samples are mapped there."""
         if self.model is None or len(self.model) == 0:
             return 0.0
         from scipy.spatial import cKDTree
 
-        d, _ = cKDTree(self.model.points).query(self._truth, distance_upper_bound=tolerance)
+        B0 = np.eye(4) if self._B0 is None else self._B0
+        truth = self._truth @ B0[:3, :3].T + B0[:3, 3]
+        d, _ = cKDTree(self.model.points).query(truth, distance_upper_bound=tolerance)
         return float(np.mean(np.isfinite(d)))
 
     def run(self, max_views: int = 10, progress: bool = False) -> ModellingResult:
