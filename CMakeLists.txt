@@ -33,7 +33,7 @@ find_package(Qhull 8 CONFIG REQUIRED)
 find_path(FFTW3_INCLUDE_DIR fftw3.h REQUIRED)
 find_library(FFTW3_LIBRARY fftw3 REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters features
-             sample_consensus segmentation)
+             sample_consensus segmentation registration)
 
 # Warnings for the project's own targets only (third-party headers are included as SYSTEM).
 function(taskgrasp_warnings target)
@@ -81,7 +81,14 @@ target_link_libraries(taskgrasp_mapping PUBLIC taskgrasp_core)
 taskgrasp_module(nbv)
 target_link_libraries(taskgrasp_nbv PUBLIC taskgrasp_mapping)
 
-set(TASKGRASP_ALL_MODULES taskgrasp_core taskgrasp_perception taskgrasp_sim taskgrasp_grasp taskgrasp_mapping taskgrasp_nbv)
+taskgrasp_module(registration)
+target_link_libraries(taskgrasp_registration PUBLIC taskgrasp_perception)
+target_include_directories(taskgrasp_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(taskgrasp_registration PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(taskgrasp_registration PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES})
+
+set(TASKGRASP_ALL_MODULES taskgrasp_core taskgrasp_perception taskgrasp_sim taskgrasp_grasp
+    taskgrasp_mapping taskgrasp_nbv taskgrasp_registration)
 
 if(TASKGRASP_BUILD_TESTS)
   enable_testing()
@@ -107,6 +114,14 @@ if(TASKGRASP_BUILD_BENCHMARKS)
     target_link_libraries(${bench_name} PRIVATE ${TASKGRASP_ALL_MODULES} benchmark::benchmark)
     taskgrasp_warnings(${bench_name})
   endforeach()
+  # The registration benchmark runs PCL's own GICP side by side with taskgrasp's.
+  if(TARGET bench_registration)
+    target_include_directories(bench_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_compile_definitions(bench_registration PRIVATE ${PCL_DEFINITIONS})
+    target_link_libraries(bench_registration PRIVATE ${PCL_REGISTRATION_LIBRARIES})
+    # GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads as PCL's GICP instantiates them.
+    target_compile_options(bench_registration PRIVATE -Wno-array-bounds)
+  endif()
 endif()
 
 if(TASKGRASP_BUILD_PYTHON)

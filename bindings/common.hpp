@@ -42,5 +42,6 @@ void bind_perception(py::module_& m);
 void bind_sim(py::module_& m);
 void bind_grasp(py::module_& m);
 void bind_nbv(py::module_& m);
+void bind_registration(py::module_& m);
 
 }  // namespace taskgrasp::bindings

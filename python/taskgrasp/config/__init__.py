@@ -26,6 +26,7 @@ __all__ = [
     "GraspConfig",
     "ObjectMapConfig",
     "NbvConfig",
+    "RegistrationConfig",
     "load_config",
     "default_config",
     "raw_defaults",
@@ -383,6 +384,66 @@ class NbvConfig:
 
 
 @dataclass(frozen=True)
+class RegistrationConfig:
+    """GICP_3P / GICP_6P parameters (thesis 3.5, appendix B); lengths in m.
+
+    ``transformation_epsilon`` bounds the last pose increment (squared translation in m^2 and
+    1 - cos of its angle); ``fitness_epsilon`` the relative change of the mean squared
+    correspondence distance; ``gate`` is "feature" (6D distance) or "xyz" for GICP_6P."""
+
+    method: str
+    max_iterations: int
+    max_correspondence_distance: float
+    transformation_epsilon: float
+    fitness_epsilon: float
+    normal_scale: float
+    gate: str
+    covariance_k: int
+    covariance_epsilon: float
+    max_inner_iterations: int
+    min_points: int
+    min_correspondences: int
+    merge_leaf: float
+    failure_ts: float
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "RegistrationConfig":
+        w = "registration"
+        method = d["method"]
+        if method not in ("gicp3p", "gicp6p"):
+            raise InvalidInputError(f"registration.method must be gicp3p or gicp6p, got {method!r}")
+        gate = d["gate"]
+        if gate not in ("feature", "xyz"):
+            raise InvalidInputError(f"registration.gate must be feature or xyz, got {gate!r}")
+        eps = _num(d, "covariance_epsilon", w, positive=True)
+        if eps > 1:
+            raise InvalidInputError(f"registration.covariance_epsilon must be in (0, 1], got {eps!r}")
+        return cls(
+            method=method,
+            max_iterations=_int(d, "max_iterations", w, 1),
+            max_correspondence_distance=_num(d, "max_correspondence_distance", w, positive=True),
+            transformation_epsilon=_nonneg(d, "transformation_epsilon", w),
+            fitness_epsilon=_nonneg(d, "fitness_epsilon", w),
+            normal_scale=_nonneg(d, "normal_scale", w),
+            gate=gate,
+            covariance_k=_int(d, "covariance_k", w, 3),
+            covariance_epsilon=eps,
+            max_inner_iterations=_int(d, "max_inner_iterations", w, 1),
+            min_points=_int(d, "min_points", w, 3),
+            min_correspondences=_int(d, "min_correspondences", w, 3),
+            merge_leaf=_num(d, "merge_leaf", w, positive=True),
+            failure_ts=_num(d, "failure_ts", w, positive=True),
+        )
+
+
+def _nonneg(d: Mapping[str, Any], key: str, where: str) -> float:
+    value = _num(d, key, where)
+    if value < 0:
+        raise InvalidInputError(f"{where}.{key} must be >= 0, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
 class Config:
     """Every parameter of taskgrasp. ``raw`` keeps the merged YAML for sections not typed yet."""
 
@@ -395,6 +456,7 @@ class Config:
     grasp: GraspConfig
     object_map: ObjectMapConfig
     nbv: NbvConfig
+    registration: RegistrationConfig
     raw: Mapping[str, Any] = field(repr=False)
 
     @classmethod
@@ -416,6 +478,7 @@ class Config:
             grasp=GraspConfig.from_dict(d["grasp"]),
             object_map=ObjectMapConfig.from_dict(d["object_map"]),
             nbv=NbvConfig.from_dict(d["nbv"]),
+            registration=RegistrationConfig.from_dict(d["registration"]),
             raw=d,
         )
 

@@ -35,6 +35,23 @@ perception:
     max_iterations: 1000
     max_tilt_deg: 15.0
 
+registration:                 # GICP_3P / GICP_6P (3.5, appendix B); prepare_scan uses the
+                              # perception section (voxel_leaf, outlier_k, outlier_std, normals_k)
+  method: gicp6p              # gicp6p or gicp3p
+  max_iterations: 200         # appendix B
+  max_correspondence_distance: 0.125  # appendix B, m
+  transformation_epsilon: 1.0e-10     # appendix B (squared translation, m^2; 1 - cos angle)
+  fitness_epsilon: 0.001      # appendix B euclidean_fitness_epsilon (relative change)
+  normal_scale: 1.0           # appendix B alpha_n: weight of the normal in the 6D feature
+  gate: feature               # GICP_6P pairs gated by the 6D (feature) or the xyz distance
+  covariance_k: 20            # neighbours of the GICP covariances (PCL default)
+  covariance_epsilon: 0.001   # plane regularisation of the covariances (PCL default)
+  max_inner_iterations: 10    # Levenberg-Marquardt steps per correspondence search
+  min_points: 80              # appendix B min_cloud_size
+  min_correspondences: 10
+  merge_leaf: 0.0065          # appendix B icp_leaf: model downsampling after a merge, m
+  failure_ts: 0.05            # 3.7.2: registration failed when TS > 5 cm, m
+
 scene:                        # defaults of preset and YAML scenes
   room:
     center_xy: [1.0, 0.0]

@@ -1,0 +1,83 @@
+#include "common.hpp"
+#include "taskgrasp/registration/gicp.hpp"
+#include "taskgrasp/registration/scan_pipeline.hpp"
+#include "taskgrasp/registration/transform_similarity.hpp"
+
+namespace taskgrasp::bindings {
+
+void bind_registration(py::module_& m) {
+    using namespace registration;
+    using release = py::call_guard<py::gil_scoped_release>;
+
+    py::enum_<Method>(m, "RegistrationMethod")
+        .value("gicp3p", Method::kGicp3P)
+        .value("gicp6p", Method::kGicp6P);
+    py::enum_<Gate>(m, "RegistrationGate").value("xyz", Gate::kXyz).value("feature", Gate::kFeature);
+    m.def("registration_method_from_string", &method_from_string, py::arg("name"));
+
+    py::class_<GicpParams>(m, "GicpParams")
+        .def(py::init<>())
+        .def_readwrite("method", &GicpParams::method)
+        .def_readwrite("max_iterations", &GicpParams::max_iterations)
+        .def_readwrite("max_correspondence_distance", &GicpParams::max_correspondence_distance)
+        .def_readwrite("transformation_epsilon", &GicpParams::transformation_epsilon)
+        .def_readwrite("fitness_epsilon", &GicpParams::fitness_epsilon)
+        .def_readwrite("normal_scale", &GicpParams::normal_scale)
+        .def_readwrite("gate", &GicpParams::gate)
+        .def_readwrite("covariance_k", &GicpParams::covariance_k)
+        .def_readwrite("covariance_epsilon", &GicpParams::covariance_epsilon)
+        .def_readwrite("max_inner_iterations", &GicpParams::max_inner_iterations)
+        .def_readwrite("min_points", &GicpParams::min_points)
+        .def_readwrite("min_correspondences", &GicpParams::min_correspondences)
+        .def_readwrite("threads", &GicpParams::threads)
+        .def("validate", &GicpParams::validate);
+
+    py::class_<RegistrationResult>(m, "RegistrationResult")
+        .def_property_readonly("T_target_source",
+                               [](const RegistrationResult& r) { return to_matrix(r.T_target_source); })
+        .def_readonly("converged", &RegistrationResult::converged)
+        .def_readonly("iterations", &RegistrationResult::iterations)
+        .def_readonly("fitness", &RegistrationResult::fitness)
+        .def_readonly("correspondences", &RegistrationResult::correspondences)
+        .def_readonly("reason", &RegistrationResult::reason);
+
+    m.def("register_scans",
+          [](const PointCloud& source, const PointCloud& target, const GicpParams& params,
+             const Eigen::Matrix4d& initial) {
+              const Pose T0 = to_pose(initial, "register_scans initial guess");
+              py::gil_scoped_release nogil;
+              return register_scans(source, target, params, T0);
+          },
+          py::arg("source"), py::arg("target"), py::arg("params"),
+          py::arg("T_target_source_initial") = Eigen::Matrix4d::Identity().eval());
+
+    py::class_<PrepareParams>(m, "PrepareParams")
+        .def(py::init<>())
+        .def_readwrite("voxel_leaf", &PrepareParams::voxel_leaf)
+        .def_readwrite("outlier_k", &PrepareParams::outlier_k)
+        .def_readwrite("outlier_std", &PrepareParams::outlier_std)
+        .def_readwrite("normals_k", &PrepareParams::normals_k)
+        .def_readwrite("threads", &PrepareParams::threads);
+    py::class_<PreparedScan>(m, "PreparedScan")
+        .def_readonly("cloud", &PreparedScan::cloud)
+        .def_readonly("input", &PreparedScan::input)
+        .def_readonly("after_voxel", &PreparedScan::after_voxel)
+        .def_readonly("outliers_removed", &PreparedScan::outliers_removed)
+        .def_readonly("normals_dropped", &PreparedScan::normals_dropped);
+    m.def("prepare_scan", &prepare_scan, py::arg("scan"), py::arg("viewpoints"), py::arg("params"),
+          release());
+    m.def("merge_into_model", &merge_into_model, py::arg("model"), py::arg("registered_scan"),
+          py::arg("leaf_m"), release());
+
+    m.def("transform_similarity",
+          [](const Eigen::Matrix4d& T_estimate, const Eigen::Matrix4d& T_ideal, const Points& points) {
+              return transform_similarity(to_pose(T_estimate, "T_estimate"), to_pose(T_ideal, "T_ideal"),
+                                          points);
+          },
+          py::arg("T_estimate"), py::arg("T_ideal"), py::arg("points"));
+    m.def("registration_failed", &registration_failed, py::arg("ts_m"),
+          py::arg("threshold_m") = kRegistrationFailureTs);
+    m.attr("REGISTRATION_FAILURE_TS") = kRegistrationFailureTs;
+}
+
+}  // namespace taskgrasp::bindings

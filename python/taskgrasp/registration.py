@@ -1,0 +1,170 @@
+"""Scan registration (thesis 3.5, 3.7.2, appendix B) through the C++ core: the appendix-B scan
+pipeline (``prepare_scan``: voxel filter, statistical outlier removal, normals facing the
+sensor), GICP_3P / GICP_6P (``register_scans``), ``merge_into_model`` and the transform
+similarity TS. Lengths in m (TS is in m here; the thesis and the experiment JSON report cm)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from taskgrasp import _core
+from taskgrasp.cloud import PointCloud
+from taskgrasp.config import RegistrationConfig, default_config
+from taskgrasp.geometry import as_pose
+
+__all__ = [
+    "RegistrationResult",
+    "PreparedScan",
+    "register_scans",
+    "prepare_scan",
+    "merge_into_model",
+    "transform_similarity",
+    "registration_failed",
+    "METHODS",
+]
+
+METHODS = ("gicp6p", "gicp3p")
+
+
+@dataclass(frozen=True)
+class RegistrationResult:
+    """Outcome of one registration; a registration that did not converge is a result too.
+
+    ``T_target_source`` (4, 4) maps source coordinates into the target's frame; ``fitness`` is
+    the mean squared xyz distance (m^2) of the ``correspondences`` at that pose; ``reason``
+    names the criterion that stopped the iteration, or why it failed."""
+
+    T_target_source: np.ndarray
+    converged: bool
+    iterations: int
+    fitness: float
+    correspondences: int
+    reason: str
+
+
+def _params(method: str, params: RegistrationConfig | Mapping[str, Any] | None,
+            threads: int | None) -> Any:
+    cfg = default_config()
+    reg = cfg.registration
+    if params is not None:
+        if isinstance(params, RegistrationConfig):
+            reg = params
+        elif isinstance(params, Mapping):
+            merged = dict(cfg.raw["registration"])
+            for key, value in params.items():
+                if key not in merged:
+                    raise _core.InvalidInputError(
+                        f"unknown registration parameter '{key}'; known: {sorted(merged)}")
+                merged[key] = value
+            reg = RegistrationConfig.from_dict(merged)
+        else:
+            raise _core.InvalidInputError("params must be a RegistrationConfig, a mapping or None")
+    if method not in METHODS:
+        raise _core.UnknownNameError(f"unknown registration method {method!r}; known: {', '.join(METHODS)}")
+    p = _core.GicpParams()
+    p.method = _core.registration_method_from_string(method)
+    p.max_iterations = reg.max_iterations
+    p.max_correspondence_distance = reg.max_correspondence_distance
+    p.transformation_epsilon = reg.transformation_epsilon
+    p.fitness_epsilon = reg.fitness_epsilon
+    p.normal_scale = reg.normal_scale
+    p.gate = _core.RegistrationGate.feature if reg.gate == "feature" else _core.RegistrationGate.xyz
+    p.covariance_k = reg.covariance_k
+    p.covariance_epsilon = reg.covariance_epsilon
+    p.max_inner_iterations = reg.max_inner_iterations
+    p.min_points = reg.min_points
+    p.min_correspondences = reg.min_correspondences
+    p.threads = cfg.threads if threads is None else int(threads)
+    return p
+
+
+def register_scans(
+    source: Any,
+    target: Any,
+    method: str = "gicp6p",
+    initial: ArrayLike | None = None,
+    params: RegistrationConfig | Mapping[str, Any] | None = None,
+    threads: int | None = None,
+) -> RegistrationResult:
+    """Register ``source`` onto ``target`` with GICP_6P (default) or GICP_3P.
+
+    ``initial`` is the starting T_target_source (4, 4; identity when None). ``params`` is a
+    RegistrationConfig or a mapping overriding keys of the ``registration`` config section.
+    GICP_6P needs normals on both clouds (see ``prepare_scan``). Raises InvalidInputError for
+    empty or non-finite clouds, missing normals, a non-rigid ``initial`` or bad parameters."""
+    p = _params(method, params, threads)
+    T0 = np.eye(4) if initial is None else as_pose(initial, "initial")
+    r = _core.register_scans(PointCloud.from_any(source)._core(), PointCloud.from_any(target)._core(), p, T0)
+    return RegistrationResult(
+        np.asarray(r.T_target_source), bool(r.converged), int(r.iterations), float(r.fitness),
+        int(r.correspondences), str(r.reason)
+    )
+
+
+@dataclass(frozen=True)
+class PreparedScan:
+    cloud: PointCloud       #: points with unit normals facing the sensor
+    input: int              #: points in
+    after_voxel: int        #: after the voxel filter
+    outliers_removed: int   #: removed by statistical outlier removal
+    normals_dropped: int    #: without a usable normal neighbourhood
+
+
+def prepare_scan(
+    scan: Any,
+    viewpoints: ArrayLike,
+    voxel_leaf: float | None = None,
+    outlier_k: int | None = None,
+    outlier_std: float | None = None,
+    normals_k: int | None = None,
+    threads: int | None = None,
+) -> PreparedScan:
+    """Appendix-B pipeline: voxel filter (``perception.voxel_leaf``, 4 mm), statistical outlier
+    removal (k 12, 2.0 std), normals (``perception.normals_k``) flipped towards the sensor.
+
+    ``viewpoints``: one sensor origin (3,) or one per point (N, 3), in the scan's frame (m)."""
+    cfg = default_config()
+    pc = cfg.perception
+    p = _core.PrepareParams()
+    p.voxel_leaf = pc.voxel_leaf if voxel_leaf is None else float(voxel_leaf)
+    p.outlier_k = pc.outlier_k if outlier_k is None else int(outlier_k)
+    p.outlier_std = pc.outlier_std if outlier_std is None else float(outlier_std)
+    p.normals_k = pc.normals_k if normals_k is None else int(normals_k)
+    p.threads = cfg.threads if threads is None else int(threads)
+    vp = np.atleast_2d(np.asarray(viewpoints, dtype=np.float64))
+    if vp.ndim != 2 or vp.shape[1] != 3:
+        raise _core.InvalidInputError(f"viewpoints: expected (3,) or (N, 3), got shape {np.shape(viewpoints)}")
+    r = _core.prepare_scan(PointCloud.from_any(scan)._core(), vp, p)
+    return PreparedScan(PointCloud._from_core(r.cloud), int(r.input), int(r.after_voxel),
+                        int(r.outliers_removed), int(r.normals_dropped))
+
+
+def merge_into_model(model: Any | None, registered_scan: Any, leaf_m: float | None = None) -> PointCloud:
+    """The model plus ``registered_scan`` (already in the model's frame), downsampled with
+    voxels of ``leaf_m`` (default ``registration.merge_leaf``, 6.5 mm). ``model`` may be None
+    or empty for the first scan."""
+    leaf = default_config().registration.merge_leaf if leaf_m is None else float(leaf_m)
+    core_model = _core.PointCloud(np.zeros((0, 3))) if model is None else PointCloud.from_any(model)._core()
+    return PointCloud._from_core(
+        _core.merge_into_model(core_model, PointCloud.from_any(registered_scan)._core(), leaf))
+
+
+def transform_similarity(T_estimate: ArrayLike, T_ideal: ArrayLike, points: ArrayLike | None = None) -> float:
+    """TS of thesis 3.7.2 in m: || T_estimate P_org - T_ideal P_org || with P_org the origin of
+    W (the difference of the two translations). With ``points`` (N, 3), the mean of that
+    distance over the points instead. The thesis averages TS over the scans of a run (the
+    caller's sum) and reports it in cm."""
+    pts = np.zeros((1, 3)) if points is None else np.atleast_2d(np.asarray(points, dtype=np.float64))
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise _core.InvalidInputError(f"points: expected (N, 3), got shape {np.shape(points)}")
+    return float(_core.transform_similarity(as_pose(T_estimate, "T_estimate"), as_pose(T_ideal, "T_ideal"), pts))
+
+
+def registration_failed(ts_m: float, threshold_m: float | None = None) -> bool:
+    """TS > ``threshold_m`` (default ``registration.failure_ts``, 5 cm; thesis 3.7.2)."""
+    thr = default_config().registration.failure_ts if threshold_m is None else float(threshold_m)
+    return bool(_core.registration_failed(float(ts_m), thr))
