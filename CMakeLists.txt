@@ -32,6 +32,11 @@ find_package(Qhull 8 CONFIG REQUIRED)
 # FFTW 3 ships pkg-config files but no CMake config on Debian.
 find_path(FFTW3_INCLUDE_DIR fftw3.h REQUIRED)
 find_library(FFTW3_LIBRARY fftw3 REQUIRED)
+# OctoMap (world octree W) and FCL built with OctoMap support (collision against W).
+# Debian's octomap config sets OCTOMAP_INCLUDE_DIRS / OCTOMAP_LIBRARIES; fcl's config gives
+# the imported target `fcl` (which links ccd, Eigen and octomap).
+find_package(octomap REQUIRED)
+find_package(fcl 0.7 REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters features
              sample_consensus segmentation registration)
 
@@ -76,7 +81,10 @@ target_link_libraries(taskgrasp_grasp PUBLIC taskgrasp_perception PRIVATE ${FFTW
 target_include_directories(taskgrasp_grasp SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
 
 taskgrasp_module(mapping)
-target_link_libraries(taskgrasp_mapping PUBLIC taskgrasp_core)
+# OctoMap stays behind the pimpl of world_octree.cpp; FCL is public because
+# world_octree_fcl.hpp (for the planners) includes it.
+target_link_libraries(taskgrasp_mapping PUBLIC taskgrasp_core fcl PRIVATE ${OCTOMAP_LIBRARIES})
+target_include_directories(taskgrasp_mapping SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 
 taskgrasp_module(nbv)
 target_link_libraries(taskgrasp_nbv PUBLIC taskgrasp_mapping)

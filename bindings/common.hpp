@@ -43,5 +43,6 @@ void bind_sim(py::module_& m);
 void bind_grasp(py::module_& m);
 void bind_nbv(py::module_& m);
 void bind_registration(py::module_& m);
+void bind_mapping(py::module_& m);
 
 }  // namespace taskgrasp::bindings

@@ -62,4 +62,5 @@ PYBIND11_MODULE(_core, m) {
     bindings::bind_grasp(m);
     bindings::bind_nbv(m);
     bindings::bind_registration(m);
+    bindings::bind_mapping(m);
 }

@@ -15,6 +15,8 @@ APT_PACKAGES=(
   libembree-dev   # sim: ray caster
   libfftw3-dev    # grasp: FFT cross-correlation
   libqhull-dev    # grasp: force closure (grasp wrench space hull)
+  liboctomap-dev  # mapping: world octree W (OctoMap 1.9)
+  libfcl-dev      # mapping/planning: collision against W (FCL 0.7, built with OctoMap)
   libgtest-dev    # tests/cpp
   libbenchmark-dev  # benchmarks
 )

@@ -27,6 +27,7 @@ __all__ = [
     "ObjectMapConfig",
     "NbvConfig",
     "RegistrationConfig",
+    "WorldOctreeConfig",
     "load_config",
     "default_config",
     "raw_defaults",
@@ -322,6 +323,68 @@ class GraspConfig:
         )
 
 
+def _floats(value: Any, n: int, where: str, positive: bool = False) -> tuple[float, ...]:
+    if not (isinstance(value, (list, tuple)) and len(value) == n):
+        raise InvalidInputError(f"{where} must be a list of {n} numbers, got {value!r}")
+    return tuple(_num({"v": v}, "v", where, positive=positive) for v in value)
+
+
+@dataclass(frozen=True)
+class WorldOctreeConfig:
+    """World octree W (2.7): leaf edge (m), sensor model (probabilities), max range (m), the
+    initial occupancy of every room leaf, the PowerBot footprint polygon (x, y in B, m) whose
+    volume up to ``footprint_height`` is notch-filtered free, and the self-filter boxes
+    (edge lengths, m): ``wrist_box`` around the gripper for the Velodyne, ``base_box`` around
+    the base for the eye-in-hand lidar."""
+
+    resolution: float
+    prob_hit: float
+    prob_miss: float
+    clamp_min: float
+    clamp_max: float
+    max_range: float
+    occupancy_threshold: float
+    initial_occupancy: float
+    room_margin: float
+    footprint: tuple[tuple[float, float], ...]
+    footprint_height: float
+    wrist_box: tuple[float, float, float]
+    base_box: tuple[float, float, float]
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "WorldOctreeConfig":
+        w = "world_octree"
+        probs = {}
+        for key in ("prob_hit", "prob_miss", "clamp_min", "clamp_max", "occupancy_threshold", "initial_occupancy"):
+            v = _num(d, key, w)
+            if not 0.0 < v < 1.0:
+                raise InvalidInputError(f"{w}.{key} must be a probability in (0, 1), got {v!r}")
+            probs[key] = v
+        fp = d["footprint"]
+        if not isinstance(fp, list) or len(fp) < 3:
+            raise InvalidInputError(f"{w}.footprint must be a list of at least 3 [x, y] points")
+        footprint = tuple(_floats(p, 2, f"{w}.footprint") for p in fp)
+        return cls(
+            resolution=_num(d, "resolution", w, positive=True),
+            max_range=_num(d, "max_range", w, positive=True),
+            room_margin=_num(d, "room_margin", w),
+            footprint=footprint,  # type: ignore[arg-type]
+            footprint_height=_num(d, "footprint_height", w, positive=True),
+            wrist_box=_floats(d["wrist_box"], 3, f"{w}.wrist_box", positive=True),  # type: ignore[arg-type]
+            base_box=_floats(d["base_box"], 3, f"{w}.base_box", positive=True),  # type: ignore[arg-type]
+            **probs,
+        )
+
+    def footprint_box(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """Centre and size (B frame, m) of the box over the footprint: its x-y bounds, from the
+        floor (z = 0 in B) to ``footprint_height``."""
+        xs = [p[0] for p in self.footprint]
+        ys = [p[1] for p in self.footprint]
+        size = (max(xs) - min(xs), max(ys) - min(ys), self.footprint_height)
+        center = ((max(xs) + min(xs)) / 2, (max(ys) + min(ys)) / 2, self.footprint_height / 2)
+        return center, size
+
+
 @dataclass(frozen=True)
 class ObjectMapConfig:
     """Object map M: cell edge (m), sensor model and the free / occupied thresholds of 3.4.1."""
@@ -457,6 +520,7 @@ class Config:
     object_map: ObjectMapConfig
     nbv: NbvConfig
     registration: RegistrationConfig
+    world_octree: WorldOctreeConfig
     raw: Mapping[str, Any] = field(repr=False)
 
     @classmethod
@@ -479,6 +543,7 @@ class Config:
             object_map=ObjectMapConfig.from_dict(d["object_map"]),
             nbv=NbvConfig.from_dict(d["nbv"]),
             registration=RegistrationConfig.from_dict(d["registration"]),
+            world_octree=WorldOctreeConfig.from_dict(d["world_octree"]),
             raw=d,
         )
 

@@ -69,6 +69,22 @@ scene:                        # defaults of preset and YAML scenes
   object_xy: [1.3, 0.0]       # where a single preset object stands
   object_region: [0.70, 0.70, 0.50]   # box O around the object(s), 3.7.1
 
+world_octree:                 # world octree W (2.7; 3.7.1 / appendix B sensor model)
+  resolution: 0.10            # leaf edge, m
+  prob_hit: 0.7
+  prob_miss: 0.07
+  clamp_min: 0.25
+  clamp_max: 0.97
+  max_range: 7.5              # beams are cut here; returns further away free space only
+  occupancy_threshold: 0.5    # occupied at or above, free below
+  initial_occupancy: 0.7      # every room leaf starts occupied (unseen space is an obstacle)
+  room_margin: 0.10           # the room box is the scene's room grown by this much (one leaf: floor and walls are in W), m
+  footprint: [[-0.385, -0.350], [-0.545, -0.280], [-0.545, 0.280], [-0.385, 0.350],
+              [0.205, 0.350], [0.370, 0.280], [0.370, -0.280], [0.205, -0.350]]  # PowerBot, B frame (appendix B)
+  footprint_height: 2.0       # notch filter: the volume above the footprint up to this height, m
+  wrist_box: [0.30, 0.30, 0.30]   # Velodyne self-filter box around the wrist (gripper), m
+  base_box: [0.95, 0.75, 1.95]    # eye-in-hand self-filter box: base, arm column and Velodyne mast (B frame, from the floor), m
+
 scan:
   view: [180.0, 30.0, 1.2]    # default viewpoint: azimuth deg, elevation deg, distance m
 

@@ -1,5 +1,8 @@
-"""Maps of the modelling phase: the object map M (dense occupancy of the object box)."""
+"""Maps of the modelling phase: the object map M (dense occupancy of the object box) and the
+world octree W (OctoMap: the room, unseen space an obstacle)."""
 
 from taskgrasp.mapping.object_map import CELL_STATES, ObjectMap
+from taskgrasp.mapping.world import LidarGate, WorldCounts, WorldInsertStats, WorldOctree, lidar_gate, room_box
 
-__all__ = ["ObjectMap", "CELL_STATES"]
+__all__ = ["ObjectMap", "CELL_STATES", "WorldOctree", "WorldInsertStats", "WorldCounts", "LidarGate",
+           "lidar_gate", "room_box"]
