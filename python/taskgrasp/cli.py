@@ -240,8 +240,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--omega", type=float, default=None, help="desired frontier share (default nbv.omega)")
     p.add_argument("--selector", choices=["cr", "random", "frontier"], default=None,
                    help="next-view rule: composite rank, or a baseline")
-    p.add_argument("--registration", choices=["none"], default="none",
-                   help="scan registration (none: merge at the believed poses)")
+    p.add_argument("--registration", choices=["gicp6p", "gicp3p", "none"], default="gicp6p",
+                   help="scan registration (3.5); none merges scans at the believed poses")
     p.add_argument("--pose-error", type=_parse_pose_error, default=(0.0, 0.0), metavar="M,DEG",
                    help="simulated base-pose error: max offset (m) and yaw (deg)")
     p.add_argument("--max-views", type=int, default=10, help="stop after this many scans")

@@ -27,7 +27,7 @@ from taskgrasp.perception import estimate_normals, voxel_downsample
 __all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "REGISTRATIONS"]
 
 #: Registration methods of the modelling loop; "none" merges scans at their believed poses.
-REGISTRATIONS = ("none",)
+REGISTRATIONS = ("none", "gicp6p", "gicp3p")
 
 
 @dataclass(frozen=True)
@@ -180,20 +180,38 @@ class ObjectModeller:
             self._B0 = believed
         pts = scan.points_W @ believed[:3, :3].T + believed[:3, 3]
         origins = scan.origins_W @ believed[:3, :3].T + believed[:3, 3]
+        t3 = time.perf_counter()
+        cloud = self._prepare(pts, origins)
+        ts_cm, failed, t_reg = None, False, 0.0
+        if self.registration != "none" and self.model is not None and len(cloud) > 0:
+            # 3.5: align the scan to the model. The ideal transform takes this scan's believed
+            # frame to the model's (the first scan's believed frame): B0 inv(B_k).
+            from taskgrasp import registration as reg
+
+            t_r = time.perf_counter()
+            res = reg.register_scans(cloud, self.model, method=self.registration, params=self.config.registration)
+            t_reg = time.perf_counter() - t_r
+            T_ideal = self._B0 @ np.linalg.inv(believed)
+            ts = reg.transform_similarity(res.T_target_source, T_ideal)
+            ts_cm = 100.0 * ts
+            failed = (not res.converged) or reg.registration_failed(ts, self.config.registration.failure_ts)
+            if res.converged:
+                T = res.T_target_source
+                cloud = cloud.transformed(T)
+                pts = pts @ T[:3, :3].T + T[:3, 3]
+                origins = origins @ T[:3, :3].T + T[:3, 3]
+        self._merge(cloud)
+        t_model = time.perf_counter() - t3 - t_reg
         t2 = time.perf_counter()
         self.map.insert_rays(origins, pts)
         t_map = time.perf_counter() - t2
-        t3 = time.perf_counter()
-        cloud = self._prepare(pts, origins)
-        self._merge(cloud)
-        t_model = time.perf_counter() - t3
         coverage = self.coverage()
         rec = ViewRecord(
             index=len(self.records), view=index, T_W_E=T_cmd, T_W_E_true=T_true,
             cr=0.0 if rank is None else rank.cr, occupied=0 if rank is None else rank.occupied,
             frontier=0 if rank is None else rank.frontier, points=len(cloud), coverage=coverage,
-            ts_cm=None, registration_failed=False, map_counts=self.map.counts(),
-            timing_s={"rank": t_rank, "scan": t_scan, "map": t_map, "model": t_model},
+            ts_cm=ts_cm, registration_failed=failed, map_counts=self.map.counts(),
+            timing_s={"rank": t_rank, "scan": t_scan, "register": t_reg, "map": t_map, "model": t_model},
         )
         self.records.append(rec)
         return rec
