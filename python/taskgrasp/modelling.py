@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -96,12 +96,17 @@ class ObjectModeller:
     """Models the objects in a simulated scene's object region O, one view at a time.
 
     ``omega`` and ``selector`` default to the ``nbv`` section; ``pose_error`` is (max offset m,
-    max yaw deg) of the simulated base error; ``registration`` one of REGISTRATIONS."""
+    max yaw deg) of the simulated base error; ``registration`` one of REGISTRATIONS.
+
+    With ``use_world`` the loop keeps a world octree W (2.7): every leaf an obstacle at first,
+    the object box and the volume over the robot's start footprint freed, one Velodyne turn from
+    the start pose (the robot's B = W origin, mast at ``sensors.velodyne.mast_height``) and every
+    wrist scan inserted; a view whose ray to the object passes an occupied or unseen leaf of W
+    before the object box is blocked (3.4.2). This stands in for the mission's Clear Room state."""
 
     def __init__(self, scene: Any, config: Config | None = None, omega: float | None = None,
                  selector: str | None = None, registration: str = "none",
-                 pose_error: tuple[float, float] = (0.0, 0.0), seed: int = 0,
-                 register: Callable[..., Any] | None = None):
+                 pose_error: tuple[float, float] = (0.0, 0.0), seed: int = 0, use_world: bool = True):
         self.config = config or default_config()
         self.scene = scene
         self.omega = self.config.nbv.omega if omega is None else float(omega)
@@ -134,23 +139,38 @@ class ObjectModeller:
         self._truth = truth.points[keep]
         self.last_ranks: list[nbv.ViewRank] | None = None
         self._B0: np.ndarray | None = None
+        self.world = None
+        if use_world:
+            from taskgrasp.mapping import WorldOctree
+
+            self.world = WorldOctree.from_config(self.config)
+            self.world.free_box(T_O, size)
+            self.world.free_footprint(np.eye(4))
+            T_W_V = np.eye(4)
+            T_W_V[2, 3] = self.config.velodyne.mast_height
+            self.world.insert_scan(scene.velodyne_scan(T_W_V, seed=self.seed), ignore_boxes=[self.world.base_box(np.eye(4))])
 
     # -- one view -------------------------------------------------------------------------
     def next_view(self) -> tuple[int, nbv.ViewRank | None] | None:
         """The view to scan next and its rank, or None when modelling has terminated. The first
-        view is a random candidate (nothing to rank yet, 3.4.2 / figure 3.4)."""
+        view is a random candidate that W does not block (nothing to rank yet, figure 3.4)."""
         if not self.records:
-            return int(self._rng.integers(len(self.views))), None
+            open_views = np.flatnonzero(~self.blocked_by_world(None))
+            if len(open_views) == 0:
+                return None
+            return int(open_views[self._rng.integers(len(open_views))]), None
         # A view already scanned is not offered again: from the same pose the sensor would see
         # the same surfaces (its frontier count stays up only through noise at silhouettes).
         visited = np.zeros(len(self.views), bool)
         visited[[r.view for r in self.records]] = True
-        ranks = nbv.rank_views(self.map, self.views, self.config, omega=self.omega, blocked=visited,
-                               target_W=self.object_estimate())
+        target = self.object_estimate()
+        blocked = visited | self.blocked_by_world(target)
+        ranks = nbv.rank_views(self.map, self.views, self.config, omega=self.omega, blocked=blocked,
+                               target_W=target)
         self.last_ranks = ranks
         if self.selector == "cr" and nbv.terminated(ranks):
             return None
-        i = nbv.select_view(ranks, self.selector, seed=self.seed + len(self.records), blocked=visited)
+        i = nbv.select_view(ranks, self.selector, seed=self.seed + len(self.records), blocked=blocked)
         return None if i is None else (i, ranks[i])
 
     def step(self) -> ViewRecord | None:
@@ -204,6 +224,8 @@ class ObjectModeller:
         t_model = time.perf_counter() - t3 - t_reg
         t2 = time.perf_counter()
         self.map.insert_rays(origins, pts)
+        if self.world is not None:
+            self.world.insert_scan(origins, pts, ignore_boxes=[self.world.base_box(np.eye(4))])
         t_map = time.perf_counter() - t2
         coverage = self.coverage()
         rec = ViewRecord(
@@ -215,6 +237,15 @@ class ObjectModeller:
         )
         self.records.append(rec)
         return rec
+
+    def blocked_by_world(self, target: np.ndarray | None) -> np.ndarray:
+        """(N,) views whose line of sight to the object (``target``, else the box centre) passes
+        an occupied or unseen leaf of W before the object box; all False without W."""
+        if self.world is None:
+            return np.zeros(len(self.views), bool)
+        T_O, size = self.scene.object_region
+        aim = T_O[:3, 3] if target is None else target
+        return np.array([self.world.ray_blocked_before_box(T[:3, 3], aim, T_O, size) for T in self.views])
 
     def object_estimate(self) -> np.ndarray | None:
         """Centroid (W) of the model's points above the table: where the NBV ranking's

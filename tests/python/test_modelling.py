@@ -30,6 +30,24 @@ def test_the_tin_can_reaches_90_percent_and_terminates(tin_can_run):
     assert res.views[0].cr == 0.0 and all(v.cr > 0 for v in res.views[1:])  # first view unranked
 
 
+def test_the_world_octree_blocks_views_without_a_line_of_sight():
+    # W starts all obstacle; after the Velodyne turn from the start pose only part of the ring
+    # has a free line of sight to the object box, and the first view is one of those. The wrist
+    # scans then free more of W.
+    m = ObjectModeller(tg.Scene.preset("tin_can"), seed=0)
+    T_O, size = m.scene.object_region
+    blocked = m.blocked_by_world(None)
+    assert 0 < blocked.sum() < len(m.views)
+    for i in np.flatnonzero(blocked)[:5]:
+        assert m.world.ray_blocked_before_box(m.views[i][:3, 3], T_O[:3, 3], T_O, size)
+    first = m.step()
+    assert not blocked[first.view]
+    m.step()
+    assert m.blocked_by_world(None).sum() <= blocked.sum()
+    without = ObjectModeller(tg.Scene.preset("tin_can"), seed=0, use_world=False)
+    assert without.world is None and not without.blocked_by_world(None).any()
+
+
 def test_the_same_seed_gives_the_same_run(tin_can_run):
     _, res = tin_can_run
     again = ObjectModeller(tg.Scene.preset("tin_can"), seed=0).run(max_views=10)
