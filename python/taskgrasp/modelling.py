@@ -277,7 +277,7 @@ class ObjectModeller:
             return
         merged = PointCloud(np.vstack([self.model.points, cloud.points]),
                             np.vstack([self.model.normals, cloud.normals]))
-        self.model = voxel_downsample(merged, 0.0065)  # appendix B merge leaf
+        self.model = voxel_downsample(merged, self.config.registration.merge_leaf)  # appendix B icp_leaf
 
     def coverage(self, tolerance: float = 0.01) -> float:
         """Fraction of true-surface samples of the objects (the faces resting on the table left
