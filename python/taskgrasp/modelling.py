@@ -22,7 +22,8 @@ from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.mapping import ObjectMap
-from taskgrasp.perception import estimate_normals, voxel_downsample
+from taskgrasp.registration import (merge_into_model, prepare_scan, register_scans, registration_failed,
+                                    transform_similarity)
 
 __all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "REGISTRATIONS"]
 
@@ -206,15 +207,13 @@ class ObjectModeller:
         if self.registration != "none" and self.model is not None and len(cloud) > 0:
             # 3.5: align the scan to the model. The ideal transform takes this scan's believed
             # frame to the model's (the first scan's believed frame): B0 inv(B_k).
-            from taskgrasp import registration as reg
-
             t_r = time.perf_counter()
-            res = reg.register_scans(cloud, self.model, method=self.registration, params=self.config.registration)
+            res = register_scans(cloud, self.model, method=self.registration, params=self.config.registration)
             t_reg = time.perf_counter() - t_r
             T_ideal = self._B0 @ np.linalg.inv(believed)
-            ts = reg.transform_similarity(res.T_target_source, T_ideal)
+            ts = transform_similarity(res.T_target_source, T_ideal)
             ts_cm = 100.0 * ts
-            failed = (not res.converged) or reg.registration_failed(ts, self.config.registration.failure_ts)
+            failed = (not res.converged) or registration_failed(ts, self.config.registration.failure_ts)
             if res.converged:
                 T = res.T_target_source
                 cloud = cloud.transformed(T)
@@ -259,25 +258,18 @@ class ObjectModeller:
         return pts.mean(axis=0) if len(pts) else None
 
     def _prepare(self, pts: np.ndarray, origins: np.ndarray) -> PointCloud:
-        """The scan's points inside O with normals oriented to the sensor, downsampled
-        (appendix B)."""
+        """The scan's points inside O through the appendix-B pipeline (voxel filter, outlier
+        removal, normals oriented to the sensor): registration.prepare_scan."""
         T_O, size = self.scene.object_region
         rel = (pts - T_O[:3, 3]) @ T_O[:3, :3]
         inside = np.all(np.abs(rel) <= np.asarray(size) / 2, axis=1)
         if not np.any(inside):
             return PointCloud(np.zeros((0, 3)), np.zeros((0, 3)))
-        est = estimate_normals(PointCloud(pts[inside]), origins[inside], k=self.config.perception.normals_k)
-        return voxel_downsample(est.cloud, self.config.perception.voxel_leaf)
+        return prepare_scan(PointCloud(pts[inside]), origins[inside], config=self.config).cloud
 
     def _merge(self, cloud: PointCloud) -> None:
-        if len(cloud) == 0:
-            return
-        if self.model is None:
-            self.model = cloud
-            return
-        merged = PointCloud(np.vstack([self.model.points, cloud.points]),
-                            np.vstack([self.model.normals, cloud.normals]))
-        self.model = voxel_downsample(merged, self.config.registration.merge_leaf)  # appendix B icp_leaf
+        if len(cloud) > 0:
+            self.model = merge_into_model(self.model, cloud, config=self.config)
 
     def coverage(self, tolerance: float = 0.01) -> float:
         """Fraction of true-surface samples of the objects (the faces resting on the table left

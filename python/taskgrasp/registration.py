@@ -13,7 +13,7 @@ from numpy.typing import ArrayLike
 
 from taskgrasp import _core
 from taskgrasp.cloud import PointCloud
-from taskgrasp.config import RegistrationConfig, default_config
+from taskgrasp.config import Config, RegistrationConfig, default_config
 from taskgrasp.geometry import as_pose
 
 __all__ = [
@@ -122,12 +122,14 @@ def prepare_scan(
     outlier_std: float | None = None,
     normals_k: int | None = None,
     threads: int | None = None,
+    config: Config | None = None,
 ) -> PreparedScan:
     """Appendix-B pipeline: voxel filter (``perception.voxel_leaf``, 4 mm), statistical outlier
     removal (k 12, 2.0 std), normals (``perception.normals_k``) flipped towards the sensor.
 
-    ``viewpoints``: one sensor origin (3,) or one per point (N, 3), in the scan's frame (m)."""
-    cfg = default_config()
+    ``viewpoints``: one sensor origin (3,) or one per point (N, 3), in the scan's frame (m).
+    Parameters not given come from ``config`` (default: the defaults)."""
+    cfg = config or default_config()
     pc = cfg.perception
     p = _core.PrepareParams()
     p.voxel_leaf = pc.voxel_leaf if voxel_leaf is None else float(voxel_leaf)
@@ -143,11 +145,12 @@ def prepare_scan(
                         int(r.outliers_removed), int(r.normals_dropped))
 
 
-def merge_into_model(model: Any | None, registered_scan: Any, leaf_m: float | None = None) -> PointCloud:
+def merge_into_model(model: Any | None, registered_scan: Any, leaf_m: float | None = None,
+                     config: Config | None = None) -> PointCloud:
     """The model plus ``registered_scan`` (already in the model's frame), downsampled with
-    voxels of ``leaf_m`` (default ``registration.merge_leaf``, 6.5 mm). ``model`` may be None
-    or empty for the first scan."""
-    leaf = default_config().registration.merge_leaf if leaf_m is None else float(leaf_m)
+    voxels of ``leaf_m`` (default ``registration.merge_leaf`` of ``config``, 6.5 mm). ``model``
+    may be None or empty for the first scan."""
+    leaf = (config or default_config()).registration.merge_leaf if leaf_m is None else float(leaf_m)
     core_model = _core.PointCloud(np.zeros((0, 3))) if model is None else PointCloud.from_any(model)._core()
     return PointCloud._from_core(
         _core.merge_into_model(core_model, PointCloud.from_any(registered_scan)._core(), leaf))
