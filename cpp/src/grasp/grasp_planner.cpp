@@ -281,7 +281,7 @@ PlanResult plan_grasps(const PointCloud& cloud_W, const GripperModel& gripper,
     const double needed = backend == Backend::Fft
                               ? grid_bytes + 8.0 * n_fft + threads * double(FftCorrelator::bytes_per_call(padded))
                               : grid_bytes + double(SparseCorrelator::bytes_for(dims, extent)) +
-                                    threads * 8.0 * double(grid.voxel_count());
+                                    threads * 4.0 * double(grid.voxel_count());
     if (needed > double(params.max_memory_bytes)) {
         throw ResourceLimit("grasp planning at " + std::to_string(res) + " m voxels needs about " + mib(needed) +
                             " for its grids, more than the bound of " + mib(double(params.max_memory_bytes)) +

@@ -8,8 +8,7 @@ namespace taskgrasp::grasp {
 
 std::size_t SparseCorrelator::bytes_for(const Eigen::Vector3i& dims, const Eigen::Vector3i& e) {
     const Eigen::Vector3i p = dims + 2 * e;
-    const std::size_t n = static_cast<std::size_t>(dims.x()) * dims.y() * dims.z();
-    return sizeof(std::int32_t) * static_cast<std::size_t>(p.x() + 1) * p.y() * p.z() + sizeof(std::int64_t) * n;
+    return sizeof(std::int32_t) * static_cast<std::size_t>(p.x() + 1) * p.y() * p.z();
 }
 
 SparseCorrelator::SparseCorrelator(const VoxelGrid& object, const Eigen::Vector3i& max_extent)

@@ -82,7 +82,7 @@ class SparseCorrelator final : public Correlator {
                                       bool require_contacts = false) const override;
     Backend backend() const override { return Backend::Sparse; }
     std::size_t nonzero_count() const { return surface_.size(); }
-    /// Bytes of the padded copy and of one thread's accumulator.
+    /// Bytes of the padded prefix sums (one thread's accumulator adds 4 bytes a voxel of V_o).
     static std::size_t bytes_for(const Eigen::Vector3i& dims, const Eigen::Vector3i& max_extent);
 
    private:
