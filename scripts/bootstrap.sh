@@ -17,6 +17,8 @@ APT_PACKAGES=(
   libqhull-dev    # grasp: force closure (grasp wrench space hull)
   liboctomap-dev  # mapping: world octree W (OctoMap 1.9)
   libfcl-dev      # mapping/planning: collision against W (FCL 0.7, built with OctoMap)
+  liburdfdom-dev  # robot: the URDF of the mobile manipulator
+  libompl-dev     # planning: RRT-Connect arm planning (OMPL 1.5)
   libgtest-dev    # tests/cpp
   libbenchmark-dev  # benchmarks
 )
