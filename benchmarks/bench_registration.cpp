@@ -16,6 +16,7 @@
 #include "taskgrasp/core/pose.hpp"
 #include "taskgrasp/perception/filters.hpp"
 #include "taskgrasp/registration/gicp.hpp"
+#include "taskgrasp/registration/planar_search.hpp"
 #include "taskgrasp/registration/scan_pipeline.hpp"
 #include "taskgrasp/registration/transform_similarity.hpp"
 #include "taskgrasp/sim/lidar.hpp"
@@ -132,6 +133,84 @@ void BM_PclGicp(benchmark::State& state) {
 
 }  // namespace
 
+// The modelling loop's registration: the box's points above the table (z > 2 cm over it) of
+// the same two sweeps, the second off by a base-like planar error of (0.20, -0.10) m and 8 deg
+// about the W origin; the correlative x / y / yaw search, then planar GICP_6P from its result.
+struct ObjectPair {
+    PointCloud source, target;
+    Pose T_off;
+    Eigen::Vector3d center;
+};
+
+const ObjectPair& object_pair() {
+    static std::unique_ptr<ObjectPair> slot;
+    if (slot) return *slot;
+    const Pair& full = pair_for(10);
+    auto above_table = [](const PointCloud& c) {
+        std::vector<int> keep;
+        for (Eigen::Index i = 0; i < c.points.rows(); ++i)
+            if (c.points(i, 2) > 0.74) keep.push_back(static_cast<int>(i));
+        return c.select(keep);
+    };
+    slot = std::make_unique<ObjectPair>();
+    slot->center = full.center;
+    slot->T_off = Pose::Identity();
+    slot->T_off.linear() = Eigen::AngleAxisd(8.0 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    slot->T_off.translation() = Eigen::Vector3d(0.20, -0.10, 0.0);
+    slot->target = above_table(full.target);
+    // Undo the 6-DOF benchmark offset of the full pair, then apply the planar one.
+    slot->source = above_table(full.source.transformed(full.T_off.inverse())).transformed(slot->T_off);
+    return *slot;
+}
+
+void object_report(benchmark::State& state, const ObjectPair& p, const Pose& T_est) {
+    const Pose E = T_est * p.T_off;
+    state.counters["err_mm"] = (E * p.center - p.center).norm() * 1e3;
+    state.counters["rot_deg"] = Eigen::AngleAxisd(E.linear()).angle() / kDeg;
+    state.counters["src_pts"] = static_cast<double>(p.source.size());
+    state.counters["tgt_pts"] = static_cast<double>(p.target.size());
+}
+
+void BM_PlanarSearch(benchmark::State& state) {
+    const ObjectPair& p = object_pair();
+    PlanarSearchResult r;
+    for (auto _ : state) {
+        r = planar_search(p.source, p.target);
+        benchmark::DoNotOptimize(r);
+    }
+    object_report(state, p, r.T_target_source);
+    state.counters["hypotheses"] = static_cast<double>(r.hypotheses);
+}
+
+void BM_PlanarSearchThenGicp6P(benchmark::State& state) {
+    const ObjectPair& p = object_pair();
+    GicpParams params;
+    params.planar = true;
+    RegistrationResult r;
+    for (auto _ : state) {
+        r = register_scans(p.source, p.target, params, planar_search(p.source, p.target).T_target_source);
+        benchmark::DoNotOptimize(r);
+    }
+    object_report(state, p, r.T_target_source);
+    state.counters["iterations"] = r.iterations;
+    state.counters["converged"] = r.converged ? 1 : 0;
+}
+
+void BM_Gicp6PFromOdometry(benchmark::State& state) {
+    const ObjectPair& p = object_pair();
+    GicpParams params;
+    RegistrationResult r;
+    for (auto _ : state) {
+        r = register_scans(p.source, p.target, params);
+        benchmark::DoNotOptimize(r);
+    }
+    object_report(state, p, r.T_target_source);
+    state.counters["converged"] = r.converged ? 1 : 0;
+}
+
+BENCHMARK(BM_PlanarSearch)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_PlanarSearchThenGicp6P)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_Gicp6PFromOdometry)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_Gicp3P)->Arg(10)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_Gicp6P)->Arg(10)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_PclGicp)->Arg(10)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -1,5 +1,6 @@
 #include "common.hpp"
 #include "taskgrasp/registration/gicp.hpp"
+#include "taskgrasp/registration/planar_search.hpp"
 #include "taskgrasp/registration/scan_pipeline.hpp"
 #include "taskgrasp/registration/transform_similarity.hpp"
 
@@ -29,6 +30,7 @@ void bind_registration(py::module_& m) {
         .def_readwrite("max_inner_iterations", &GicpParams::max_inner_iterations)
         .def_readwrite("min_points", &GicpParams::min_points)
         .def_readwrite("min_correspondences", &GicpParams::min_correspondences)
+        .def_readwrite("planar", &GicpParams::planar)
         .def_readwrite("threads", &GicpParams::threads)
         .def("validate", &GicpParams::validate);
 
@@ -40,6 +42,25 @@ void bind_registration(py::module_& m) {
         .def_readonly("fitness", &RegistrationResult::fitness)
         .def_readonly("correspondences", &RegistrationResult::correspondences)
         .def_readonly("reason", &RegistrationResult::reason);
+
+    py::class_<PlanarSearchParams>(m, "PlanarSearchParams")
+        .def(py::init<>())
+        .def_readwrite("max_offset", &PlanarSearchParams::max_offset)
+        .def_readwrite("offset_step", &PlanarSearchParams::offset_step)
+        .def_readwrite("max_yaw", &PlanarSearchParams::max_yaw)
+        .def_readwrite("yaw_step", &PlanarSearchParams::yaw_step)
+        .def_readwrite("radius", &PlanarSearchParams::radius)
+        .def_readwrite("threads", &PlanarSearchParams::threads)
+        .def("validate", &PlanarSearchParams::validate);
+    py::class_<PlanarSearchResult>(m, "PlanarSearchResult")
+        .def_property_readonly("T_target_source",
+                               [](const PlanarSearchResult& r) { return to_matrix(r.T_target_source); })
+        .def_readonly("yaw", &PlanarSearchResult::yaw)
+        .def_property_readonly("offset", [](const PlanarSearchResult& r) { return Eigen::Vector2d(r.offset); })
+        .def_readonly("score", &PlanarSearchResult::score)
+        .def_readonly("points", &PlanarSearchResult::points)
+        .def_readonly("hypotheses", &PlanarSearchResult::hypotheses);
+    m.def("planar_search", &planar_search, py::arg("source"), py::arg("target"), py::arg("params"), release());
 
     m.def("register_scans",
           [](const PointCloud& source, const PointCloud& target, const GicpParams& params,

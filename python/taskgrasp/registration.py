@@ -18,6 +18,8 @@ from taskgrasp.geometry import as_pose
 
 __all__ = [
     "RegistrationResult",
+    "PlanarSearchResult",
+    "planar_search",
     "PreparedScan",
     "register_scans",
     "prepare_scan",
@@ -78,6 +80,7 @@ def _params(method: str, params: RegistrationConfig | Mapping[str, Any] | None,
     p.max_inner_iterations = reg.max_inner_iterations
     p.min_points = reg.min_points
     p.min_correspondences = reg.min_correspondences
+    p.planar = reg.planar
     p.threads = cfg.threads if threads is None else int(threads)
     return p
 
@@ -103,6 +106,45 @@ def register_scans(
         np.asarray(r.T_target_source), bool(r.converged), int(r.iterations), float(r.fitness),
         int(r.correspondences), str(r.reason)
     )
+
+
+@dataclass(frozen=True)
+class PlanarSearchResult:
+    """Best hypothesis of ``planar_search``: ``T_target_source`` (4, 4) is a yaw (rad) about
+    the vertical through the source centroid followed by the horizontal ``offset`` (m);
+    ``score`` of ``points`` source points matched there, out of ``hypotheses`` tried."""
+
+    T_target_source: np.ndarray
+    yaw: float
+    offset: np.ndarray
+    score: int
+    points: int
+    hypotheses: int
+
+
+def planar_search(source: Any, target: Any, config: Config | None = None,
+                  threads: int | None = None, **overrides: float) -> PlanarSearchResult:
+    """Correlative search over x, y (m) and yaw (rad) about the vertical, z up in the clouds'
+    frame, for the T_target_source that puts the most source points within
+    ``registration.coarse.radius`` of a target point with a similar normal (same or
+    neighbouring of 8 horizontal 45 deg sectors, up, down). GICP refines the result: a base
+    that misses its goal by 15 cm / 5 deg moves the object further between two scans than
+    GICP's correspondence distance. Both clouds need unit normals. ``overrides``: max_offset,
+    offset_step, radius (m), max_yaw, yaw_step (rad). Raises InvalidInputError on bad input."""
+    cc = (config or default_config()).registration.coarse
+    p = _core.PlanarSearchParams()
+    values = {"max_offset": cc.max_offset, "offset_step": cc.offset_step, "max_yaw": cc.max_yaw,
+              "yaw_step": cc.yaw_step, "radius": cc.radius}
+    for key, value in overrides.items():
+        if key not in values:
+            raise _core.InvalidInputError(f"unknown planar_search parameter '{key}'; known: {sorted(values)}")
+        values[key] = float(value)
+    for key, value in values.items():
+        setattr(p, key, value)
+    p.threads = (config or default_config()).threads if threads is None else int(threads)
+    r = _core.planar_search(PointCloud.from_any(source)._core(), PointCloud.from_any(target)._core(), p)
+    return PlanarSearchResult(np.asarray(r.T_target_source), float(r.yaw), np.asarray(r.offset),
+                              int(r.score), int(r.points), int(r.hypotheses))
 
 
 @dataclass(frozen=True)

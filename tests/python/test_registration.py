@@ -154,3 +154,39 @@ def test_config_section():
     assert cfg.failure_ts == 0.05
     with pytest.raises(tg.InvalidInputError):
         tg.load_config(overrides={"registration": {"method": "icp"}})
+
+
+def _planar(yaw_rad: float, x: float, y: float) -> np.ndarray:
+    T = np.eye(4)
+    T[:2, :2] = [[math.cos(yaw_rad), -math.sin(yaw_rad)], [math.sin(yaw_rad), math.cos(yaw_rad)]]
+    T[:2, 3] = [x, y]
+    return T
+
+
+def test_planar_search_recovers_a_base_error_beyond_gicps_reach():
+    # The drill's true surface (it is asymmetric), seen from a believed frame 25 cm and 7 deg
+    # off, as a base that missed its goal would see it.
+    scene = tg.Scene.preset("drill")
+    truth, _ = scene.sample_surface(4000, seed=3)
+    target = tg.PointCloud(truth.points, truth.normals)
+    T_true = _planar(math.radians(7.0), 0.2, -0.15)
+    source = tg.PointCloud(truth.points, truth.normals).transformed(np.linalg.inv(T_true))
+    r = R.planar_search(source, target, max_offset=0.35)
+    moved = source.points @ r.T_target_source[:3, :3].T + r.T_target_source[:3, 3]
+    assert np.mean(np.linalg.norm(moved - truth.points, axis=1)) < 0.012
+    assert abs(math.degrees(r.yaw) - 7.0) <= 1.01
+    assert r.points == len(source) and r.score > 1.5 * r.points
+
+
+def test_planar_search_bad_input():
+    scene = tg.Scene.preset("box")
+    truth, _ = scene.sample_surface(500, seed=1)
+    cloud = tg.PointCloud(truth.points, truth.normals)
+    with pytest.raises(tg.errors.InvalidInputError):
+        R.planar_search(cloud, cloud, no_such_key=1.0)
+    with pytest.raises(tg.errors.InvalidInputError):
+        R.planar_search(tg.PointCloud(truth.points), cloud)  # no normals
+    with pytest.raises(tg.errors.InvalidInputError):
+        R.planar_search(cloud, tg.PointCloud(np.zeros((0, 3)), np.zeros((0, 3))))
+    with pytest.raises(tg.errors.InvalidInputError):
+        R.planar_search(cloud, cloud, offset_step=-0.01)

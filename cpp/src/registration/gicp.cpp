@@ -222,12 +222,22 @@ class Problem {
     }
 
     /// Levenberg-Marquardt on fixed pairs from T; returns the improved pose.
-    Pose optimise(const std::vector<Pair>& pairs, Pose T, int max_steps, double step_eps2) const {
+    Pose optimise(const std::vector<Pair>& pairs, Pose T, int max_steps, double step_eps2,
+                  bool planar) const {
         double lambda = 1e-6;
         for (int step = 0; step < max_steps; ++step) {
             Matrix6d H;
             Vector6d b;
             const double cost = evaluate(pairs, T, &H, &b);
+            if (planar) {
+                // Only yaw (w_z) and the horizontal translation (v_x, v_y) move: pin the others.
+                for (const int k : {0, 1, 5}) {
+                    H.row(k).setZero();
+                    H.col(k).setZero();
+                    H(k, k) = 1.0;
+                    b(k) = 0.0;
+                }
+            }
             bool accepted = false;
             Vector6d delta = Vector6d::Zero();
             for (int attempt = 0; attempt < 12 && !accepted; ++attempt) {
@@ -390,7 +400,8 @@ RegistrationResult register_scans(const PointCloud& source, const PointCloud& ta
         // Inner steps stop once below 1 um / 1 urad (or a hundredth of the outer epsilon, if
         // that is larger): the outer test then sees the increments of the correspondences.
         const Pose T_new = problem.optimise(pairs, T, params.max_inner_iterations,
-                                            std::max(1e-12, 1e-2 * params.transformation_epsilon));
+                                            std::max(1e-12, 1e-2 * params.transformation_epsilon),
+                                            params.planar);
         last_step = T_new * T.inverse();
         have_step = true;
         T = T_new;

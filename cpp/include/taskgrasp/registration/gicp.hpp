@@ -62,6 +62,9 @@ struct GicpParams {
     int min_points = 80;
     /// Fewer correspondences than this in an iteration: stop, not converged, >= 3.
     int min_correspondences = 10;
+    /// Move only x, y and the yaw about the frame's z axis (the three degrees of freedom of a
+    /// mobile base's error, z up): the other three stay as in the initial guess.
+    bool planar = false;
     /// 0: resolve_threads(0). Results do not depend on the thread count.
     int threads = 0;
 
