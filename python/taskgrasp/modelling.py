@@ -10,6 +10,7 @@ from the true pose and expressed from the believed one, as a real robot's would 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -22,8 +23,9 @@ from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.mapping import ObjectMap
-from taskgrasp.registration import (merge_into_model, prepare_scan, register_scans, registration_failed,
-                                    transform_similarity)
+from taskgrasp.perception import segment_table_plane
+from taskgrasp.registration import (merge_into_model, planar_search, prepare_scan, register_scans,
+                                    registration_failed, transform_similarity)
 
 __all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "REGISTRATIONS"]
 
@@ -37,7 +39,9 @@ class ViewRecord:
     where the sensor really was; ``cr``, ``occupied``, ``frontier`` the chosen view's rank and
     counts (0 for the first, unranked view); ``coverage`` the model's coverage after this scan;
     ``ts_cm`` the transform similarity of the registration against the ideal (None without
-    registration); ``timing_s`` the seconds of each step."""
+    registration), taken at the origin of W as in the thesis; ``object_error_cm`` the same
+    difference averaged over the object's true surface, which a rotation about a distant W
+    origin does not inflate; ``timing_s`` the seconds of each step."""
 
     index: int
     view: int
@@ -49,6 +53,7 @@ class ViewRecord:
     points: int
     coverage: float
     ts_cm: float | None
+    object_error_cm: float | None
     registration_failed: bool
     map_counts: dict[str, int]
     timing_s: dict[str, float]
@@ -58,7 +63,8 @@ class ViewRecord:
             "index": self.index, "view": self.view, "T_W_E": self.T_W_E.tolist(),
             "T_W_E_true": self.T_W_E_true.tolist(), "cr": self.cr, "occupied": self.occupied,
             "frontier": self.frontier, "points": self.points, "coverage": self.coverage,
-            "ts_cm": self.ts_cm, "registration_failed": self.registration_failed,
+            "ts_cm": self.ts_cm, "object_error_cm": self.object_error_cm,
+            "registration_failed": self.registration_failed,
             "map_counts": self.map_counts, "timing_s": self.timing_s,
         }
 
@@ -140,6 +146,7 @@ class ObjectModeller:
         self._truth = truth.points[keep]
         self.last_ranks: list[nbv.ViewRank] | None = None
         self._B0: np.ndarray | None = None
+        self._model_table: np.ndarray | None = None  # (n, d) of the table in the model frame
         self.world = None
         if use_world:
             from taskgrasp.mapping import WorldOctree
@@ -203,22 +210,34 @@ class ObjectModeller:
         origins = scan.origins_W @ believed[:3, :3].T + believed[:3, 3]
         t3 = time.perf_counter()
         cloud = self._prepare(pts, origins)
-        ts_cm, failed, t_reg = None, False, 0.0
+        ts_cm, obj_cm, failed, t_reg = None, None, False, 0.0
         if self.registration != "none" and self.model is not None and len(cloud) > 0:
             # 3.5: align the scan to the model. The ideal transform takes this scan's believed
             # frame to the model's (the first scan's believed frame): B0 inv(B_k).
             t_r = time.perf_counter()
-            res = register_scans(cloud, self.model, method=self.registration, params=self.config.registration)
+            # The model's table is the first scan's: segmenting the merged model would fit a
+            # plane to table patches that earlier registration errors left at odd places.
+            plane = self._table_plane(cloud)
+            source = self._above_table(cloud, plane if plane is not None else self._model_table)
+            target = self._above_table(self.model, self._model_table)
+            reg = self.config.registration
+            res = register_scans(source, target, method=self.registration,
+                                 params=dataclasses.replace(reg, planar=reg.loop_planar),
+                                 initial=self._initial_guess(source, target))
             t_reg = time.perf_counter() - t_r
             T_ideal = self._B0 @ np.linalg.inv(believed)
             ts = transform_similarity(res.T_target_source, T_ideal)
             ts_cm = 100.0 * ts
+            truth_k = self._truth @ believed[:3, :3].T + believed[:3, 3]
+            obj_cm = 100.0 * transform_similarity(res.T_target_source, T_ideal, points=truth_k)
             failed = (not res.converged) or registration_failed(ts, self.config.registration.failure_ts)
             if res.converged:
                 T = res.T_target_source
                 cloud = cloud.transformed(T)
                 pts = pts @ T[:3, :3].T + T[:3, 3]
                 origins = origins @ T[:3, :3].T + T[:3, 3]
+        if self.model is None and self.registration != "none" and self.config.registration.exclude_table:
+            self._model_table = self._table_plane(cloud)
         self._merge(cloud)
         t_model = time.perf_counter() - t3 - t_reg
         t2 = time.perf_counter()
@@ -231,7 +250,7 @@ class ObjectModeller:
             index=len(self.records), view=index, T_W_E=T_cmd, T_W_E_true=T_true,
             cr=0.0 if rank is None else rank.cr, occupied=0 if rank is None else rank.occupied,
             frontier=0 if rank is None else rank.frontier, points=len(cloud), coverage=coverage,
-            ts_cm=ts_cm, registration_failed=failed, map_counts=self.map.counts(),
+            ts_cm=ts_cm, object_error_cm=obj_cm, registration_failed=failed, map_counts=self.map.counts(),
             timing_s={"rank": t_rank, "scan": t_scan, "register": t_reg, "map": t_map, "model": t_model},
         )
         self.records.append(rec)
@@ -266,6 +285,43 @@ class ObjectModeller:
         if not np.any(inside):
             return PointCloud(np.zeros((0, 3)), np.zeros((0, 3)))
         return prepare_scan(PointCloud(pts[inside]), origins[inside], config=self.config).cloud
+
+    def _initial_guess(self, source: PointCloud, target: PointCloud) -> np.ndarray:
+        """GICP's starting T_model_scan: the believed pose (identity) refined by the correlative
+        x / y / yaw search of ``registration.coarse`` when it is enabled. Its window is what the
+        pose-error model allows between two views, each off by up to the offset and the yaw
+        (about the sensor, so the object, up to ``nbv.outer_radius`` away, moves by range x
+        yaw): +-2 (offset + range x yaw) plus a step, +-(2 yaw + a step). At 15 cm / 5 deg that is
+        +-0.43 m, far beyond GICP's 12.5 cm correspondence distance."""
+        cc = self.config.registration.coarse
+        if not cc.enabled or len(source) == 0 or len(target) == 0:
+            return np.eye(4)
+        offset, yaw = self.pose_error
+        reach = 2.0 * (offset + self.config.nbv.outer_radius * math.sin(yaw)) + cc.offset_step
+        return planar_search(source, target, config=self.config, max_offset=reach,
+                             max_yaw=2.0 * yaw + cc.yaw_step).T_target_source
+
+    def _table_plane(self, cloud: PointCloud) -> np.ndarray | None:
+        """The table plane (n, d) of one prepared scan (RANSAC, ``perception.table``), or None."""
+        table = self.config.perception.table
+        try:
+            return segment_table_plane(cloud, distance_threshold=table.distance_threshold,
+                                       max_iterations=table.max_iterations, max_tilt=table.max_tilt,
+                                       seed=self.seed).plane
+        except InvalidInputError:
+            return None
+
+    def _above_table(self, cloud: PointCloud, plane: np.ndarray | None) -> PointCloud:
+        """The points of ``cloud`` more than ``perception.table.distance_threshold`` above
+        ``plane``, which registration uses when ``registration.exclude_table`` is set: the table
+        patch inside O is the same square at every believed pose, so it pins GICP to the odometry
+        guess. The whole cloud when the option is off, there is no plane or nothing is above it."""
+        if not self.config.registration.exclude_table or plane is None or len(cloud) == 0:
+            return cloud
+        keep = cloud.points @ plane[:3] + plane[3] > self.config.perception.table.distance_threshold
+        if not np.any(keep):
+            return cloud
+        return PointCloud(cloud.points[keep], cloud.normals[keep])
 
     def _merge(self, cloud: PointCloud) -> None:
         if len(cloud) > 0:

@@ -30,6 +30,28 @@ def test_the_tin_can_reaches_90_percent_and_terminates(tin_can_run):
     assert res.views[0].cr == 0.0 and all(v.cr > 0 for v in res.views[1:])  # first view unranked
 
 
+def test_with_registration_on_the_tin_can_still_reaches_90_percent_and_terminates():
+    # Issue 4: omega 0.4, GICP_6P on. Without pose error the registrations must leave the model
+    # as good as the believed poses make it, and each registration is scored against the ideal.
+    # (The can turns freely about its axis, so TS may be large while the model is right: TS
+    # judges the transform, coverage the model.)
+    res = ObjectModeller(tg.Scene.preset("tin_can"), omega=0.4, registration="gicp6p", seed=0).run(max_views=10)
+    assert res.terminated and res.coverage >= 0.9
+    registered = [v for v in res.views if v.ts_cm is not None]
+    assert len(registered) == len(res.views) - 1
+    assert all(v.registration_failed == (v.ts_cm > 5.0) for v in registered)
+
+
+def test_registration_recovers_coverage_lost_to_base_pose_error():
+    # 5 cm / 2 deg of base error per view: merging at the believed poses smears the can, the
+    # correlative search plus GICP_3P puts the scans back (measured 0.62 -> 0.91 mean over these
+    # seeds; docs/modelling.md).
+    scene = tg.Scene.preset("tin_can")
+    cov = {reg: np.mean([ObjectModeller(scene, registration=reg, pose_error=(0.05, 2.0), seed=s)
+                         .run(max_views=8).coverage for s in (0, 1)]) for reg in ("none", "gicp3p")}
+    assert cov["gicp3p"] > cov["none"] + 0.15
+
+
 def test_the_world_octree_blocks_views_without_a_line_of_sight():
     # W starts all obstacle; after the Velodyne turn from the start pose only part of the ring
     # has a free line of sight to the object box, and the first view is one of those. The wrist

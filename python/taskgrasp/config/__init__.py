@@ -447,6 +447,30 @@ class NbvConfig:
 
 
 @dataclass(frozen=True)
+class CoarseSearchConfig:
+    """The correlative x / y / yaw search before GICP (``registration.planar_search``); m, rad."""
+
+    enabled: bool
+    max_offset: float
+    offset_step: float
+    max_yaw: float
+    yaw_step: float
+    radius: float
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "CoarseSearchConfig":
+        w = "registration.coarse"
+        return cls(
+            enabled=_bool(d, "enabled", w),
+            max_offset=_num(d, "max_offset", w, positive=True),
+            offset_step=_num(d, "offset_step", w, positive=True),
+            max_yaw=math.radians(_nonneg(d, "max_yaw_deg", w)),
+            yaw_step=math.radians(_num(d, "yaw_step_deg", w, positive=True)),
+            radius=_num(d, "radius", w, positive=True),
+        )
+
+
+@dataclass(frozen=True)
 class RegistrationConfig:
     """GICP_3P / GICP_6P parameters (thesis 3.5, appendix B); lengths in m.
 
@@ -468,6 +492,10 @@ class RegistrationConfig:
     min_correspondences: int
     merge_leaf: float
     failure_ts: float
+    coarse: CoarseSearchConfig
+    planar: bool = False
+    loop_planar: bool = True
+    exclude_table: bool = True
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "RegistrationConfig":
@@ -496,6 +524,10 @@ class RegistrationConfig:
             min_correspondences=_int(d, "min_correspondences", w, 3),
             merge_leaf=_num(d, "merge_leaf", w, positive=True),
             failure_ts=_num(d, "failure_ts", w, positive=True),
+            coarse=CoarseSearchConfig.from_dict(d["coarse"]),
+            planar=_bool(d, "planar", w),
+            loop_planar=_bool(d, "loop_planar", w),
+            exclude_table=_bool(d, "exclude_table", w),
         )
 
 

@@ -51,6 +51,20 @@ registration:                 # GICP_3P / GICP_6P (3.5, appendix B); prepare_sca
   min_correspondences: 10
   merge_leaf: 0.0065          # appendix B icp_leaf: model downsampling after a merge, m
   failure_ts: 0.05            # 3.7.2: registration failed when TS > 5 cm, m
+  coarse:                     # correlative search over the base's x, y, yaw before GICP
+    enabled: true             # (docs/registration.md); the modelling loop's initial guess
+    max_offset: 0.30          # m, half-width of the offset window: 2 x (15 cm base error)
+    offset_step: 0.01         # m
+    max_yaw_deg: 12.0         # 2 x the 5 deg base yaw error, plus margin
+    yaw_step_deg: 1.0
+    radius: 0.015             # m, a point matches a target point this close with a similar normal
+  planar: false               # GICP moves x, y and yaw only (register_scans' default)
+  loop_planar: true           # the modelling loop's GICP moves x, y and yaw only: the base's
+                              # error; with the table left out nothing else holds roll / pitch
+  exclude_table: true         # the modelling loop registers the points above the table plane
+                              # only: the table patch, cut by the box O at the believed pose, is
+                              # the same square in every scan and holds GICP at the odometry
+                              # guess (docs/registration.md)
 
 scene:                        # defaults of preset and YAML scenes
   room:

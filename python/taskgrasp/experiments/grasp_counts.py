@@ -12,13 +12,13 @@ runs with the SDH types, table 4.1's search and the table filter. Writes ``count
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
 import taskgrasp as tg
+from taskgrasp.experiments.output import write_results
 from taskgrasp.sim import preset_names
 
 SETTINGS = [  # (label, voxel m, bin deg), the columns of table 4.2
@@ -126,12 +126,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     objects = args.objects.split(",") if args.objects else library_objects()
     result = run(objects, args.points, args.seed)
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "counts.json").write_text(json.dumps(result, indent=1))
-    (args.out / "table_4_2.md").write_text(markdown(result))
-    plot(result, args.out / "table_4_2.png")
-    print(f"wrote {args.out}/counts.json, table_4_2.md, table_4_2.png")
-
+    write_results(args.out, result, "counts.json", markdown, "table_4_2.md", plot, "table_4_2.png")
 
 if __name__ == "__main__":
     main()
