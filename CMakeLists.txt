@@ -37,6 +37,10 @@ find_library(FFTW3_LIBRARY fftw3 REQUIRED)
 # the imported target `fcl` (which links ccd, Eigen and octomap).
 find_package(octomap REQUIRED)
 find_package(fcl 0.7 REQUIRED)
+# urdfdom (robot: the URDF) sets urdfdom_INCLUDE_DIRS / urdfdom_LIBRARIES; OMPL (planning:
+# RRT-Connect) sets OMPL_INCLUDE_DIRS / OMPL_LIBRARIES. Both stay private to the .cpp files.
+find_package(urdfdom REQUIRED)
+find_package(ompl REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search filters features
              sample_consensus segmentation registration)
 
@@ -95,8 +99,18 @@ target_include_directories(taskgrasp_registration SYSTEM PRIVATE ${PCL_INCLUDE_D
 target_compile_definitions(taskgrasp_registration PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(taskgrasp_registration PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES})
 
+taskgrasp_module(robot)
+# urdfdom only in urdf_loader.cpp; FCL behind the pimpl of robot_collision.cpp.
+target_link_libraries(taskgrasp_robot PUBLIC taskgrasp_core PRIVATE fcl ${urdfdom_LIBRARIES})
+target_include_directories(taskgrasp_robot SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
+
+taskgrasp_module(planning)
+# OMPL only in arm_planner.cpp.
+target_link_libraries(taskgrasp_planning PUBLIC taskgrasp_robot taskgrasp_mapping PRIVATE ${OMPL_LIBRARIES})
+target_include_directories(taskgrasp_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+
 set(TASKGRASP_ALL_MODULES taskgrasp_core taskgrasp_perception taskgrasp_sim taskgrasp_grasp
-    taskgrasp_mapping taskgrasp_nbv taskgrasp_registration)
+    taskgrasp_mapping taskgrasp_nbv taskgrasp_registration taskgrasp_robot taskgrasp_planning)
 
 if(TASKGRASP_BUILD_TESTS)
   enable_testing()
@@ -107,6 +121,7 @@ if(TASKGRASP_BUILD_TESTS)
     get_filename_component(test_name ${src} NAME_WE)
     add_executable(${test_name} ${src})
     target_link_libraries(${test_name} PRIVATE ${TASKGRASP_ALL_MODULES} GTest::gtest_main)
+    target_compile_definitions(${test_name} PRIVATE TASKGRASP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     taskgrasp_warnings(${test_name})
     gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60
                          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
@@ -140,4 +155,6 @@ if(TASKGRASP_BUILD_PYTHON)
   target_link_libraries(_core PRIVATE ${TASKGRASP_ALL_MODULES})
   taskgrasp_warnings(_core)
   install(TARGETS _core LIBRARY DESTINATION taskgrasp)
+  # The robot description ships in the wheel as taskgrasp/hardware/ (taskgrasp.robot finds it).
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/hardware/urdf DESTINATION taskgrasp/hardware)
 endif()
