@@ -171,7 +171,7 @@ bool grasp_reachable(const robot::IkSolver& ik, const Pose& T_W_B, const GraspPa
         return false;
     }
     for (int t = 0; t < std::max(1, params.pregrasp_tries); ++t) {
-        const robot::IkResult r = ik.solve(Gp, q_seed, derive_seed(seed, t));
+        const robot::IkResult r = ik.solve(Gp, q_seed, derive_seed(seed, t), params.ik_attempts);
         if (!r.success) {
             if (r.status == robot::IkStatus::kOutOfReach) return false;
             continue;
@@ -218,6 +218,9 @@ std::vector<RankedBase> rank_grasp_base_poses(const robot::IkSolver& ik, const s
     }
     const int n = static_cast<int>(bases_W.size());
     std::vector<RankedBase> out(n);
+    ReachParams local = params;  // clones: one local IK attempt from the grasp's G_p solution
+    local.pregrasp_tries = 1;
+    local.ik_attempts = 1;
     const int nt = resolve_threads(threads);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
     for (int b = 0; b < n; ++b) {
@@ -233,12 +236,12 @@ std::vector<RankedBase> rank_grasp_base_poses(const robot::IkSolver& ik, const s
                 ++r.rank;
                 r.reachable.push_back(static_cast<int>(g));
             } else {
-                q_pre = q_seed;
+                continue;  // clones of a grasp the base does not reach are not counted
             }
             if (!clone_offsets_W) continue;
             int count = 0;
             for (std::size_t c = 0; c < clone_offsets_W->size(); ++c) {
-                count += shifted_reachable(ik, r.T_W_B, grasps[g], (*clone_offsets_W)[c], q_pre, params,
+                count += shifted_reachable(ik, r.T_W_B, grasps[g], (*clone_offsets_W)[c], q_pre, local,
                                            derive_seed(sg, 1 + c))
                              ? 1
                              : 0;

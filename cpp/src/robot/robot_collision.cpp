@@ -7,6 +7,7 @@
 #include <fcl/narrowphase/collision_object.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <set>
 
@@ -21,7 +22,20 @@ using Geometry = std::shared_ptr<fcl::CollisionGeometry<double>>;
 struct Shape {
     Geometry geometry;
     Pose T_link_shape;
+    double radius = 0.0;  ///< bounding sphere about the shape's origin (m): a cheap pre-test
 };
+
+double bounding_radius(const CollisionShape& s, double pad) {
+    switch (s.kind) {
+        case CollisionShape::Kind::kBox:
+            return 0.5 * (s.size + Eigen::Vector3d::Constant(2 * pad)).norm();
+        case CollisionShape::Kind::kCylinder:
+            return std::hypot(s.size.x() + pad, 0.5 * s.size.y() + pad);
+        case CollisionShape::Kind::kSphere:
+            return s.size.x() + pad;
+    }
+    return 0.0;
+}
 
 Geometry make_geometry(const CollisionShape& s, double pad) {
     switch (s.kind) {
@@ -59,9 +73,12 @@ struct RobotCollision::Impl {
 
     bool collide(int a, const Pose& Ta, int b, const Pose& Tb) const {
         for (const Shape& sa : shapes[a]) {
-            const fcl::CollisionObjectd oa(sa.geometry, Ta * sa.T_link_shape);
+            const Pose Pa = Ta * sa.T_link_shape;
+            const fcl::CollisionObjectd oa(sa.geometry, Pa);
             for (const Shape& sb : shapes[b]) {
-                const fcl::CollisionObjectd ob(sb.geometry, Tb * sb.T_link_shape);
+                const Pose Pb = Tb * sb.T_link_shape;
+                if ((Pa.translation() - Pb.translation()).norm() > sa.radius + sb.radius) continue;
+                const fcl::CollisionObjectd ob(sb.geometry, Pb);
                 fcl::CollisionRequestd req;
                 fcl::CollisionResultd res;
                 if (fcl::collide(&oa, &ob, req, res) > 0) return true;
@@ -82,7 +99,7 @@ RobotCollision::RobotCollision(const RobotModel& model, double padding,
     I.shapes.resize(n);
     for (int l = 0; l < n; ++l) {
         for (const CollisionShape& s : model.links()[l].collision) {
-            I.shapes[l].push_back({make_geometry(s, padding), s.T_link_shape});
+            I.shapes[l].push_back({make_geometry(s, padding), s.T_link_shape, bounding_radius(s, padding)});
             I.smallest = std::min(I.smallest, smallest(s, padding));
         }
         if (!I.shapes[l].empty()) I.with_geometry.push_back(l);

@@ -96,11 +96,13 @@ struct GraspPair {
 struct ReachParams {
     CartesianParams line;     ///< the straight line G_p -> G_f
     int pregrasp_tries = 2;   ///< IK solutions of G_p tried as the line's start
+    int ik_attempts = 4;      ///< IK attempts (seed + restarts) per G_p solution (0: the solver's)
 };
 
-/// Whether the arm reaches a grasp from base pose T_W_B (3.6): IK reaches G_p (the solver's
-/// restarts), and the straight line from there to G_f is solved waypoint by waypoint with IK
-/// continuity. `q_pregrasp`, when given, receives the G_p solution of the successful try.
+/// Whether the arm reaches a grasp from base pose T_W_B (3.6): IK reaches G_p (ik_attempts
+/// restarts, pregrasp_tries solutions), and the straight line from there to G_f is solved
+/// waypoint by waypoint with IK continuity. `q_pregrasp`, when given, receives the G_p solution
+/// of the successful try.
 bool grasp_reachable(const robot::IkSolver& ik, const Pose& T_W_B, const GraspPair& grasp,
                      const Eigen::VectorXd& q_seed, const ReachParams& params, std::uint64_t seed,
                      Eigen::VectorXd* q_pregrasp = nullptr);
@@ -115,8 +117,10 @@ struct RankedBase {
 };
 
 /// Ranks every base pose: rank = grasps reached; with `clone_offsets_W` (reservoir.hpp, W
-/// offsets) also reservoir_rank = over all grasps, the number of clones (the grasp's G_p and G_f
-/// both shifted by the offset: the object seen elsewhere) that are still reached. Sorted best
+/// offsets) also reservoir_rank = over the grasps reached, the number of clones (the grasp's G_p
+/// and G_f both shifted by the offset: the object seen elsewhere) that are still reached, each
+/// solved locally from the grasp's own G_p solution (one IK attempt: a clone is at most half the
+/// box away). Sorted best
 /// first: by reservoir_rank when clones are given, then rank, ties to the earlier sample (2.9.2).
 /// Base poses are evaluated in parallel on `threads` threads (0: resolve_threads); the result
 /// does not depend on the thread count. Throws InvalidInput for an empty grasp list, non-rigid
