@@ -1,0 +1,90 @@
+// Base navigation (thesis 2.5.4, 3.3, 3.7.1, appendix B): a 2D costmap from W and a planner for
+// the differential-drive base. A costmap cell is an obstacle when any leaf of W above it between
+// the floor and max_height (appendix B: 2.0 m) is occupied or never observed (unknown cells are
+// lethal, appendix B track_unknown_space / unknown_cost_value 255), or when it lies outside W's
+// room box; cells within the inflation radius (0.385 m) of an obstacle are lethal for the base's
+// centre. The planner runs A* on the 8-connected grid of non-lethal cells, shortens the path by
+// line of sight, and times it as turn-in-place plus straight drives at the speed limits of
+// 3.7.1. Frame W; (x, y) on the floor, yaw about +z_W; m, rad, s.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "taskgrasp/mapping/world_octree.hpp"
+
+namespace taskgrasp::planning {
+
+struct CostmapParams {
+    double resolution = 0.025;      ///< m (appendix B global_costmap resolution)
+    double min_height = 0.0;        ///< m: leaves whose centre is above this count (the floor top)
+    double max_height = 2.0;        ///< m: max_obstacle_height (appendix B)
+    double inflation_radius = 0.385;  ///< m (appendix B)
+};
+
+enum class CostCell : std::uint8_t { kFree = 0, kInflated = 1, kObstacle = 2 };
+
+class Costmap {
+   public:
+    /// Builds the costmap over W's room box. Throws InvalidInput for a resolution <= 0,
+    /// max_height <= min_height, a negative inflation radius; ResourceLimit beyond 10^8 cells.
+    static Costmap from_world(const mapping::WorldOctree& world, const CostmapParams& params = {});
+
+    const CostmapParams& params() const { return params_; }
+    int width() const { return width_; }
+    int height() const { return height_; }
+    const Eigen::Vector2d& origin() const { return origin_; }  ///< W (x, y) of cell (0, 0)'s corner
+    /// Cell (ix, iy) containing p (may be outside the grid).
+    Eigen::Vector2i cell_of(const Eigen::Vector2d& p_W) const;
+    Eigen::Vector2d center_of(int ix, int iy) const;
+    bool inside(int ix, int iy) const { return ix >= 0 && iy >= 0 && ix < width_ && iy < height_; }
+    /// The cell's state; outside the grid: kObstacle.
+    CostCell at(int ix, int iy) const;
+    CostCell at(const Eigen::Vector2d& p_W) const;
+    /// True when the base's centre may stand at p (the cell is kFree).
+    bool centre_free(const Eigen::Vector2d& p_W) const { return at(p_W) == CostCell::kFree; }
+    /// True when no obstacle cell lies under the footprint polygon (x, y in B) at (x, y, yaw).
+    bool footprint_free(const std::vector<Eigen::Vector2d>& polygon, double x, double y, double yaw) const;
+    /// Cells by state.
+    std::int64_t count(CostCell c) const;
+    /// Row-major (iy, ix) cell states, for pictures.
+    const std::vector<std::uint8_t>& cells() const { return cells_; }
+
+   private:
+    CostmapParams params_;
+    int width_ = 0, height_ = 0;
+    Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+    std::vector<std::uint8_t> cells_;
+};
+
+struct NavParams {
+    double max_speed = 0.7;            ///< m/s (3.7.1; 0.15 when grasping)
+    double max_turn_rate = 1.0000736;  ///< rad/s (57.3 deg/s; 14.3 deg/s when grasping)
+};
+
+enum class NavStatus { kSolved, kStartBlocked, kGoalBlocked, kNoPath };
+const char* to_string(NavStatus s);
+
+struct NavPath {
+    NavStatus status = NavStatus::kNoPath;
+    bool success() const { return status == NavStatus::kSolved; }
+    std::vector<Eigen::Vector3d> waypoints;  ///< (x, y, yaw): start, corners of the shortened path, goal
+    double length = 0.0;     ///< m driven
+    double rotation = 0.0;   ///< rad turned in place (sum of |turns|, the final turn to the goal yaw included)
+    double duration = 0.0;   ///< s: length / max_speed + rotation / max_turn_rate
+    int expanded = 0;        ///< A* cells expanded
+    std::string message;
+};
+
+/// Plans the base from start (x, y, yaw) to goal (x, y, yaw) on the costmap. Throws
+/// InvalidInput for non-finite poses or non-positive speed limits.
+NavPath plan_base(const Costmap& costmap, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
+                  const NavParams& params = {});
+
+/// Duration (s) of driving the polyline of waypoints (turn in place to each segment's heading,
+/// drive it, turn to the last waypoint's yaw), and its length and rotation.
+void time_path(const std::vector<Eigen::Vector3d>& waypoints, const NavParams& params, double* length,
+               double* rotation, double* duration);
+
+}  // namespace taskgrasp::planning

@@ -1,0 +1,275 @@
+#include "taskgrasp/planning/navigation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+#include "taskgrasp/core/error.hpp"
+
+namespace taskgrasp::planning {
+
+namespace {
+
+double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+}  // namespace
+
+const char* to_string(NavStatus s) {
+    switch (s) {
+        case NavStatus::kSolved:
+            return "solved";
+        case NavStatus::kStartBlocked:
+            return "start blocked";
+        case NavStatus::kGoalBlocked:
+            return "goal blocked";
+        case NavStatus::kNoPath:
+            return "no path";
+    }
+    return "?";
+}
+
+Costmap Costmap::from_world(const mapping::WorldOctree& world, const CostmapParams& p) {
+    if (!(p.resolution > 0) || !(p.max_height > p.min_height) || !(p.inflation_radius >= 0) ||
+        !std::isfinite(p.max_height) || !std::isfinite(p.inflation_radius)) {
+        throw InvalidInput("costmap: resolution > 0, max_height > min_height and inflation_radius >= 0 expected (m)");
+    }
+    Costmap c;
+    c.params_ = p;
+    const Eigen::Vector3d lo = world.covered_min(), hi = world.covered_max();
+    c.origin_ = lo.head<2>();
+    const double w = std::ceil((hi.x() - lo.x()) / p.resolution - 1e-9), h = std::ceil((hi.y() - lo.y()) / p.resolution - 1e-9);
+    if (w * h > 1e8) throw ResourceLimit("costmap: more than 10^8 cells; use a coarser resolution");
+    c.width_ = static_cast<int>(w);
+    c.height_ = static_cast<int>(h);
+    c.cells_.assign(static_cast<std::size_t>(c.width_) * c.height_, 0);
+    // Obstacle columns, queried once per W leaf column (the costmap is finer than W).
+    const double r = world.resolution();
+    const int wx = static_cast<int>(std::ceil((hi.x() - lo.x()) / r - 1e-9));
+    const int wy = static_cast<int>(std::ceil((hi.y() - lo.y()) / r - 1e-9));
+    std::vector<std::uint8_t> column(static_cast<std::size_t>(wx) * wy, 0);
+    for (int j = 0; j < wy; ++j) {
+        for (int i = 0; i < wx; ++i) {
+            const double x = lo.x() + (i + 0.5) * r, y = lo.y() + (j + 0.5) * r;
+            bool blocked = false;
+            // Leaf centres between min_height and max_height (the first leaf whose centre is above min).
+            const double z0 = lo.z() + (std::floor((p.min_height - lo.z()) / r) + 0.5) * r;
+            for (double z = z0 <= p.min_height ? z0 + r : z0; z < p.max_height && !blocked; z += r) {
+                blocked = world.cell_at(Eigen::Vector3d(x, y, z)) != mapping::WorldCell::kFree;
+            }
+            column[static_cast<std::size_t>(j) * wx + i] = blocked ? 1 : 0;
+        }
+    }
+    for (int iy = 0; iy < c.height_; ++iy) {
+        for (int ix = 0; ix < c.width_; ++ix) {
+            const Eigen::Vector2d q = c.center_of(ix, iy);
+            const int i = std::min(wx - 1, static_cast<int>((q.x() - lo.x()) / r));
+            const int j = std::min(wy - 1, static_cast<int>((q.y() - lo.y()) / r));
+            if (column[static_cast<std::size_t>(j) * wx + i]) c.cells_[static_cast<std::size_t>(iy) * c.width_ + ix] = 2;
+        }
+    }
+    // Inflation: stamp a disc around every obstacle cell that borders a non-obstacle cell.
+    const int k = static_cast<int>(std::floor(p.inflation_radius / p.resolution));
+    std::vector<Eigen::Vector2i> disc;
+    for (int dy = -k; dy <= k; ++dy) {
+        for (int dx = -k; dx <= k; ++dx) {
+            if (std::hypot(dx, dy) * p.resolution <= p.inflation_radius) disc.emplace_back(dx, dy);
+        }
+    }
+    std::vector<std::uint8_t> out = c.cells_;
+    for (int iy = 0; iy < c.height_; ++iy) {
+        for (int ix = 0; ix < c.width_; ++ix) {
+            if (c.cells_[static_cast<std::size_t>(iy) * c.width_ + ix] != 2) continue;
+            bool border = false;
+            for (int d = 0; d < 4 && !border; ++d) {
+                const int nx = ix + (d == 0) - (d == 1), ny = iy + (d == 2) - (d == 3);
+                border = c.inside(nx, ny) && c.cells_[static_cast<std::size_t>(ny) * c.width_ + nx] != 2;
+            }
+            if (!border) continue;
+            for (const auto& o : disc) {
+                const int nx = ix + o.x(), ny = iy + o.y();
+                if (!c.inside(nx, ny)) continue;
+                std::uint8_t& cell = out[static_cast<std::size_t>(ny) * c.width_ + nx];
+                if (cell == 0) cell = 1;
+            }
+        }
+    }
+    // Cells within the radius of the grid's edge are lethal too (outside the room is unknown).
+    for (int iy = 0; iy < c.height_; ++iy) {
+        for (int ix = 0; ix < c.width_; ++ix) {
+            const int edge = std::min({ix, iy, c.width_ - 1 - ix, c.height_ - 1 - iy});
+            std::uint8_t& cell = out[static_cast<std::size_t>(iy) * c.width_ + ix];
+            if (cell == 0 && (edge + 0.5) * p.resolution < p.inflation_radius) cell = 1;
+        }
+    }
+    c.cells_ = std::move(out);
+    return c;
+}
+
+Eigen::Vector2i Costmap::cell_of(const Eigen::Vector2d& p) const {
+    return {static_cast<int>(std::floor((p.x() - origin_.x()) / params_.resolution)),
+            static_cast<int>(std::floor((p.y() - origin_.y()) / params_.resolution))};
+}
+
+Eigen::Vector2d Costmap::center_of(int ix, int iy) const {
+    return origin_ + params_.resolution * Eigen::Vector2d(ix + 0.5, iy + 0.5);
+}
+
+CostCell Costmap::at(int ix, int iy) const {
+    if (!inside(ix, iy)) return CostCell::kObstacle;
+    return static_cast<CostCell>(cells_[static_cast<std::size_t>(iy) * width_ + ix]);
+}
+
+CostCell Costmap::at(const Eigen::Vector2d& p) const {
+    const Eigen::Vector2i c = cell_of(p);
+    return at(c.x(), c.y());
+}
+
+bool Costmap::footprint_free(const std::vector<Eigen::Vector2d>& polygon, double x, double y, double yaw) const {
+    if (polygon.size() < 3) throw InvalidInput("footprint_free: a polygon of at least 3 vertices expected");
+    const Eigen::Rotation2Dd R(yaw);
+    std::vector<Eigen::Vector2d> P;
+    Eigen::Vector2d lo(std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const auto& v : polygon) {
+        P.push_back(Eigen::Vector2d(x, y) + R * v);
+        lo = lo.cwiseMin(P.back());
+        hi = hi.cwiseMax(P.back());
+    }
+    const Eigen::Vector2i a = cell_of(lo), b = cell_of(hi);
+    for (int iy = a.y(); iy <= b.y(); ++iy) {
+        for (int ix = a.x(); ix <= b.x(); ++ix) {
+            const Eigen::Vector2d q = center_of(ix, iy);
+            // Even-odd point-in-polygon on the cell centre.
+            bool in = false;
+            for (std::size_t i = 0, j = P.size() - 1; i < P.size(); j = i++) {
+                if (((P[i].y() > q.y()) != (P[j].y() > q.y())) &&
+                    (q.x() < (P[j].x() - P[i].x()) * (q.y() - P[i].y()) / (P[j].y() - P[i].y()) + P[i].x())) {
+                    in = !in;
+                }
+            }
+            if (in && at(ix, iy) == CostCell::kObstacle) return false;
+        }
+    }
+    return true;
+}
+
+std::int64_t Costmap::count(CostCell c) const {
+    return std::count(cells_.begin(), cells_.end(), static_cast<std::uint8_t>(c));
+}
+
+void time_path(const std::vector<Eigen::Vector3d>& wp, const NavParams& p, double* length, double* rotation,
+               double* duration) {
+    double L = 0.0, rot = 0.0;
+    double heading = wp.empty() ? 0.0 : wp.front().z();
+    for (std::size_t i = 1; i < wp.size(); ++i) {
+        const Eigen::Vector2d d = wp[i].head<2>() - wp[i - 1].head<2>();
+        const double len = d.norm();
+        if (len > 1e-9) {
+            const double h = std::atan2(d.y(), d.x());
+            rot += std::abs(wrap(h - heading));
+            heading = h;
+            L += len;
+        }
+    }
+    if (!wp.empty()) rot += std::abs(wrap(wp.back().z() - heading));
+    if (length) *length = L;
+    if (rotation) *rotation = rot;
+    if (duration) *duration = L / p.max_speed + rot / p.max_turn_rate;
+}
+
+NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::Vector3d& goal, const NavParams& p) {
+    if (!start.allFinite() || !goal.allFinite()) throw InvalidInput("plan_base: start and goal (x, y, yaw) must be finite");
+    if (!(p.max_speed > 0) || !(p.max_turn_rate > 0)) {
+        throw InvalidInput("plan_base: max_speed and max_turn_rate must be > 0");
+    }
+    NavPath out;
+    if (!cm.centre_free(start.head<2>())) {
+        out.status = NavStatus::kStartBlocked;
+        out.message = "the start lies on an obstacle or inflated cell";
+        return out;
+    }
+    if (!cm.centre_free(goal.head<2>())) {
+        out.status = NavStatus::kGoalBlocked;
+        out.message = "the goal lies on an obstacle or inflated cell";
+        return out;
+    }
+    const Eigen::Vector2i s = cm.cell_of(start.head<2>()), g = cm.cell_of(goal.head<2>());
+    const int W = cm.width(), H = cm.height();
+    const auto id = [W](int x, int y) { return static_cast<std::size_t>(y) * W + x; };
+    std::vector<double> cost(static_cast<std::size_t>(W) * H, std::numeric_limits<double>::infinity());
+    std::vector<int> parent(cost.size(), -1);
+    std::vector<std::uint8_t> closed(cost.size(), 0);
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+    const auto h = [&](int x, int y) { return std::hypot(x - g.x(), y - g.y()); };
+    cost[id(s.x(), s.y())] = 0.0;
+    open.push({h(s.x(), s.y()), static_cast<int>(id(s.x(), s.y()))});
+    bool found = false;
+    while (!open.empty()) {
+        const int cur = open.top().second;
+        open.pop();
+        if (closed[cur]) continue;
+        closed[cur] = 1;
+        ++out.expanded;
+        const int cx = cur % W, cy = cur / W;
+        if (cx == g.x() && cy == g.y()) {
+            found = true;
+            break;
+        }
+        for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+                if (dx == 0 && dy == 0) continue;
+                const int nx = cx + dx, ny = cy + dy;
+                if (cm.at(nx, ny) != CostCell::kFree) continue;
+                // No corner cutting between two blocked cells.
+                if (dx != 0 && dy != 0 && (cm.at(cx + dx, cy) != CostCell::kFree || cm.at(cx, cy + dy) != CostCell::kFree)) continue;
+                const double c = cost[cur] + ((dx != 0 && dy != 0) ? M_SQRT2 : 1.0);
+                const std::size_t n = id(nx, ny);
+                if (c < cost[n]) {
+                    cost[n] = c;
+                    parent[n] = cur;
+                    open.push({c + h(nx, ny), static_cast<int>(n)});
+                }
+            }
+        }
+    }
+    if (!found) {
+        out.status = NavStatus::kNoPath;
+        out.message = "no collision-free path on the costmap (obstacles, unknown space and inflation)";
+        return out;
+    }
+    std::vector<Eigen::Vector2d> cells;
+    for (int c = static_cast<int>(id(g.x(), g.y())); c >= 0; c = parent[c]) cells.push_back(cm.center_of(c % W, c / W));
+    std::reverse(cells.begin(), cells.end());
+    cells.front() = start.head<2>();
+    cells.back() = goal.head<2>();
+    // Line-of-sight shortening: keep a corner only where the straight segment would cross a
+    // non-free cell (sampled at a quarter cell).
+    const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+        const double len = (b - a).norm();
+        const int n = std::max(1, static_cast<int>(std::ceil(len / (0.25 * cm.params().resolution))));
+        for (int k = 0; k <= n; ++k) {
+            if (!cm.centre_free(a + (b - a) * (static_cast<double>(k) / n))) return false;
+        }
+        return true;
+    };
+    std::vector<Eigen::Vector2d> pts{cells.front()};
+    std::size_t i = 0;
+    while (i + 1 < cells.size()) {
+        std::size_t j = cells.size() - 1;
+        while (j > i + 1 && !visible(cells[i], cells[j])) --j;
+        pts.push_back(cells[j]);
+        i = j;
+    }
+    out.waypoints.push_back(start);
+    for (std::size_t k = 1; k + 1 < pts.size(); ++k) {
+        const Eigen::Vector2d d = pts[k + 1] - pts[k];
+        out.waypoints.push_back(Eigen::Vector3d(pts[k].x(), pts[k].y(), std::atan2(d.y(), d.x())));
+    }
+    out.waypoints.push_back(goal);
+    time_path(out.waypoints, p, &out.length, &out.rotation, &out.duration);
+    out.status = NavStatus::kSolved;
+    return out;
+}
+
+}  // namespace taskgrasp::planning
