@@ -44,5 +44,7 @@ void bind_grasp(py::module_& m);
 void bind_nbv(py::module_& m);
 void bind_registration(py::module_& m);
 void bind_mapping(py::module_& m);
+void bind_robot(py::module_& m);
+void bind_planning(py::module_& m);
 
 }  // namespace taskgrasp::bindings

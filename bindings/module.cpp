@@ -63,4 +63,6 @@ PYBIND11_MODULE(_core, m) {
     bindings::bind_nbv(m);
     bindings::bind_registration(m);
     bindings::bind_mapping(m);
+    bindings::bind_robot(m);
+    bindings::bind_planning(m);
 }

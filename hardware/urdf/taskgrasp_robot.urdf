@@ -22,8 +22,10 @@
       (0.019, +-0.033, 0.0745) and the thumb at (-0.038, 0, 0.0745) in the palm frame;
       proximal links 0.0865, distal 0.0685; hand mass 1.95 kg.
   Collision geometry is the visual geometry grown by 1 cm (thesis 2.10: collision models
-  slightly larger than the physical dimensions); shapes stop short of the joints they sit
-  between so that only adjacent links touch at a joint.
+  slightly larger than the physical dimensions). The link tubes stop short of the elbow and
+  wrist, whose pitch modules are covered by wider discs (radius 0.105 / 0.090 m about the pitch
+  axis), so that the arm can fold to about 100 deg at the elbow and wrist without its own tubes
+  touching, as the PowerCube modules do.
 -->
 <robot name="taskgrasp_powerbot_powercube_sdh">
 
@@ -172,7 +174,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0.204"/>
-      <geometry><cylinder radius="0.065" length="0.240"/></geometry>
+      <geometry><cylinder radius="0.065" length="0.178"/></geometry>
     </collision>
     <!-- the shoulder module around the pitch axis -->
     <collision>
@@ -201,7 +203,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.070" length="0.140"/></geometry>
+      <geometry><cylinder radius="0.105" length="0.140"/></geometry>
     </collision>
   </link>
 
@@ -223,8 +225,8 @@
       <material name="cube_grey"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.160"/>
-      <geometry><cylinder radius="0.060" length="0.150"/></geometry>
+      <origin xyz="0 0 0.15825"/>
+      <geometry><cylinder radius="0.060" length="0.1065"/></geometry>
     </collision>
   </link>
 
@@ -248,7 +250,7 @@
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.5708 0 0"/>
-      <geometry><cylinder radius="0.060" length="0.130"/></geometry>
+      <geometry><cylinder radius="0.090" length="0.130"/></geometry>
     </collision>
   </link>
 
@@ -271,8 +273,8 @@
       <material name="cube_grey"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0.130"/>
-      <geometry><cylinder radius="0.055" length="0.105"/></geometry>
+      <origin xyz="0 0 0.14125"/>
+      <geometry><cylinder radius="0.055" length="0.0825"/></geometry>
     </collision>
   </link>
 

@@ -97,7 +97,7 @@ TEST(ArmChecker, UnknownSpaceAndObstaclesAreInvalid) {
     EXPECT_EQ(c.check(kRight), StateCheck::kValid);
     EXPECT_EQ(c.check(kLeft), StateCheck::kValid);
     EXPECT_EQ(c.check(q6(0, 1.2, 0.6, 0, 0.5, 0)), StateCheck::kWorldCollision);  // through the wall
-    EXPECT_EQ(c.check(q6(0, 0, 1.97, 0, 0, 0)), StateCheck::kSelfCollision);
+    EXPECT_EQ(c.check(q6(0, 0, 1.97, 0, 1.97, 0)), StateCheck::kSelfCollision);
     EXPECT_EQ(c.check(q6(0, 0, 0, 0, 0, 2.0 * M_PI)), StateCheck::kJointLimits);
     // The same configuration with the base next to the room's edge leaves the room box.
     const ArmChecker edge = checker(&wall_world(), Pose(Eigen::Translation3d(0, 1.5, 0)));

@@ -194,15 +194,19 @@ TEST(RobotCollisionTest, SelfCollision) {
     EXPECT_FALSE(c.self_pairs().empty());
     EXPECT_FALSE(c.in_self_collision(m.link_poses(arm(0, 0, 0, 0, 0, 0))));
     EXPECT_FALSE(c.in_self_collision(m.link_poses(arm(0.5, 0.8, 1.0, 0.3, 0.7, 0))));
-    // Elbow folded to its limit: upper arm and forearm overlap.
-    const auto pair = c.first_self_collision(m.link_poses(arm(0, 0, 1.97, 0, 0, 0)));
+    // The elbow alone folds to its limit freely (the tubes stop short of the elbow module) ...
+    EXPECT_FALSE(c.in_self_collision(m.link_poses(arm(0, 0, 1.97, 0, 0, 0))));
+    // ... but folding the wrist too brings the thumb back onto the arm's column.
+    const auto pair = c.first_self_collision(m.link_poses(arm(0, 0, 1.97, 0, 1.97, 0)));
     ASSERT_GE(pair.first, 0);
-    EXPECT_EQ(m.links()[pair.first].name, "arm_link_2");
-    EXPECT_EQ(m.links()[pair.second].name, "arm_link_4");
+    EXPECT_EQ(m.links()[pair.first].name, "arm_link_1");
+    EXPECT_EQ(m.links()[pair.second].name, "sdh_thumb_distal");
+    // Shoulder and elbow folded forward: the forearm comes down onto the base.
+    EXPECT_TRUE(c.in_self_collision(m.link_poses(arm(0, 1.97, 1.97, 0, 0, 0))));
     // The shoulder pitched back to its limit: the arm comes down onto the deck and the mast.
     EXPECT_TRUE(c.in_self_collision(m.link_poses(arm(0, -1.97, 0, 0, 0, 0))));
     // Disabling that pair is honoured.
-    const RobotCollision d(m, 0.0, {{"arm_link_2", "arm_link_4"}});
+    const RobotCollision d(m, 0.0, {{"arm_link_1", "sdh_thumb_distal"}});
     EXPECT_LT(d.self_pairs().size(), c.self_pairs().size());
 }
 

@@ -28,6 +28,9 @@ __all__ = [
     "NbvConfig",
     "RegistrationConfig",
     "WorldOctreeConfig",
+    "RobotConfig",
+    "IkConfig",
+    "PlanningConfig",
     "load_config",
     "default_config",
     "raw_defaults",
@@ -507,6 +510,144 @@ def _nonneg(d: Mapping[str, Any], key: str, where: str) -> float:
 
 
 @dataclass(frozen=True)
+class IkConfig:
+    """IK tolerances (m, rad), iterations, attempts, time budget (s), damping, step (rad)."""
+
+    position_tolerance: float
+    orientation_tolerance: float
+    max_iterations: int
+    max_attempts: int
+    time_budget: float
+    damping: float
+    max_step: float
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "IkConfig":
+        w = "robot.ik"
+        return cls(
+            position_tolerance=_num(d, "position_tolerance", w, positive=True),
+            orientation_tolerance=math.radians(_num(d, "orientation_tolerance_deg", w, positive=True)),
+            max_iterations=_int(d, "max_iterations", w, 1),
+            max_attempts=_int(d, "max_attempts", w, 1),
+            time_budget=_nonneg(d, "time_budget", w),
+            damping=_nonneg(d, "damping", w),
+            max_step=math.radians(_num(d, "max_step_deg", w, positive=True)),
+        )
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """The robot: URDF (None: the packaged one), thesis frames -> links, the arm's joints, the
+    folded home configuration and the open hand (rad), extra collision padding (m), IK."""
+
+    urdf: str | None
+    frames: Mapping[str, str]
+    arm_joints: tuple[str, ...]
+    home: tuple[float, ...]
+    hand_open: Mapping[str, float]
+    collision_padding: float
+    ik: IkConfig
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "RobotConfig":
+        w = "robot"
+        frames = d["frames"]
+        if not isinstance(frames, Mapping) or not {"B", "A", "E", "G"} <= set(frames):
+            raise InvalidInputError("robot.frames must map B, A, E and G to link names")
+        joints = d["arm_joints"]
+        if not isinstance(joints, list) or not joints or not all(isinstance(j, str) for j in joints):
+            raise InvalidInputError("robot.arm_joints must be a list of joint names")
+        home = _floats(d["home_deg"], len(joints), w + ".home_deg")
+        hand = d["hand_open_deg"] or {}
+        if not isinstance(hand, Mapping):
+            raise InvalidInputError("robot.hand_open_deg must map joint names to angles (deg)")
+        urdf = d["urdf"]
+        if not isinstance(urdf, str) or not urdf:
+            raise InvalidInputError("robot.urdf must be 'default' or a URDF path")
+        return cls(
+            urdf=None if urdf == "default" else urdf,
+            frames={str(k): str(v) for k, v in frames.items()},
+            arm_joints=tuple(joints),
+            home=tuple(math.radians(v) for v in home),
+            hand_open={str(k): math.radians(_num(hand, k, w + ".hand_open_deg")) for k in hand},
+            collision_padding=_nonneg(d, "collision_padding", w),
+            ik=IkConfig.from_dict(d["ik"]),
+        )
+
+
+@dataclass(frozen=True)
+class PlanningConfig:
+    """Planning parameters (2.9, 3.6, 3.7.1, appendix B); lengths m, angles rad, times s, speeds
+    m/s and rad/s. Each group mirrors one C++ parameter struct."""
+
+    arm_time_limit: float
+    arm_simplify_time: float
+    arm_motion_check_fraction: float
+    arm_fine_resolution: float
+    arm_goal_ik_attempts: int
+    line_step: float
+    line_angle_step: float
+    line_max_joint_step: float
+    reach_pregrasp_tries: int
+    reach_ik_attempts: int
+    modelling_samples_per_view: int
+    modelling_keep_per_view: int
+    grasp_samples: int
+    grasp_inner_radius: float
+    grasp_outer_radius: float
+    reservoir_box: tuple[float, float, float]
+    reservoir_spacing: float
+    reservoir_keep: int
+    costmap_resolution: float
+    costmap_max_height: float
+    inflation_radius: float
+    max_speed: float
+    max_turn_rate: float
+    grasp_max_speed: float
+    grasp_max_turn_rate: float
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "PlanningConfig":
+        a, c, r = d["arm"], d["cartesian"], d["reach"]
+        mb, gb, rs = d["modelling_base"], d["grasp_base"], d["reservoir"]
+        cm, nv = d["costmap"], d["navigation"]
+        frac = _num(a, "motion_check_fraction", "planning.arm", positive=True)
+        if frac >= 1:
+            raise InvalidInputError("planning.arm.motion_check_fraction must be in (0, 1)")
+        inner = _nonneg(gb, "inner_radius", "planning.grasp_base")
+        outer = _num(gb, "outer_radius", "planning.grasp_base", positive=True)
+        if outer <= inner:
+            raise InvalidInputError("planning.grasp_base.outer_radius must exceed inner_radius")
+        return cls(
+            arm_time_limit=_num(a, "time_limit", "planning.arm", positive=True),
+            arm_simplify_time=_nonneg(a, "simplify_time", "planning.arm"),
+            arm_motion_check_fraction=frac,
+            arm_fine_resolution=_nonneg(a, "fine_resolution", "planning.arm"),
+            arm_goal_ik_attempts=_int(a, "goal_ik_attempts", "planning.arm", 1),
+            line_step=_num(c, "step", "planning.cartesian", positive=True),
+            line_angle_step=math.radians(_num(c, "angle_step_deg", "planning.cartesian", positive=True)),
+            line_max_joint_step=math.radians(_num(c, "max_joint_step_deg", "planning.cartesian", positive=True)),
+            reach_pregrasp_tries=_int(r, "pregrasp_tries", "planning.reach", 1),
+            reach_ik_attempts=_int(r, "ik_attempts", "planning.reach", 1),
+            modelling_samples_per_view=_int(mb, "samples_per_view", "planning.modelling_base", 1),
+            modelling_keep_per_view=_int(mb, "keep_per_view", "planning.modelling_base", 0),
+            grasp_samples=_int(gb, "samples", "planning.grasp_base", 1),
+            grasp_inner_radius=inner,
+            grasp_outer_radius=outer,
+            reservoir_box=_floats(rs["box"], 3, "planning.reservoir.box"),  # type: ignore[arg-type]
+            reservoir_spacing=_num(rs, "spacing", "planning.reservoir", positive=True),
+            reservoir_keep=_int(rs, "keep", "planning.reservoir", 1),
+            costmap_resolution=_num(cm, "resolution", "planning.costmap", positive=True),
+            costmap_max_height=_num(cm, "max_height", "planning.costmap", positive=True),
+            inflation_radius=_nonneg(cm, "inflation_radius", "planning.costmap"),
+            max_speed=_num(nv, "max_speed", "planning.navigation", positive=True),
+            max_turn_rate=math.radians(_num(nv, "max_turn_rate_deg", "planning.navigation", positive=True)),
+            grasp_max_speed=_num(nv, "grasp_max_speed", "planning.navigation", positive=True),
+            grasp_max_turn_rate=math.radians(_num(nv, "grasp_max_turn_rate_deg", "planning.navigation", positive=True)),
+        )
+
+
+@dataclass(frozen=True)
 class Config:
     """Every parameter of taskgrasp. ``raw`` keeps the merged YAML for sections not typed yet."""
 
@@ -521,6 +662,8 @@ class Config:
     nbv: NbvConfig
     registration: RegistrationConfig
     world_octree: WorldOctreeConfig
+    robot: RobotConfig
+    planning: PlanningConfig
     raw: Mapping[str, Any] = field(repr=False)
 
     @classmethod
@@ -544,6 +687,8 @@ class Config:
             nbv=NbvConfig.from_dict(d["nbv"]),
             registration=RegistrationConfig.from_dict(d["registration"]),
             world_octree=WorldOctreeConfig.from_dict(d["world_octree"]),
+            robot=RobotConfig.from_dict(d["robot"]),
+            planning=PlanningConfig.from_dict(d["planning"]),
             raw=d,
         )
 

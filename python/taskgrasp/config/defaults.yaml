@@ -136,3 +136,65 @@ nbv:                          # next-best-view candidates and ranking (3.3, 3.4.
   selector: cr                # cr, random or frontier
   beam_stride: 4              # ranking casts every 4th Hokuyo beam ...
   line_stride: 8              # ... of every 8th sweep line
+
+robot:                        # the mobile manipulator (2.2, 2.6; DESIGN.md): hardware/urdf/taskgrasp_robot.urdf
+  urdf: default               # default (the packaged URDF) or the path of a URDF file
+  frames:                     # thesis frames -> URDF links
+    B: base_footprint
+    A: arm_base_link
+    E: hokuyo_frame
+    G: grasp_frame
+  arm_joints: [arm_joint_1, arm_joint_2, arm_joint_3, arm_joint_4, arm_joint_5, arm_joint_6]
+  home_deg: [0.0, -30.0, 105.0, 0.0, -75.0, 0.0]  # folded over the footprint, hand up (2.5.4)
+  hand_open_deg:              # SDH pose while the arm moves (fingers spread, distal links parallel)
+    sdh_knuckle_joint: 0.0
+    sdh_finger_1_proximal_joint: -20.0
+    sdh_finger_1_distal_joint: 20.0
+    sdh_finger_2_proximal_joint: -20.0
+    sdh_finger_2_distal_joint: 20.0
+    sdh_thumb_proximal_joint: -20.0
+    sdh_thumb_distal_joint: 20.0
+  collision_padding: 0.0      # m added to the URDF's collision shapes (already 1 cm larger, 2.10)
+  ik:
+    position_tolerance: 0.005       # 3.7.1: 0.5 cm
+    orientation_tolerance_deg: 1.0  # 3.7.1: 1 deg
+    max_iterations: 100             # damped-least-squares steps per attempt
+    max_attempts: 30                # seeded attempt + random restarts
+    time_budget: 0.05               # s per solve (0: attempts only)
+    damping: 0.02
+    max_step_deg: 20.0              # largest joint change of one step
+
+planning:                     # base poses, arm and base motion (2.9, 3.6, 3.7.1, appendix B)
+  arm:                        # RRT-Connect in joint space against W
+    time_limit: 5.0           # s
+    simplify_time: 0.5        # s of shortcutting
+    motion_check_fraction: 0.005   # OMPL's motion-check step (fraction of the joint-space extent)
+    fine_resolution: 0.0      # m between re-checked states (0: half the smallest collision shape)
+    goal_ik_attempts: 20      # IK solutions tried for a collision-free goal configuration
+  cartesian:                  # the straight line G_p -> G_f
+    step: 0.01                # m between waypoints
+    angle_step_deg: 2.0
+    max_joint_step_deg: 14.3  # IK continuity: largest joint change between waypoints
+  reach:                      # grasp reachability used by the base-pose ranking
+    pregrasp_tries: 2         # IK solutions of G_p tried as the line's start
+    ik_attempts: 4            # IK attempts per G_p solution
+  modelling_base:             # 2.9.1
+    samples_per_view: 20
+    keep_per_view: 0          # 0: keep every accepted pose
+  grasp_base:                 # 2.9.2
+    samples: 30
+    inner_radius: 0.385       # m: the navigation inflation radius (appendix B)
+    outer_radius: 1.10        # m: dexterous reach from the object (A 0.10 m ahead of B + 1.0 m)
+  reservoir:                  # 3.6.1, 4.8.2
+    box: [0.30, 0.30, 0.10]   # m
+    spacing: 0.05             # m between clones on each axis (147 clones)
+    keep: 50
+  costmap:                    # appendix B
+    resolution: 0.025
+    max_height: 2.0           # max_obstacle_height
+    inflation_radius: 0.385
+  navigation:                 # 3.7.1 speed limits
+    max_speed: 0.7            # m/s
+    max_turn_rate_deg: 57.3   # deg/s
+    grasp_max_speed: 0.15     # m/s while grasping
+    grasp_max_turn_rate_deg: 14.3
