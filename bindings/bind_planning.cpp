@@ -29,10 +29,11 @@ std::vector<GraspPair> to_grasps(const std::vector<Eigen::Matrix4d>& Gp, const s
     return out;
 }
 
-BaseFootprint footprint(const std::vector<Eigen::Vector2d>& polygon, double height) {
+BaseFootprint footprint(const std::vector<Eigen::Vector2d>& polygon, double height, double floor_clearance) {
     BaseFootprint fp;
     fp.polygon = polygon;
     fp.height = height;
+    fp.floor_clearance = floor_clearance;
     check_footprint(fp);
     return fp;
 }
@@ -152,9 +153,10 @@ void bind_bases(py::module_& m) {
     m.def("modelling_base_poses",
           [](const robot::IkSolver& ik, const std::vector<Eigen::Matrix4d>& views, const Eigen::Vector3d& box,
              const mapping::WorldOctree* world, const std::vector<Eigen::Vector2d>& polygon, double height,
-             const Eigen::VectorXd& q_seed, int samples_per_view, int keep_per_view, std::uint64_t seed) {
+             double clearance, const Eigen::VectorXd& q_seed, int samples_per_view, int keep_per_view,
+             std::uint64_t seed) {
               const auto V = to_poses(views, "view T_W_E");
-              const BaseFootprint fp = footprint(polygon, height);
+              const BaseFootprint fp = footprint(polygon, height, clearance);
               ModellingBaseParams p;
               p.samples_per_view = samples_per_view;
               p.keep_per_view = keep_per_view;
@@ -167,17 +169,18 @@ void bind_bases(py::module_& m) {
               return py::make_tuple(out, st);
           },
           py::arg("ik"), py::arg("views_W"), py::arg("box_center_W"), py::arg("world").none(true), py::arg("footprint"),
-          py::arg("footprint_height"), py::arg("q_seed"), py::arg("samples_per_view"), py::arg("keep_per_view"),
-          py::arg("seed"));
+          py::arg("footprint_height"), py::arg("floor_clearance"), py::arg("q_seed"), py::arg("samples_per_view"),
+          py::arg("keep_per_view"), py::arg("seed"));
     m.def("modelling_circle_radius", &modelling_circle_radius, py::arg("d_A"), py::arg("z_A"), py::arg("z_view"));
     m.def("sample_grasp_base_poses",
           [](const Eigen::Vector3d& obj, int samples, double inner, double outer, std::uint64_t seed,
-             const mapping::WorldOctree* world, const std::vector<Eigen::Vector2d>& polygon, double height) {
+             const mapping::WorldOctree* world, const std::vector<Eigen::Vector2d>& polygon, double height,
+             double clearance) {
               GraspBaseParams p{samples, inner, outer};
               BaseSampleStats st;
               std::vector<Pose> out;
               if (world) {
-                  const BaseFootprint fp = footprint(polygon, height);
+                  const BaseFootprint fp = footprint(polygon, height, clearance);
                   out = sample_grasp_base_poses(obj, p, seed, world, &fp, &st);
               } else {
                   out = sample_grasp_base_poses(obj, p, seed, nullptr, nullptr, &st);
@@ -185,11 +188,12 @@ void bind_bases(py::module_& m) {
               return py::make_tuple(to_matrices(out), st);
           },
           py::arg("object_W"), py::arg("samples"), py::arg("inner_radius"), py::arg("outer_radius"), py::arg("seed"),
-          py::arg("world").none(true), py::arg("footprint"), py::arg("footprint_height"));
+          py::arg("world").none(true), py::arg("footprint"), py::arg("footprint_height"), py::arg("floor_clearance"));
     m.def("base_pose_free", [](const mapping::WorldOctree& w, const std::vector<Eigen::Vector2d>& polygon, double height,
-                               const Eigen::Matrix4d& T) {
-              return base_pose_free(w, footprint(polygon, height), to_pose(T, "T_W_B"));
-          }, py::arg("world"), py::arg("footprint"), py::arg("footprint_height"), py::arg("T_W_B"));
+                               double clearance, const Eigen::Matrix4d& T) {
+              return base_pose_free(w, footprint(polygon, height, clearance), to_pose(T, "T_W_B"));
+          }, py::arg("world"), py::arg("footprint"), py::arg("footprint_height"), py::arg("floor_clearance"),
+          py::arg("T_W_B"));
 
     py::class_<ReachParams>(m, "ReachParams", "Straight-line and IK settings of the grasp reachability test.")
         .def(py::init<>())

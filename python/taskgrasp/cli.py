@@ -182,6 +182,31 @@ def _cmd_model(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reach(args: argparse.Namespace) -> int:
+    from taskgrasp.planning.reach import load_grasps, reach_report
+    from taskgrasp.sim import Scene
+
+    config = load_config(args.config)
+    scene = Scene.load(args.scene, config)
+    grasps = load_grasps(args.grasps)
+    report = reach_report(scene, grasps, reservoir=args.reservoir, seed=args.seed, samples=args.samples,
+                          config=config)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(report, indent=1))
+    best = report["base_poses"][0] if report["base_poses"] else None
+    t = report["timing_s"]
+    if best is None:
+        print(f"reach {scene.name}: {report['grasps']} grasps, no free base pose of "
+              f"{report['sampling']['sampled']} sampled -> {args.out}")
+        return 1
+    xy = best["T_W_B"][0][3], best["T_W_B"][1][3]
+    print(f"reach {scene.name}: {report['grasps']} grasps, {report['sampling']['kept']} free base poses of "
+          f"{report['sampling']['sampled']}; best at ({xy[0]:.2f}, {xy[1]:.2f}) reaches {best['rank']} grasps"
+          + (f", {best['reservoir_rank']} clones" if best["reservoir_rank"] is not None else "")
+          + f"; ranking {t['rank']:.2f} s, total {t['total']:.2f} s -> {args.out}")
+    return 0
+
+
 def _parse_float(text: str, what: str) -> float:
     try:
         return float(text)
@@ -249,6 +274,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, type=Path, help="output directory (model.ply, model.json)")
     p.add_argument("--png", type=Path, default=None, help="also write the views (coloured by rank) and the model")
     p.set_defaults(func=_cmd_model)
+
+    p = sub.add_parser("reach", help="rank grasping base poses for planned grasps (2.9.2, 3.6.1)")
+    p.add_argument("--scene", required=True, help="preset name or scene YAML path")
+    p.add_argument("--grasps", required=True, type=Path, help="grasps.json from taskgrasp plan")
+    p.add_argument("--reservoir", type=int, default=None, metavar="N",
+                   help="pre-grasp clones kept by reservoir sampling (default planning.reservoir.keep; 0: off)")
+    p.add_argument("--samples", type=int, default=None, metavar="N",
+                   help="base poses sampled in the annulus (default planning.grasp_base.samples)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, type=Path, help="output reach.json")
+    p.set_defaults(func=_cmd_reach)
     return parser
 
 

@@ -28,8 +28,9 @@ mapping::WorldBox BaseFootprint::box(const Pose& T_W_B) const {
         hi = hi.cwiseMax(p);
     }
     mapping::WorldBox b;
-    b.T_W_B = T_W_B * Eigen::Translation3d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), 0.5 * height);
-    b.size = Eigen::Vector3d(hi.x() - lo.x(), hi.y() - lo.y(), height);
+    b.T_W_B = T_W_B * Eigen::Translation3d(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()),
+                                           0.5 * (floor_clearance + height));
+    b.size = Eigen::Vector3d(hi.x() - lo.x(), hi.y() - lo.y(), height - floor_clearance);
     return b;
 }
 
@@ -44,7 +45,9 @@ void check_footprint(const BaseFootprint& fp) {
     for (const auto& p : fp.polygon) {
         if (!p.allFinite()) throw InvalidInput("base footprint: vertices must be finite");
     }
-    if (!(fp.height > 0) || !std::isfinite(fp.height)) throw InvalidInput("base footprint: height must be > 0 (m)");
+    if (!(fp.height > 0) || !std::isfinite(fp.height) || !(fp.floor_clearance >= 0) || !(fp.floor_clearance < fp.height)) {
+        throw InvalidInput("base footprint: height > 0 and 0 <= floor_clearance < height expected (m)");
+    }
 }
 
 Pose planar_pose(double x, double y, double yaw) {

@@ -605,6 +605,7 @@ class PlanningConfig:
     max_turn_rate: float
     grasp_max_speed: float
     grasp_max_turn_rate: float
+    floor_clearance: float
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "PlanningConfig":
@@ -644,6 +645,7 @@ class PlanningConfig:
             max_turn_rate=math.radians(_num(nv, "max_turn_rate_deg", "planning.navigation", positive=True)),
             grasp_max_speed=_num(nv, "grasp_max_speed", "planning.navigation", positive=True),
             grasp_max_turn_rate=math.radians(_num(nv, "grasp_max_turn_rate_deg", "planning.navigation", positive=True)),
+            floor_clearance=_nonneg(d, "floor_clearance", "planning"),
         )
 
 

@@ -165,6 +165,8 @@ robot:                        # the mobile manipulator (2.2, 2.6; DESIGN.md): ha
     max_step_deg: 20.0              # largest joint change of one step
 
 planning:                     # base poses, arm and base motion (2.9, 3.6, 3.7.1, appendix B)
+  floor_clearance: 0.10       # m: W's leaf holding the floor surface (0 - 0.1 m) is marked by floor
+                              # returns; costmap and base-freedom tests start above it
   arm:                        # RRT-Connect in joint space against W
     time_limit: 5.0           # s
     simplify_time: 0.5        # s of shortcutting
@@ -182,7 +184,7 @@ planning:                     # base poses, arm and base motion (2.9, 3.6, 3.7.1
     samples_per_view: 20
     keep_per_view: 0          # 0: keep every accepted pose
   grasp_base:                 # 2.9.2
-    samples: 30
+    samples: 60                # drawn in the annulus; those not free in W are dropped (counted)
     inner_radius: 0.385       # m: the navigation inflation radius (appendix B)
     outer_radius: 1.10        # m: dexterous reach from the object (A 0.10 m ahead of B + 1.0 m)
   reservoir:                  # 3.6.1, 4.8.2

@@ -19,7 +19,10 @@ namespace taskgrasp::planning {
 struct BaseFootprint {
     std::vector<Eigen::Vector2d> polygon;
     double height = 2.0;
-    /// The box over the polygon's x-y bounds from the floor to `height`, placed at T_W_B.
+    /// m above the floor where the checked volume starts: W's leaf holding the floor surface is
+    /// marked by floor returns, so it is not part of the test (one 0.10 m leaf).
+    double floor_clearance = 0.0;
+    /// The box over the polygon's x-y bounds from floor_clearance to `height`, placed at T_W_B.
     mapping::WorldBox box(const Pose& T_W_B) const;
     /// Radius (m) of the circle about B's origin that holds the polygon.
     double circumradius() const;

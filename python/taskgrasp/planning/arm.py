@@ -1,0 +1,151 @@
+"""Arm motion at a fixed base pose (thesis 2.10, 3.3, 3.6, 3.7.1): RRT-Connect in joint space
+against the world octree W (unknown space an obstacle) with self-collision, a fine re-check of
+the simplified path, and the Cartesian straight line G_p -> G_f with IK continuity.
+
+Frames: the base pose is ``T_W_B``; tip goals for :meth:`ArmPlanner.plan_to_pose` are in W;
+Cartesian goals in B. Arm configurations are the arm joints' values (rad), in the order of
+``robot.arm_joints``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from taskgrasp import _core
+from taskgrasp.config import Config, PlanningConfig
+from taskgrasp.geometry import as_pose
+from taskgrasp.robot import Robot
+
+__all__ = ["ArmPlanner", "ArmPlanResult", "CartesianResult", "cartesian_path", "arm_plan_params",
+           "cartesian_params"]
+
+
+def arm_plan_params(cfg: PlanningConfig, time_limit: float | None = None) -> _core.ArmPlanParams:
+    p = _core.ArmPlanParams()
+    p.time_limit = cfg.arm_time_limit if time_limit is None else float(time_limit)
+    p.simplify_time = cfg.arm_simplify_time
+    p.motion_check_fraction = cfg.arm_motion_check_fraction
+    p.fine_resolution = cfg.arm_fine_resolution
+    p.goal_ik_attempts = cfg.arm_goal_ik_attempts
+    return p
+
+
+def cartesian_params(cfg: PlanningConfig) -> _core.CartesianParams:
+    p = _core.CartesianParams()
+    p.step = cfg.line_step
+    p.angle_step = cfg.line_angle_step
+    p.max_joint_step = cfg.line_max_joint_step
+    return p
+
+
+@dataclass(frozen=True)
+class ArmPlanResult:
+    """``status``: solved, start_invalid, goal_invalid, goal_unreachable, no_plan or
+    recheck_failed; ``path`` (K, 6) arm waypoints (rad), start first; why start / goal are invalid
+    (valid, joint_limits, self_collision, world_collision, outside_room); times (s); the fine
+    re-check's state count and resolution (m); joint-space length (rad); duration at the joints'
+    velocity limits (s); ``message`` what failed."""
+
+    status: str
+    path: np.ndarray
+    start_check: str
+    goal_check: str
+    planning_seconds: float
+    simplify_seconds: float
+    total_seconds: float
+    fine_states_checked: int
+    fine_resolution: float
+    joint_path_length: float
+    duration: float
+    message: str
+
+    @property
+    def success(self) -> bool:
+        return self.status == "solved"
+
+    @classmethod
+    def _from_core(cls, p: Any) -> "ArmPlanResult":
+        path = np.asarray(p.path, dtype=float).reshape(-1, 6) if len(p.path) else np.zeros((0, 6))
+        return cls(p.status.name, path, p.start_check.name, p.goal_check.name, float(p.planning_seconds),
+                   float(p.simplify_seconds), float(p.total_seconds), int(p.fine_states_checked),
+                   float(p.fine_resolution), float(p.joint_path_length), float(p.duration), str(p.message))
+
+
+@dataclass(frozen=True)
+class CartesianResult:
+    """The straight line: ``waypoints`` (K, 4, 4) T_B_tip, ``q`` the full configurations of the
+    reached ones, ``failed_waypoint`` (-1 on success)."""
+
+    success: bool
+    waypoints: np.ndarray
+    q: np.ndarray
+    failed_waypoint: int
+    message: str
+
+
+class ArmPlanner:
+    """Plans the arm of ``robot`` at base pose ``T_W_B`` against ``world`` (a
+    :class:`taskgrasp.mapping.WorldOctree`; None: self-collision and joint limits only). The hand
+    is held open (``robot.hand_open_deg``)."""
+
+    def __init__(self, robot: Robot, world: Any | None = None, T_W_B: ArrayLike | None = None,
+                 config: Config | None = None) -> None:
+        self.robot = robot
+        self.config = config or robot.config
+        self.T_W_B = as_pose(np.eye(4) if T_W_B is None else T_W_B, "T_W_B")
+        core_world = None if world is None else getattr(world, "_core", world)
+        self._checker = _core.ArmChecker(robot.collision, list(robot.arm_indices), robot.configuration(),
+                                         self.T_W_B, core_world)
+
+    @property
+    def checker(self) -> _core.ArmChecker:
+        return self._checker
+
+    def check(self, q_arm: ArrayLike) -> str:
+        """valid, joint_limits, self_collision, world_collision or outside_room."""
+        return self._checker.check(np.asarray(q_arm, dtype=float)).name
+
+    def check_path(self, path: ArrayLike, resolution: float) -> tuple[str, int]:
+        """Re-checks every segment of a (K, 6) path so that no point of the arm moves more than
+        ``resolution`` (m) between checked states; (first failure or valid, states checked)."""
+        P = np.asarray(path, dtype=float)
+        total = 0
+        for a, b in zip(P[:-1], P[1:]):
+            state, n = self._checker.check_segment(a, b, float(resolution))
+            total += int(n)
+            if state.name != "valid":
+                return state.name, total
+        return "valid", total
+
+    def plan(self, q_start: ArrayLike, q_goal: ArrayLike, seed: int = 0,
+             time_limit: float | None = None) -> ArmPlanResult:
+        """RRT-Connect from q_start to q_goal (arm values, rad) within ``planning.arm.time_limit``
+        s (or ``time_limit``)."""
+        p = _core.plan_arm(self._checker, np.asarray(q_start, float), np.asarray(q_goal, float),
+                           arm_plan_params(self.config.planning, time_limit), int(seed))
+        return ArmPlanResult._from_core(p)
+
+    def plan_to_pose(self, T_W_tip: ArrayLike, q_start: ArrayLike | None = None, tip: str = "G", seed: int = 0,
+                     time_limit: float | None = None) -> ArmPlanResult:
+        """RRT-Connect to a tip pose in W (IK picks a collision-free goal configuration);
+        q_start defaults to the home configuration."""
+        start = self.robot.arm_values(self.robot.configuration()) if q_start is None else np.asarray(q_start, float)
+        p = _core.plan_arm_to_pose(self._checker, self.robot.ik_solver(tip), start, as_pose(T_W_tip, "T_W_tip"),
+                                   arm_plan_params(self.config.planning, time_limit), int(seed))
+        return ArmPlanResult._from_core(p)
+
+
+def cartesian_path(robot: Robot, q_start: ArrayLike, T_B_to: ArrayLike, tip: str = "G",
+                   config: Config | None = None) -> CartesianResult:
+    """The straight line from the tip pose at q_start (full configuration or arm values) to
+    T_B_to (B), waypoint by waypoint with IK continuity (``planning.cartesian``)."""
+    cfg = (config or robot.config).planning
+    q0 = robot._q(q_start)
+    r = _core.cartesian_path(robot.ik_solver(tip), q0, as_pose(T_B_to, "T_B_to"), cartesian_params(cfg))
+    q = np.asarray(r.q, dtype=float).reshape(-1, robot.dof) if len(r.q) else np.zeros((0, robot.dof))
+    return CartesianResult(bool(r.success), np.asarray(r.waypoints, dtype=float).reshape(-1, 4, 4), q,
+                           int(r.failed_waypoint), str(r.message))

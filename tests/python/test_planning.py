@@ -1,0 +1,152 @@
+"""taskgrasp.planning from Python: arm planner against W, base samplers and ranking with
+reservoir sampling, navigation, pose correction, the reach CLI, typed errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import taskgrasp as tg
+from taskgrasp import cli
+from taskgrasp import planning as P
+from taskgrasp.mapping import WorldOctree
+from taskgrasp.robot import Robot
+
+
+@pytest.fixture(scope="module")
+def robot() -> Robot:
+    return Robot.load()
+
+
+def _room(keep_box=None) -> WorldOctree:
+    """Room -1.5..3 x -2..2 m, freed above the floor except the x-range slab of keep_box."""
+    w = WorldOctree([-1.5, -2.0, -0.1], [3.0, 2.0, 2.5])
+    T = np.eye(4)
+    if keep_box is None:
+        T[:3, 3] = [0.75, 0.0, 1.2]
+        w.free_box(T, [4.46, 3.96, 2.36])
+        return w
+    (x0, x1) = keep_box
+    for a, b in ((-1.5, x0), (x1, 3.0)):
+        T[:3, 3] = [(a + b) / 2, 0.0, 1.2]
+        w.free_box(T, [b - a - 0.04, 3.96, 2.36])
+    return w
+
+
+def _side_grasps(n: int, obj=(1.3, 0.0, 0.85)) -> list[tuple[np.ndarray, np.ndarray]]:
+    out = []
+    for az in np.linspace(np.pi - 0.5, np.pi + 0.5, n):
+        d = -np.array([np.cos(az), np.sin(az), 0.0])
+        R = np.eye(3)
+        R[:, 2] = d
+        R[:, 1] = [0, 0, 1]
+        R[:, 0] = np.cross(R[:, 1], R[:, 2])
+        Gf = np.eye(4)
+        Gf[:3, :3] = R
+        Gf[:3, 3] = obj
+        Gp = Gf.copy()
+        Gp[:3, 3] -= 0.10 * d
+        out.append((Gp, Gf))
+    return out
+
+
+def test_arm_planner_goal_in_obstacle_fails_and_free_plan_is_checked(robot):
+    # A wall slab x 0.55 .. 0.75 across the room (never observed).
+    w = _room((0.55, 0.75))
+    planner = P.ArmPlanner(robot, w)
+    right = np.array([-1.4, 1.2, 0.6, 0, 0.5, 0])
+    left = np.array([1.4, 1.2, 0.6, 0, 0.5, 0])
+    assert planner.check(right) == "valid"
+    assert planner.check([0, 1.2, 0.6, 0, 0.5, 0]) == "world_collision"
+    res = planner.plan(right, [0, 1.2, 0.6, 0, 0.5, 0])
+    assert res.status == "goal_invalid" and res.goal_check == "world_collision" and len(res.path) == 0
+    res = planner.plan(right, left, seed=1, time_limit=20.0)
+    assert res.success, res.message
+    state, n = planner.check_path(res.path, 0.003)
+    assert state == "valid" and n > len(res.path)
+    with pytest.raises(tg.InvalidInputError):
+        planner.plan(right, [np.nan] * 6)
+
+
+def test_cartesian_line(robot):
+    q = robot.configuration(np.array([0.2, 0.6, 1.4, 0, 0.8, 0]))
+    T0 = robot.fk(q, "G")
+    T1 = T0.copy()
+    T1[:3, 3] += 0.1 * T0[:3, 2]
+    line = P.cartesian_path(robot, q, T1)
+    assert line.success and len(line.waypoints) == 11
+    np.testing.assert_allclose(robot.fk(line.q[-1], "G")[:3, 3], T1[:3, 3], atol=0.005)
+
+
+def test_grasp_base_ranking_and_reservoir(robot):
+    grasps = _side_grasps(6)
+    bases, st = P.sample_grasp_base_poses([1.3, 0, 0.85], seed=2)
+    assert st.kept == len(bases) == st.sampled
+    plain = P.rank_grasp_base_poses(robot, bases, grasps, seed=1)
+    assert all(b.reservoir_rank is None for b in plain)
+    assert [b.rank for b in plain] == sorted((b.rank for b in plain), reverse=True)
+    assert plain[0].rank > 0
+    for g in plain[0].reachable:
+        assert P.grasp_reachable(robot, plain[0].T_W_B, *grasps[g], seed=123)
+    sampler = P.ReservoirSampler(seed=4)
+    assert sampler.grid.shape == (147, 3) and sampler.clones.shape == (50, 3)
+    res = P.rank_grasp_base_poses(robot, bases, grasps, reservoir=sampler, seed=1)
+    assert [b.reservoir_rank for b in res] == sorted((b.reservoir_rank for b in res), reverse=True)
+    assert all(b.reservoir_rank == sum(b.clones_reaching) for b in res)
+    with pytest.raises(tg.InvalidInputError):
+        P.rank_grasp_base_poses(robot, bases, [], seed=1)
+
+
+def test_modelling_base_poses_reach_their_views(robot):
+    w = _room()
+    box = np.array([1.3, 0.0, 0.8])
+    views = [tg.geometry.view_pose_around(box, az, 20.0, 1.2) for az in (170.0, 190.0)]  # deg
+    poses, st = P.modelling_base_poses(robot, views, box, world=w, seed=3)
+    assert poses and st.kept == len(poses)
+    for b in poses:
+        E = b.T_W_B @ robot.fk(b.q, "E")
+        assert np.linalg.norm(E[:3, 3] - views[b.view][:3, 3]) <= 0.005
+        assert P.base_pose_free(w, b.T_W_B)
+
+
+def test_navigator_and_pose_correction():
+    w = _room((1.4, 1.8))  # a wall slab across the whole room: no way through
+    nav = P.Navigator(w)
+    assert nav.plan([0.5, 0, 0], [1.0, 0.5, 0]).success
+    blocked = nav.plan([0.5, 0, 0], [2.5, 0, 0])
+    assert blocked.status == "no_path"
+    free = P.Navigator(_room())
+    r = free.plan([0.0, 0.0, 0.0], [2.0, 1.0, np.pi / 2])
+    assert r.success and r.length == pytest.approx(np.hypot(2.0, 1.0), abs=1e-6)
+    slow = free.plan([0.0, 0.0, 0.0], [2.0, 1.0, np.pi / 2], grasping=True)
+    assert slow.duration > 4 * r.duration
+    # Pose correction undoes a planar base error.
+    B0 = tg.geometry.pose_from_xyz_rpy([0.4, -0.3, 0.0], [0, 0, 0.2])
+    T_BG = tg.geometry.pose_from_xyz_rpy([0.8, 0.1, 0.9], [0.3, 1.2, -0.4])
+    G0 = B0 @ T_BG
+    delta = tg.geometry.pose_from_xyz_rpy([0.12, -0.07, 0.0], [0, 0, 0.08])
+    T_corr = B0 @ np.linalg.inv(delta) @ np.linalg.inv(B0)
+    G1 = P.correct_grasp_pose(T_corr, G0)
+    B1 = P.correct_base_pose(T_corr, B0, G0)
+    np.testing.assert_allclose(np.linalg.inv(B1) @ G1, T_BG, atol=1e-12)
+    np.testing.assert_allclose((B0 @ delta) @ (np.linalg.inv(B0) @ B1), B0, atol=1e-12)
+
+
+def test_reach_cli(tmp_path):
+    grasps = [{"T_W_Gp": gp.tolist(), "T_W_Gf": gf.tolist(), "type": "lateral"} for gp, gf in _side_grasps(4)]
+    src = tmp_path / "grasps.json"
+    src.write_text(json.dumps({"grasps": grasps}))
+    out = tmp_path / "reach.json"
+    rc = cli.main(["reach", "--scene", "tin_can", "--grasps", str(src), "--reservoir", "20", "--samples", "12",
+                      "--out", str(out)])
+    doc = json.loads(out.read_text())
+    assert doc["grasps"] == 4 and "timing_s" in doc and doc["sampling"]["sampled"] == 12
+    assert (rc == 0) == bool(doc["base_poses"])
+    for b in doc["base_poses"]:
+        assert np.asarray(b["T_W_B"]).shape == (4, 4)
+        assert b["rank"] == len(b["reachable_grasps"]) and b["reservoir_rank"] is not None
+    empty = tmp_path / "empty.json"
+    empty.write_text(json.dumps({"grasps": []}))
+    assert cli.main(["reach", "--scene", "tin_can", "--grasps", str(empty), "--out", str(out)]) == 2
