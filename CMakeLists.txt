@@ -135,6 +135,7 @@ if(TASKGRASP_BUILD_BENCHMARKS)
     get_filename_component(bench_name ${src} NAME_WE)
     add_executable(${bench_name} ${src})
     target_link_libraries(${bench_name} PRIVATE ${TASKGRASP_ALL_MODULES} benchmark::benchmark)
+    target_compile_definitions(${bench_name} PRIVATE TASKGRASP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     taskgrasp_warnings(${bench_name})
   endforeach()
   # The registration benchmark runs PCL's own GICP side by side with taskgrasp's.
