@@ -33,3 +33,6 @@ def test_readme_quick_start_runs(tmp_path, capsys):
     assert plan.grasps[0].task_rank == max(g.task_rank for g in plan.grasps)
     assert (tmp_path / "grasps.json").is_file()
     assert namespace["fine"].params.voxel == 0.0075
+    # The robot example solves IK and plans the arm to the same pose in the freed room.
+    assert namespace["sol"].success
+    assert namespace["arm_plan"].success
