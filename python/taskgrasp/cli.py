@@ -182,6 +182,37 @@ def _cmd_model(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_trial(args: argparse.Namespace) -> int:
+    from taskgrasp.physics import GraspTrial
+    from taskgrasp.physics.batch import load_grasps, run_trials, top_grasps
+    from taskgrasp.sim import Scene
+
+    config = load_config(args.config)
+    scene = Scene.load(args.scene, config)
+    grasps = load_grasps(args.grasps)
+    chosen = top_grasps(grasps, args.top)
+    trial = GraspTrial(scene, args.gripper or config.grasp.gripper, config)
+    out = run_trials(trial, chosen, seed=args.seed, pose_error=args.pose_error, progress=True,
+                     target=args.object)
+    out.update({"scene": scene.name, "grasps_file": str(args.grasps), "grasps_in_file": len(grasps),
+                "top": args.top, "seed": args.seed,
+                "pose_error": {"position_m": args.pose_error[0], "orientation_deg": args.pose_error[1]}})
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(out, indent=1))
+    s = out["summary"]
+    lo, hi = s["wilson_95"]
+    rate = "n/a" if s["success_rate"] is None else f"{s['success_rate']:.2f}"
+    fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items() if v) or "none"
+    print(f"trial {scene.name}: {s['successes']}/{s['trials']} lifted (rate {rate}, Wilson 95 % "
+          f"[{lo:.2f}, {hi:.2f}]), {s['pushed']} pushed; failures: {fails} -> {args.out}")
+    if args.png:
+        from taskgrasp.viz import plot_trials_png
+
+        plot_trials_png(args.png, out, f"{scene.name}: {s['successes']}/{s['trials']} lifted")
+        print(f"picture -> {args.png}")
+    return 0
+
+
 def _parse_float(text: str, what: str) -> float:
     try:
         return float(text)
@@ -249,6 +280,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, type=Path, help="output directory (model.ply, model.json)")
     p.add_argument("--png", type=Path, default=None, help="also write the views (coloured by rank) and the model")
     p.set_defaults(func=_cmd_model)
+
+    p = sub.add_parser("trial", help="physics trials of planned grasps in MuJoCo: close, lift 10 cm, hold 2 s")
+    p.add_argument("--scene", required=True, help="preset name or scene YAML path (the scene the grasps were planned in)")
+    p.add_argument("--grasps", required=True, type=Path, help="grasps.json written by taskgrasp plan")
+    p.add_argument("--top", type=int, default=None, metavar="K",
+                   help="run the best K grasps (by task rank when the grasps have one; default all)")
+    p.add_argument("--pose-error", type=_parse_pose_error, default=(0.0, 0.0), metavar="M,DEG",
+                   help="add a grasp-pose error: this offset (m) in a random direction and rotation (deg)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the k-th trial is SEED + k")
+    p.add_argument("--object", default=None, help="the object to grasp (default: nearest each grasp centre)")
+    p.add_argument("--gripper", default=None, help="gripper of the grasps (default grasp.gripper)")
+    p.add_argument("--out", required=True, type=Path, help="output trials.json")
+    p.add_argument("--png", type=Path, default=None, help="also write a summary plot")
+    p.set_defaults(func=_cmd_trial)
     return parser
 
 

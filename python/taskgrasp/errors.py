@@ -4,6 +4,8 @@
 - ``InvalidInputError`` (also a ``ValueError``): bad input; the message says what is accepted.
   Subclasses: ``UnknownNameError``, ``MalformedFileError``, ``ResourceLimitError``.
 - ``FileIOError`` (also an ``OSError``): a file that cannot be opened, read or written.
+- ``DecompositionError`` (an ``InvalidInputError``, defined here in Python: only the physics
+  module raises it): an object mesh that cannot be split into convex pieces for collision.
 """
 
 from taskgrasp._core import (  # noqa: F401
@@ -15,6 +17,12 @@ from taskgrasp._core import (  # noqa: F401
     UnknownNameError,
 )
 
+
+class DecompositionError(InvalidInputError):
+    """An object mesh that cannot be split into convex pieces (flat, degenerate, or CoACD found
+    no solid piece); the message names the object and what was wrong."""
+
+
 __all__ = [
     "TaskgraspError",
     "InvalidInputError",
@@ -22,4 +30,5 @@ __all__ = [
     "MalformedFileError",
     "ResourceLimitError",
     "FileIOError",
+    "DecompositionError",
 ]

@@ -7,7 +7,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["plot_scan_png", "plot_grasps_png", "plot_model_png", "GRASP_COLORS"]
+__all__ = ["plot_scan_png", "plot_grasps_png", "plot_model_png", "plot_trials_png", "GRASP_COLORS"]
 
 # Thesis figures: lateral magenta, tripodal yellow, power red.
 GRASP_COLORS = {"lateral": "#e377c2", "tripodal": "#e6c700", "power": "#d62728", "pinch": "#17becf"}
@@ -158,6 +158,42 @@ def plot_model_png(path: str | Path, modeller, title: str, arrow_length: float =
         ax.set_ylabel("y_W [m]")
         ax.set_zlabel("z_W [m]")
     fig.suptitle(title + " (views: warm = high rank, black = zero; blue = scanned)")
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def plot_trials_png(path: str | Path, trials: dict, title: str) -> None:
+    """Summary of ``taskgrasp trial``: the lift of every trial (bars coloured by grasp type,
+    hatched when it failed, with the failure reason) against the success threshold, and the
+    counts of successes, pushes and each failure reason."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = trials["trials"]
+    s = trials["summary"]
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.5), dpi=100, gridspec_kw={"width_ratios": [3, 1]})
+    xs = np.arange(len(rows))
+    for x, r in zip(xs, rows):
+        color = GRASP_COLORS.get(r["type"], _FALLBACK[0])
+        ax.bar(x, r["lift_m"] * 100, color=color, hatch=None if r["success"] else "//",
+               edgecolor="black" if r["pushed"] else color)
+        if r["failure"]:
+            ax.text(x, max(r["lift_m"] * 100, 0) + 0.3, r["failure"], rotation=90, ha="center", va="bottom", fontsize=7)
+    ax.axhline(9.0, color="gray", ls="--", lw=1, label="success: lifted 9 cm")
+    ax.set_xticks(xs, [str(r["index"]) for r in rows], fontsize=7)
+    ax.set_xlabel("grasp index (black edge: pushed)")
+    ax.set_ylabel("object lift (cm)")
+    ax.legend(fontsize=8, loc="lower right")
+    labels = ["lifted", "pushed"] + list(s["failures"])
+    values = [s["successes"], s["pushed"]] + list(s["failures"].values())
+    bx.barh(labels, values, color=["#2ca02c", "#7f7f7f"] + ["#d62728"] * len(s["failures"]))
+    lo, hi = s["wilson_95"]
+    bx.set_title(f"{s['successes']}/{s['trials']}, Wilson 95 % [{lo:.2f}, {hi:.2f}]", fontsize=9)
+    fig.suptitle(title)
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)

@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 import yaml
 
+from taskgrasp.config.physics import PhysicsConfig
 from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
 
 __all__ = [
@@ -28,6 +29,7 @@ __all__ = [
     "NbvConfig",
     "RegistrationConfig",
     "WorldOctreeConfig",
+    "PhysicsConfig",
     "load_config",
     "default_config",
     "raw_defaults",
@@ -521,6 +523,7 @@ class Config:
     nbv: NbvConfig
     registration: RegistrationConfig
     world_octree: WorldOctreeConfig
+    physics: PhysicsConfig
     raw: Mapping[str, Any] = field(repr=False)
 
     @classmethod
@@ -544,6 +547,7 @@ class Config:
             nbv=NbvConfig.from_dict(d["nbv"]),
             registration=RegistrationConfig.from_dict(d["registration"]),
             world_octree=WorldOctreeConfig.from_dict(d["world_octree"]),
+            physics=PhysicsConfig.from_dict(d["physics"]),
             raw=d,
         )
 

@@ -136,3 +136,67 @@ nbv:                          # next-best-view candidates and ranking (3.3, 3.4.
   selector: cr                # cr, random or frontier
   beam_stride: 4              # ranking casts every 4th Hokuyo beam ...
   line_stride: 8              # ... of every 8th sweep line
+
+physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A); docs/physics.md
+  timestep: 0.002             # s; 5x below the finger's 40 ms natural period (kp, link inertia)
+  solver: newton
+  iterations: 50
+  tolerance: 1.0e-8
+  cone: elliptic              # friction cones as the force-closure test assumes
+  impratio: 10                # frictional/normal impedance ratio: elliptic cones slip less
+  friction: [0.8, 0.008, 0.0001]   # sliding mu (appendix A), torsional (m, mu x 1 cm patch), rolling (m)
+  condim: 4                   # normal, two tangential and torsional friction (soft fingertips)
+  contact_solref: [0.005, 1.0]     # contact time constant (s, >= 2 timesteps) and damping ratio
+  contact_solimp: [0.95, 0.99, 0.001, 0.5, 2.0]
+  density: 400.0              # kg/m^3 of every object (mass and inertia from its convex pieces)
+  control_period: 0.01        # s between controller updates (mocap, finger set-points)
+  coacd:                      # convex decomposition of user meshes without given convex parts
+    threshold: 0.05           # concavity bound (CoACD's default)
+    max_convex_hull: 16       # at most this many pieces (-1: no bound)
+    preprocess_resolution: 50
+    seed: 0
+  hand:                       # Schunk SDH (DESIGN.md): palm frame P at the palm base, +z out of the palm
+    mass: 1.95                # kg, the whole hand
+    finger_mass: 0.12         # kg a finger (proximal 60 %, distal 40 %); the palm takes the rest
+    palm_size: [0.10, 0.11, 0.0745]   # palm box (x, y, z) from P's origin up to the knuckles, m
+    wrist_radius: 0.04        # wrist/arm flange cylinder behind the palm, m
+    wrist_length: 0.08
+    grasp_offset: 0.15        # G is this far in front of the palm face (the knuckle plane) along +z (DESIGN.md)
+    thumb_knuckle: [-0.038, 0.0, 0.0745]
+    finger_knuckle: [0.019, 0.033, 0.0745]   # and its mirror at -y: the two rotating fingers
+    proximal_length: 0.0865
+    distal_length: 0.0685
+    link_radius: 0.01         # capsule links, m (SDH fingers are about 2 cm wide)
+    kp: 5.0                   # position-servo gain of every finger joint, N m / rad
+    kv: 0.05                  # servo damping, N m s / rad
+    proximal_torque: 2.1      # N m, the SDH's proximal limit
+    distal_torque: 1.4        # N m, the SDH's distal limit
+    joint_damping: 0.02       # N m s / rad
+    armature: 0.0002          # kg m^2 of each finger joint's rotor
+    weld_solref: [0.02, 1.0]  # mocap-palm weld: time constant (s) and damping ratio (a compliant arm)
+    weld_solimp: [0.5, 0.5, 0.001, 0.5, 2.0]   # impedance 0.5: a blocked palm feels the spring, not 19x it
+    weld_torquescale: 20.0    # m: rotation errors weigh like 20 m of offset (a stiff wrist; 1 let a 0.3 kg box pitch the hand 9 deg)
+    max_lead: 0.005           # the mocap target leads the palm by at most this much (m): bounded push
+    open_reach: 0.080         # open: every distal link this far from the hand axis (clears 11 cm objects), m
+    distal_splay_deg: 30.0    # open: distal links turned this far outwards (parallel to a 6 cm object's faces at contact)
+    close_reach: -0.02        # closing target: the distal links 2 cm past the axis (squeeze), m
+    types:                    # finger rotation (deg; 0: fingers face the thumb, 60: tripod) and closing joints
+      lateral: {rotation_deg: 0.0, close: proximal}
+      tripodal: {rotation_deg: 60.0, close: proximal}
+      power: {rotation_deg: 0.0, close: proximal_distal}
+    power_distal_close_deg: 90.0   # power: the distal joints close this much beyond their open angle (60 deg past parallel)
+  trial:                      # the thesis's protocol (4.8.2): approach, close, lift 10 cm, hold
+    settle_time: 0.3          # s, objects settle on the table before the hand moves
+    approach_speed: 0.10      # m/s along the straight line G_p -> G_f
+    dwell_time: 0.2           # s at G_f before closing
+    close_time: 1.0           # s, every motor at once from open to the closing target
+    grip_time: 0.4            # s, the fingers settle on the object
+    lift_height: 0.10         # m
+    lift_speed: 0.10          # m/s
+    hold_time: 2.0            # s
+    success_lift: 0.09        # the object rose at least this much (m) and stays in the hand
+    push_distance: 0.01       # pushed: the object moved more than this (m) before the lift ...
+    tip_deg: 10.0             # ... or tilted more than this
+    knocked_over_deg: 45.0    # knocked over: tilted more than this before the lift
+    collision_lag: 0.01       # collided: the palm stopped this far short of G_f (m) ...
+    collision_push: 0.03      # ... or the approach moved the object this far (m)

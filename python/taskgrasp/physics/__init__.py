@@ -1,0 +1,27 @@
+"""Physics grasp trials in MuJoCo (thesis 4.8.2): ``GraspTrial(scene, gripper).run(grasp,
+seed=..., pose_error=...)`` executes a planned grasp (open hand at G_p, straight line to G_f,
+close, lift 10 cm, hold 2 s) and returns a ``TrialResult``. Modelling choices: docs/physics.md.
+"""
+
+from taskgrasp.physics.convex import ConvexPiece, coacd_pieces, convex_pieces
+from taskgrasp.physics.hand import T_P_G, HandPosture, hand_posture
+from taskgrasp.physics.model import PhysicsModel, build_model
+from taskgrasp.physics.noise import perturb_grasp
+from taskgrasp.physics.stats import wilson_interval
+from taskgrasp.physics.trial import FAILURES, GraspTrial, TrialResult
+
+__all__ = [
+    "GraspTrial",
+    "TrialResult",
+    "FAILURES",
+    "wilson_interval",
+    "perturb_grasp",
+    "build_model",
+    "PhysicsModel",
+    "convex_pieces",
+    "coacd_pieces",
+    "ConvexPiece",
+    "hand_posture",
+    "HandPosture",
+    "T_P_G",
+]

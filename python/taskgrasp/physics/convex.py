@@ -1,0 +1,92 @@
+"""Convex pieces of each scene object for MuJoCo's collision detection, in the object's
+frame O (m). MuJoCo collides a mesh through its convex hull, so a concave object must be given
+as convex pieces: a library object already is (its parts are convex primitives), a user's
+mesh uses the convex decomposition given with it in the scene (``convex_parts``), and
+otherwise one computed by CoACD (``physics.coacd``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from taskgrasp import _core
+from taskgrasp.config.physics import CoacdConfig
+from taskgrasp.errors import DecompositionError
+
+__all__ = ["ConvexPiece", "convex_pieces", "coacd_pieces"]
+
+#: Pieces thinner than this (m^3) cannot carry mass or a contact normal.
+MIN_VOLUME = 1e-9
+
+
+@dataclass(frozen=True)
+class ConvexPiece:
+    """A convex piece: ``vertices`` (n, 3) in O (m), ``faces`` (m, 3) vertex indices."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+
+
+def _hull_volume(vertices: np.ndarray) -> float:
+    from scipy.spatial import ConvexHull, QhullError
+
+    if len(vertices) < 4:
+        return 0.0
+    try:
+        return float(ConvexHull(vertices).volume)
+    except (QhullError, ValueError):
+        return 0.0  # coplanar or collinear: no volume
+
+
+def _checked(vertices: np.ndarray, faces: np.ndarray, what: str) -> ConvexPiece:
+    v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    if not np.all(np.isfinite(v)):
+        raise DecompositionError(f"{what}: non-finite vertices")
+    if _hull_volume(v) < MIN_VOLUME:
+        raise DecompositionError(f"{what}: the piece has no volume (fewer than 4 vertices off one "
+                                 f"plane); convex pieces must be solid")
+    return ConvexPiece(v, f)
+
+
+def coacd_pieces(vertices: np.ndarray, faces: np.ndarray, cfg: CoacdConfig, what: str) -> list[ConvexPiece]:
+    """CoACD's convex decomposition of a closed mesh. Raises DecompositionError for a mesh with
+    no volume or when CoACD returns no solid piece."""
+    import coacd
+
+    v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+    f = np.asarray(faces, dtype=np.int32).reshape(-1, 3)
+    if len(f) < 4 or not np.all(np.isfinite(v)) or _hull_volume(v) < MIN_VOLUME:
+        raise DecompositionError(f"{what}: the mesh cannot be split into convex pieces: it encloses "
+                                 f"no volume ({len(v)} vertices, {len(f)} triangles); give a closed "
+                                 f"solid mesh or its convex parts (convex_parts in the scene)")
+    coacd.set_log_level("error")
+    try:
+        parts = coacd.run_coacd(coacd.Mesh(v, f), threshold=cfg.threshold,
+                                max_convex_hull=cfg.max_convex_hull,
+                                preprocess_resolution=cfg.preprocess_resolution, seed=cfg.seed)
+    except Exception as exc:  # CoACD raises plain RuntimeErrors
+        raise DecompositionError(f"{what}: CoACD could not split the mesh: {exc}") from exc
+    pieces = []
+    for pv, pf in parts:
+        pv = np.asarray(pv, dtype=np.float64)
+        if _hull_volume(pv) >= MIN_VOLUME:
+            pieces.append(ConvexPiece(pv, np.asarray(pf, dtype=np.int64)))
+    if not pieces:
+        raise DecompositionError(f"{what}: CoACD returned no solid convex piece")
+    return pieces
+
+
+def convex_pieces(scene, name: str, cfg: CoacdConfig) -> list[ConvexPiece]:
+    """Convex pieces of the scene element ``name`` in its frame O. ``scene`` is a
+    taskgrasp Scene. Raises UnknownNameError (no such element) or DecompositionError."""
+    element = scene.core.element_by_name(name)
+    if name in scene.convex_parts:
+        return [_checked(np.asarray(p.vertices), np.asarray(p.triangles), f"object '{name}' convex part {i}")
+                for i, p in enumerate(scene.convex_parts[name])]
+    if element.source in _core.library_object_names():
+        return [_checked(np.asarray(p.vertices), np.asarray(p.triangles), f"object '{name}' part {i}")
+                for i, p in enumerate(element.parts)]
+    merged = _core.merge_meshes(list(element.parts))
+    return coacd_pieces(np.asarray(merged.vertices), np.asarray(merged.triangles), cfg, f"object '{name}'")

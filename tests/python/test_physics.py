@@ -1,0 +1,131 @@
+"""Physics trials in MuJoCo (issue 6): a held box is lifted, closing on air misses, an approach
+through the object collides, a cube at rest stays put, and a seed gives the same result."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import taskgrasp as tg
+from taskgrasp.physics import FAILURES, GraspTrial, T_P_G, hand_posture, wilson_interval
+
+
+def grasp_pose(center, approach, closing, back=0.10):
+    """T_W_Gf at ``center`` approaching along ``approach`` with the fingers closing along
+    ``closing`` (G's +y), and T_W_Gp ``back`` m behind it."""
+    z = np.asarray(approach, float) / np.linalg.norm(approach)
+    y = np.asarray(closing, float) / np.linalg.norm(closing)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = np.cross(y, z), y, z, center
+    Tp = T.copy()
+    Tp[:3, 3] = T[:3, 3] - back * z
+    return {"type": "lateral", "T_W_Gf": T, "T_W_Gp": Tp}
+
+
+@pytest.fixture(scope="module")
+def box_trial(box_scene) -> GraspTrial:
+    return GraspTrial(box_scene, "sdh")
+
+
+@pytest.fixture(scope="module")
+def box_center(box_scene) -> np.ndarray:
+    o = box_scene.objects[0]
+    return o.T_W_O[:3, 3] + np.array([0.0, 0.0, o.dimensions[2] / 2])
+
+
+@pytest.fixture(scope="module")
+def lateral_result(box_trial, box_center):
+    # Approach along +x (from the robot), fingers closing on the box's 6 cm faces (+-y).
+    return box_trial.run(grasp_pose(box_center, [1, 0, 0], [0, 1, 0]), seed=0)
+
+
+def test_antipodal_lateral_grasp_lifts_the_box(lateral_result, box_trial):
+    r = lateral_result
+    assert r.success and r.failure is None
+    assert r.lift_m >= 0.09 and r.lift_m <= 0.105  # the hand rose 10 cm, the box with it
+    assert r.contacts["thumb"] > 0 and r.contacts["finger_a"] + r.contacts["finger_b"] > 0
+    assert r.contacts_end["thumb"] > 0  # still held after the 2 s hold
+    assert r.object == "box" and r.mass_kg == pytest.approx(400 * 0.09 * 0.06 * 0.15, rel=0.02)
+    assert r.approach_lag_m < 0.005  # nothing blocked the approach
+
+
+def test_box_is_held_not_pushed_by_a_centred_grasp(lateral_result):
+    assert not lateral_result.pushed
+    assert lateral_result.push_m < 0.01 and lateral_result.tilt_deg < 10
+
+
+def test_closing_on_air_is_missed(box_trial, box_center):
+    r = box_trial.run(grasp_pose(box_center + [0.0, 0.35, 0.0], [1, 0, 0], [0, 1, 0]), seed=0)
+    assert not r.success and r.failure == "missed"
+    assert abs(r.lift_m) < 0.005 and not r.pushed
+    assert sum(r.contacts.values()) == 0
+
+
+def test_approach_through_the_object_collides(box_trial, box_center):
+    # Top-down, with G_f 12 cm below the box's centre: the palm comes down onto its top face.
+    r = box_trial.run(grasp_pose(box_center + [0.0, 0.0, -0.12], [0, 0, -1], [0, 1, 0]), seed=0)
+    assert not r.success and r.failure == "collided"
+    assert r.approach_lag_m > 0.01
+    # The soft weld pushes with a bounded force: the mocap leads by at most max_lead.
+    assert 0 < r.max_weld_force_n < 500
+
+
+def test_same_seed_same_result_and_seeds_draw_different_errors(box_trial, box_center):
+    g = grasp_pose(box_center, [1, 0, 0], [0, 1, 0])
+    a = box_trial.run(g, seed=7, pose_error=(0.005, 2.0)).to_dict()
+    b = box_trial.run(g, seed=7, pose_error=(0.005, 2.0)).to_dict()
+    assert a == b
+    c = box_trial.run(g, seed=8, pose_error=(0.005, 2.0))
+    assert not np.allclose(c.T_W_Gf, a["T_W_Gf"])
+    offset = np.linalg.norm(np.asarray(a["T_W_Gf"])[:3, 3] - g["T_W_Gf"][:3, 3])
+    assert offset == pytest.approx(0.005, abs=1e-9)
+
+
+def test_cube_at_rest_stays_put(tmp_path):
+    """No hand near: after 2 s a 6 cm cube has drifted less than 1 mm and tilted < 0.5 deg."""
+    import open3d
+
+    cube = open3d.geometry.TriangleMesh.create_box(0.06, 0.06, 0.06)
+    open3d.io.write_triangle_mesh(str(tmp_path / "cube.obj"), cube)
+    scene = tg.Scene.from_yaml(_write(tmp_path / "cube.yaml", "objects:\n  - {mesh: cube.obj, name: cube, "
+                                      "convex_parts: [cube.obj]}\n"))
+    trial = GraspTrial(scene, "sdh")
+    drift = trial.rest(2.0)
+    assert set(drift) == {"cube"}
+    assert drift["cube"]["drift_m"] < 1e-3
+    assert drift["cube"]["tilt_deg"] < 0.5
+    # The cube rests on the table (its bottom at the table height, allowing the contact softness).
+    assert abs(drift["cube"]["bottom_z"] - scene.table_height) < 2e-3
+
+
+def _write(path, text):
+    path.write_text(text)
+    return path
+
+
+def test_postures_open_wide_and_close_past_the_axis():
+    hand = tg.default_config().physics.hand
+    lat, tri, power = (hand_posture(hand, t) for t in ("lateral", "tripodal", "power"))
+    assert tri.rotation == pytest.approx(np.pi / 3) and lat.rotation == 0
+    for p in (lat, tri, power):
+        for f in ("thumb", "finger_a", "finger_b"):
+            assert p.closed[f][0] > p.open[f][0]  # the proximal joints flex inwards
+    # Lateral and tripodal close with the proximal joints, power with proximal and distal.
+    assert all(lat.closed[f][1] == lat.open[f][1] for f in lat.open)
+    assert all(power.closed[f][1] > power.open[f][1] for f in power.open)
+    T = T_P_G(hand)
+    assert T[2, 3] == pytest.approx(0.0745 + 0.15) and np.allclose(T[:3, 1], [1, 0, 0])
+
+
+def test_wilson_interval():
+    lo, hi = wilson_interval(10, 10)
+    assert lo == pytest.approx(0.7225, abs=1e-3) and hi == pytest.approx(1.0)
+    lo, hi = wilson_interval(5, 10)
+    assert lo == pytest.approx(0.2366, abs=1e-3) and hi == pytest.approx(0.7634, abs=1e-3)
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+    with pytest.raises(tg.InvalidInputError):
+        wilson_interval(3, 2)
+
+
+def test_failure_reasons_are_the_documented_ones():
+    assert FAILURES == ("collided", "knocked_over", "missed", "slipped")
