@@ -184,6 +184,7 @@ def plot_trials_png(path: str | Path, trials: dict, title: str) -> None:
         if r["failure"]:
             ax.text(x, max(r["lift_m"] * 100, 0) + 0.3, r["failure"], rotation=90, ha="center", va="bottom", fontsize=7)
     ax.axhline(9.0, color="gray", ls="--", lw=1, label="success: lifted 9 cm")
+    ax.set_ylim(bottom=max(ax.get_ylim()[0], -15.0))  # a fall to the floor would flatten the rest
     ax.set_xticks(xs, [str(r["index"]) for r in rows], fontsize=7)
     ax.set_xlabel("grasp index (black edge: pushed)")
     ax.set_ylabel("object lift (cm)")

@@ -114,7 +114,7 @@ def test_postures_open_wide_and_close_past_the_axis():
     assert all(lat.closed[f][1] == lat.open[f][1] for f in lat.open)
     assert all(power.closed[f][1] > power.open[f][1] for f in power.open)
     T = T_P_G(hand)
-    assert T[2, 3] == pytest.approx(0.0745 + 0.15) and np.allclose(T[:3, 1], [1, 0, 0])
+    assert T[2, 3] == pytest.approx(0.15) and np.allclose(T[:3, 1], [1, 0, 0])
 
 
 def test_wilson_interval():

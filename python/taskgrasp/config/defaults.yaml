@@ -161,7 +161,7 @@ physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A)
     palm_size: [0.10, 0.11, 0.0745]   # palm box (x, y, z) from P's origin up to the knuckles, m
     wrist_radius: 0.04        # wrist/arm flange cylinder behind the palm, m
     wrist_length: 0.08
-    grasp_offset: 0.15        # G is this far in front of the palm face (the knuckle plane) along +z (DESIGN.md)
+    grasp_offset: 0.15        # G this far in front of the palm base along +z (DESIGN.md; the YAML's wrist box is the palm)
     thumb_knuckle: [-0.038, 0.0, 0.0745]
     finger_knuckle: [0.019, 0.033, 0.0745]   # and its mirror at -y: the two rotating fingers
     proximal_length: 0.0865
@@ -178,7 +178,7 @@ physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A)
     weld_torquescale: 20.0    # m: rotation errors weigh like 20 m of offset (a stiff wrist; 1 let a 0.3 kg box pitch the hand 9 deg)
     max_lead: 0.005           # the mocap target leads the palm by at most this much (m): bounded push
     open_reach: 0.080         # open: every distal link this far from the hand axis (clears 11 cm objects), m
-    distal_splay_deg: 30.0    # open: distal links turned this far outwards (parallel to a 6 cm object's faces at contact)
+    distal_splay_deg: 0.0     # open: distal links turned this far outwards from the approach (0: straight, parallel to it)
     close_reach: -0.02        # closing target: the distal links 2 cm past the axis (squeeze), m
     types:                    # finger rotation (deg; 0: fingers face the thumb, 60: tripod) and closing joints
       lateral: {rotation_deg: 0.0, close: proximal}
@@ -186,7 +186,11 @@ physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A)
       power: {rotation_deg: 0.0, close: proximal_distal}
     power_distal_close_deg: 90.0   # power: the distal joints close this much beyond their open angle (60 deg past parallel)
   trial:                      # the thesis's protocol (4.8.2): approach, close, lift 10 cm, hold
-    settle_time: 0.3          # s, objects settle on the table before the hand moves
+    rest_min: 1.5             # s: once per GraspTrial the objects settle (a can or ball resting on a facet's
+    rest_max: 4.0             #   edge rocks onto a face within ~1.5 s) for at least rest_min, then until
+    rest_speed: 0.001         #   slower than rest_speed (m/s) and rest_spin (rad/s) for 0.1 s, at most
+    rest_spin: 0.01           #   rest_max; every trial starts from that state
+    settle_time: 0.2          # s, then per trial the hand hangs at G_p before it moves
     approach_speed: 0.10      # m/s along the straight line G_p -> G_f
     dwell_time: 0.2           # s at G_f before closing
     close_time: 1.0           # s, every motor at once from open to the closing target

@@ -145,6 +145,10 @@ class TrialConfig:
     """The trial protocol (4.8.2) and the thresholds that judge it (m, s, rad)."""
 
     settle_time: float
+    rest_min: float
+    rest_max: float
+    rest_speed: float
+    rest_spin: float
     approach_speed: float
     dwell_time: float
     close_time: float
@@ -163,7 +167,8 @@ class TrialConfig:
     def from_dict(cls, d: Mapping[str, Any]) -> "TrialConfig":
         w = "physics.trial"
         t = cls(
-            settle_time=_num(d, "settle_time", w, 0.0), approach_speed=_pos(d, "approach_speed", w),
+            settle_time=_num(d, "settle_time", w, 0.0), rest_min=_num(d, "rest_min", w, 0.0), rest_max=_num(d, "rest_max", w, 0.0),
+            rest_speed=_pos(d, "rest_speed", w), rest_spin=_pos(d, "rest_spin", w), approach_speed=_pos(d, "approach_speed", w),
             dwell_time=_num(d, "dwell_time", w, 0.0), close_time=_pos(d, "close_time", w),
             grip_time=_num(d, "grip_time", w, 0.0), lift_height=_pos(d, "lift_height", w),
             lift_speed=_pos(d, "lift_speed", w), hold_time=_num(d, "hold_time", w, 0.0),

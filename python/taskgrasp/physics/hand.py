@@ -4,7 +4,8 @@ servo with the SDH's torque limits (DESIGN.md "The simulated robot").
 
 Frames: P the palm frame (origin at the palm base, +z out of the palm towards the fingers; the
 palm's face, where the knuckles sit, is at z = 0.0745); the grasp frame G is ``grasp_offset``
-(0.15 m) in front of the palm face along +z, with G's +y (the closing
+(0.15 m) in front of the palm base along +z, 7.55 cm beyond the knuckles (where the gripper
+YAML's wrist constraint, 7 - 17 cm behind G, puts the palm body), with G's +y (the closing
 axis of the lateral type, gripper YAML) along P's +x (from the thumb towards the fingers) and
 G's +z = P's +z (approach). Each finger closes in its own plane: its proximal hinge turns the
 link from +z towards the finger's closing direction d (horizontal in P, pointing at the hand
@@ -29,11 +30,10 @@ FINGERS = ("thumb", "finger_a", "finger_b")
 
 def T_P_G(hand: HandConfig) -> np.ndarray:
     """The grasp frame G in the palm frame P (4, 4): G_x = -P_y, G_y = P_x, G_z = P_z, origin
-    ``grasp_offset`` in front of the palm face (the knuckle plane) along P_z: 0.2245 m from the
-    palm base, about where the tips of straight fingers end (0.0745 + 0.155 m)."""
+    ``grasp_offset`` in front of the palm base along P_z."""
     T = np.eye(4)
     T[:3, :3] = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
-    T[2, 3] = hand.finger_knuckle[2] + hand.grasp_offset
+    T[2, 3] = hand.grasp_offset
     return T
 
 
@@ -82,8 +82,7 @@ def _proximal_for_reach(proximal_length: float, a_k: float, reach: float) -> flo
 def hand_posture(hand: HandConfig, grasp_type: str) -> HandPosture:
     """Set-points for ``grasp_type``. Open: each proximal link splays out until its distal
     base lies ``open_reach`` from the hand axis, the distal link turned ``distal_splay`` outwards
-    from the approach direction (so that, once the proximal joint has flexed onto a mid-sized
-    object, the distal link lies along its face instead of stabbing it with the tip). Closing target:
+    from the approach direction (default 0: parallel to it). Closing target:
     the proximal angle that would put the distal base ``close_reach`` from the axis (past it:
     the servos squeeze with their torque limit); the distal joints keep their angle (lateral,
     tripodal) or close ``power_distal_close`` further (power). UnknownNameError for a type the

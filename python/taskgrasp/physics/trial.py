@@ -125,18 +125,48 @@ class GraspTrial:
         self._weld = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, "palm_weld")
         self._is_table = np.zeros(m.ngeom, dtype=bool)
         self._is_table[self.physics.table_geoms] = True
+        self._settle()
         self._joint_qpos = {j: int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)])
                             for j in ["finger_a_rotation", "finger_b_rotation"]
                             + [f"{f}_{k}" for f in FINGERS for k in ("proximal", "distal")]}
 
     # -- helpers ------------------------------------------------------------------------------
+    def _settle(self) -> None:
+        """Let the objects come to rest on the table once, with the hand parked far above; every
+        run starts from this state. Objects resting on a vertex or an edge of their facets (a
+        lying can, the balls) rock onto a face over a second or two: settling them here keeps
+        that motion out of every trial's push measurement. Stops when every object moved slower
+        than ``rest_speed`` (m/s) and ``rest_spin`` (rad/s) for 0.1 s after at least ``rest_min``
+        (a body balanced on an edge starts still), or after ``rest_max``."""
+        m, tc = self.physics.model, self.cfg.trial
+        d = mujoco.MjData(m)
+        mujoco.mj_forward(m, d)
+        dofs = [int(m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]) for n in self.object_names]
+        calm, needed = 0, max(1, int(round(0.1 / self.cfg.control_period)))
+        while d.time < tc.rest_max and (calm < needed or d.time < tc.rest_min):
+            mujoco.mj_step(m, d, nstep=self._steps)
+            still = all(np.linalg.norm(d.qvel[a:a + 3]) < tc.rest_speed and np.linalg.norm(d.qvel[a + 3:a + 6]) < tc.rest_spin
+                        for a in dofs)
+            calm = calm + 1 if still else 0
+        #: Simulated seconds the scene took to come to rest (<= rest_max).
+        self.settle_s = float(d.time)
+        self._rest_qpos = {n: d.qpos[self.physics.object_qpos[n]:self.physics.object_qpos[n] + 7].copy()
+                           for n in self.object_names}
+
+    def _initial_state(self) -> mujoco.MjData:
+        d = mujoco.MjData(self.physics.model)
+        for n, q in self._rest_qpos.items():
+            a = self.physics.object_qpos[n]
+            d.qpos[a:a + 7] = q
+        return d
+
     @property
     def object_names(self) -> list[str]:
         return list(self.physics.object_bodies)
 
     def target_for(self, T_W_Gf: np.ndarray) -> str:
         """The object whose centre of mass is nearest the grasp centre of T_W_Gf."""
-        d = mujoco.MjData(self.physics.model)
+        d = self._initial_state()
         mujoco.mj_forward(self.physics.model, d)
         p = T_W_Gf[:3, 3]
         return min(self.object_names, key=lambda n: float(np.linalg.norm(d.xipos[self.physics.object_bodies[n]] - p)))
@@ -196,7 +226,7 @@ class GraspTrial:
         if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
             raise InvalidInputError(f"duration must be a positive number of seconds, got {duration!r}")
         m = self.physics.model
-        d = mujoco.MjData(m)
+        d = mujoco.MjData(m)  # the scene as built, not the settled state: this measures the settling too
         mujoco.mj_forward(m, d)
         start = {n: (d.xipos[b].copy(), d.xmat[b].reshape(3, 3).copy()) for n, b in self.physics.object_bodies.items()}
         mujoco.mj_step(m, d, nstep=max(1, int(round(duration / self.cfg.timestep))))
@@ -241,7 +271,7 @@ class GraspTrial:
             for j, limit in (("proximal", hand.proximal_torque), ("distal", hand.distal_torque)):
                 lim = limit * posture.finger_torque_scale
                 m.actuator_forcerange[self.physics.actuators[f"{f}_{j}"]] = (-lim, lim)
-        d = mujoco.MjData(m)
+        d = self._initial_state()
         P_f, P_p = Gf @ self._T_G_P, Gp @ self._T_G_P
         self._set_palm(d, P_p)
         for j, (name, value) in enumerate(self._initial_joints(posture).items()):
