@@ -330,11 +330,13 @@ class GraspTrial:
             track()
         contacts, _, _ = self._contacts(d, obj)
         pre_lift_push, pre_lift_tilt = push, tilt
-        # Lift 10 cm, then hold.
+        # Lift 10 cm from where the palm is (fingers pressing on the table may have pushed the
+        # compliant wrist off G_f), then hold.
+        base = d.xpos[palm].copy()
         n_lift = ticks(tc.lift_height / tc.lift_speed)
         for k in range(1, n_lift + 1):
-            step(P_f[:3, 3] + np.array([0.0, 0.0, tc.lift_height * k / n_lift]))
-        top = P_f[:3, 3] + np.array([0.0, 0.0, tc.lift_height])
+            step(base + np.array([0.0, 0.0, tc.lift_height * k / n_lift]))
+        top = base + np.array([0.0, 0.0, tc.lift_height])
         for _ in range(ticks(tc.hold_time)) if tc.hold_time > 0 else ():
             step(top)
         contacts_end, _, obj_table = self._contacts(d, obj)
