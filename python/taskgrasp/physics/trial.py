@@ -31,8 +31,9 @@ FAILURES = ("collided", "knocked_over", "missed", "slipped")
 class TrialResult:
     """Outcome of one trial.
 
-    - ``success``: the object rose at least ``physics.trial.success_lift`` (0.09 m) and is still
-      held by the hand (touching a finger, off the table) at the end of the hold.
+    - ``success``: the palm reached G_f (within ``collision_lag``), and the object rose at least
+      ``physics.trial.success_lift`` (0.09 m) and is still held by the hand (touching a finger,
+      off the table) at the end of the hold.
     - ``lift_m``: rise of the object's centre of mass at the end of the hold (m).
     - ``pushed`` (a push or bump, table 4.3): before the lift the object moved more than
       ``push_distance`` (0.01 m) or tilted more than ``tip_deg``; ``push_m`` / ``tilt_deg`` are
@@ -342,7 +343,9 @@ class GraspTrial:
         contacts_end, _, obj_table = self._contacts(d, obj)
         lift = float(d.xipos[body][2] - c0[2])
         held = sum(contacts_end[f] for f in FINGERS) > 0 and not obj_table
-        success = lift >= tc.success_lift and held
+        # A blocked approach is a failure even when the fingers then hold on: the arm did not
+        # reach G_f (a real one would stop on the collision).
+        success = lift >= tc.success_lift and held and lag <= tc.collision_lag
         pushed = pre_lift_push > tc.push_distance or pre_lift_tilt > tc.tip
         failure = None
         if not success:
