@@ -52,6 +52,7 @@ demo: build
 bench: build
 	$(PY) benchmarks/run_benchmarks.py --build-dir $(BUILD_DIR) --out benchmarks/results
 	$(PY) benchmarks/bench_grasp.py --out benchmarks/results/bench_grasp.json
+	$(PY) benchmarks/bench_physics.py --out benchmarks/results/bench_physics.json
 
 clean:
 	rm -rf build $(OUT)

@@ -129,3 +129,32 @@ def test_wilson_interval():
 
 def test_failure_reasons_are_the_documented_ones():
     assert FAILURES == ("collided", "knocked_over", "missed", "slipped")
+
+
+def test_trial_cli_runs_the_top_grasps_by_task_rank(tmp_path, box_center):
+    import json
+
+    from taskgrasp.cli import main
+
+    held = grasp_pose(box_center, [1, 0, 0], [0, 1, 0])
+    air = grasp_pose(box_center + [0.0, 0.35, 0.0], [1, 0, 0], [0, 1, 0])
+    far = grasp_pose(box_center + [0.0, -0.35, 0.0], [1, 0, 0], [0, 1, 0])
+    rows = []
+    for g, rank in ((far, 1), (held, 5), (air, 9)):  # file order differs from rank order
+        rows.append({"type": g["type"], "T_W_Gf": g["T_W_Gf"].tolist(), "T_W_Gp": g["T_W_Gp"].tolist(),
+                     "task_rank": rank})
+    path = tmp_path / "grasps.json"
+    path.write_text(json.dumps({"task": "handover", "grasps": rows}))
+    out = tmp_path / "trials.json"
+    assert main(["trial", "--scene", "box", "--grasps", str(path), "--top", "2", "--out", str(out),
+                 "--png", str(tmp_path / "t.png")]) == 0
+    doc = json.loads(out.read_text())
+    assert [t["index"] for t in doc["trials"]] == [2, 1]  # highest task rank first, the far one left out
+    air_row, held_row = doc["trials"]
+    assert air_row["failure"] == "missed" and not air_row["success"]
+    assert held_row["success"] and held_row["lift_m"] >= 0.09 and held_row["contacts"]["thumb"] > 0
+    s = doc["summary"]
+    assert s["trials"] == 2 and s["successes"] == 1 and s["success_rate"] == 0.5
+    assert s["wilson_95"] == pytest.approx(list(wilson_interval(1, 2)))
+    assert s["failures"]["missed"] == 1
+    assert (tmp_path / "t.png").stat().st_size > 0

@@ -33,3 +33,5 @@ def test_readme_quick_start_runs(tmp_path, capsys):
     assert plan.grasps[0].task_rank == max(g.task_rank for g in plan.grasps)
     assert (tmp_path / "grasps.json").is_file()
     assert namespace["fine"].params.voxel == 0.0075
+    # The physics example ran one MuJoCo trial of the best grasp.
+    assert namespace["result"].failure in (None, "collided", "knocked_over", "missed", "slipped")

@@ -195,7 +195,12 @@ def markdown(result: dict) -> str:
     tot_s = sum(v["successes"] for row in result["table"] for v in row["types"].values())
     tot_n = sum(v["trials"] for row in result["table"] for v in row["types"].values())
     lo, hi = wilson_interval(tot_s, tot_n)
-    lines += ["", f"All rows: {tot_s}/{tot_n} lifted (Wilson 95 % [{lo:.2f}, {hi:.2f}]); the thesis: 90/90.", ""]
+    th = [v for row in result["table"] for v in row["types"].values() if v["thesis"] is not None]
+    th_s, th_n = sum(v["successes"] for v in th), sum(v["trials"] for v in th)
+    tlo, thi = wilson_interval(th_s, th_n)
+    lines += ["", f"All rows: {tot_s}/{tot_n} lifted (Wilson 95 % [{lo:.2f}, {hi:.2f}]). The rows the thesis "
+              f"ran (object and grasp type as in its table): {th_s}/{th_n} (Wilson 95 % [{tlo:.2f}, {thi:.2f}]); "
+              "the thesis: 90/90 on the real robot.", ""]
     top = result.get("top_grasp")
     if top:
         lines += [
@@ -228,7 +233,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--pose-error", default="0.005,2", metavar="M,DEG")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--skip-top", action="store_true", help="skip the top-grasp run over the library")
+    parser.add_argument("--markdown-only", action="store_true",
+                        help="rewrite table_4_3.md from the table_4_3.json in --out without running anything")
     args = parser.parse_args(argv)
+    if args.markdown_only:
+        result = json.loads((args.out / "table_4_3.json").read_text())
+        (args.out / "table_4_3.md").write_text(markdown(result))
+        print(f"wrote {args.out}/table_4_3.md")
+        return
     m, deg = (float(v) for v in args.pose_error.split(","))
     t0 = time.perf_counter()
     result = {"trials_per_type": args.trials, "pose_error": [m, deg], "seed": args.seed,
