@@ -22,10 +22,9 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
-
 import taskgrasp as tg
 from taskgrasp.physics import GraspTrial
+from tqdm import tqdm
 
 ROOT = Path(__file__).resolve().parent.parent
 CASES = [  # (scene, object, grasp type)
@@ -71,18 +70,35 @@ def main(argv: list[str] | None = None) -> None:
             sims.append(r.sim_time_s)
             successes += r.success
         wall = statistics.median(walls)
-        rows.append({
-            "scene": scene_name, "object": obj, "type": grasp_type,
-            "geoms": int(trial.physics.model.ngeom), "mesh_vertices": int(trial.physics.model.nmeshvert),
-            "build_s": build_s, "trials": args.trials, "successes": successes,
-            "median_trial_s": wall, "trials_per_s": 1.0 / wall,
-            "realtime_factor": statistics.median(s / w for s, w in zip(sims, walls)),
-            "steps_per_s": statistics.median(s / cfg.timestep / w for s, w in zip(sims, walls)),
-        })
-    machine = {"cpus": __import__("os").cpu_count(), "machine": platform.machine(),
-               "python": platform.python_version(), "mujoco": __import__("mujoco").__version__}
-    doc = {"date": datetime.now(timezone.utc).isoformat(timespec="seconds"), "machine": machine,
-           "timestep_s": cfg.timestep, "pose_error": [0.005, 2.0], "cases": rows}
+        rows.append(
+            {
+                "scene": scene_name,
+                "object": obj,
+                "type": grasp_type,
+                "geoms": int(trial.physics.model.ngeom),
+                "mesh_vertices": int(trial.physics.model.nmeshvert),
+                "build_s": build_s,
+                "trials": args.trials,
+                "successes": successes,
+                "median_trial_s": wall,
+                "trials_per_s": 1.0 / wall,
+                "realtime_factor": statistics.median(s / w for s, w in zip(sims, walls)),
+                "steps_per_s": statistics.median(s / cfg.timestep / w for s, w in zip(sims, walls)),
+            }
+        )
+    machine = {
+        "cpus": __import__("os").cpu_count(),
+        "machine": platform.machine(),
+        "python": platform.python_version(),
+        "mujoco": __import__("mujoco").__version__,
+    }
+    doc = {
+        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "machine": machine,
+        "timestep_s": cfg.timestep,
+        "pose_error": [0.005, 2.0],
+        "cases": rows,
+    }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(doc, indent=1))
     lines = [
@@ -99,9 +115,11 @@ def main(argv: list[str] | None = None) -> None:
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
-        lines.append(f"| {r['scene']} | {r['object']} | {r['type']} | {r['geoms']} | {r['mesh_vertices']} | "
-                     f"{r['build_s']:.2f} | {r['median_trial_s']:.3f} | {r['trials_per_s']:.1f} | "
-                     f"{r['realtime_factor']:.0f}x | {r['steps_per_s']:,.0f} | {r['successes']}/{r['trials']} |")
+        lines.append(
+            f"| {r['scene']} | {r['object']} | {r['type']} | {r['geoms']} | {r['mesh_vertices']} | "
+            f"{r['build_s']:.2f} | {r['median_trial_s']:.3f} | {r['trials_per_s']:.1f} | "
+            f"{r['realtime_factor']:.0f}x | {r['steps_per_s']:,.0f} | {r['successes']}/{r['trials']} |"
+        )
     lines.append("")
     args.doc.write_text("\n".join(lines))
     print("\n".join(lines))

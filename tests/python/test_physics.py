@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 import taskgrasp as tg
-from taskgrasp.physics import FAILURES, GraspTrial, T_P_G, hand_posture, wilson_interval
+from taskgrasp.physics import FAILURES, T_P_G, GraspTrial, hand_posture, wilson_interval
 
 
 def grasp_pose(center, approach, closing, back=0.10):
@@ -87,8 +86,12 @@ def test_cube_at_rest_stays_put(tmp_path):
 
     cube = open3d.geometry.TriangleMesh.create_box(0.06, 0.06, 0.06)
     open3d.io.write_triangle_mesh(str(tmp_path / "cube.obj"), cube)
-    scene = tg.Scene.from_yaml(_write(tmp_path / "cube.yaml", "objects:\n  - {mesh: cube.obj, name: cube, "
-                                      "convex_parts: [cube.obj]}\n"))
+    scene = tg.Scene.from_yaml(
+        _write(
+            tmp_path / "cube.yaml",
+            "objects:\n  - {mesh: cube.obj, name: cube, convex_parts: [cube.obj]}\n",
+        )
+    )
     trial = GraspTrial(scene, "sdh")
     drift = trial.rest(2.0)
     assert set(drift) == {"cube"}
@@ -141,15 +144,40 @@ def test_trial_cli_runs_the_top_grasps_by_task_rank(tmp_path, box_center):
     far = grasp_pose(box_center + [0.0, -0.35, 0.0], [1, 0, 0], [0, 1, 0])
     rows = []
     for g, rank in ((far, 1), (held, 5), (air, 9)):  # file order differs from rank order
-        rows.append({"type": g["type"], "T_W_Gf": g["T_W_Gf"].tolist(), "T_W_Gp": g["T_W_Gp"].tolist(),
-                     "task_rank": rank})
+        rows.append(
+            {
+                "type": g["type"],
+                "T_W_Gf": g["T_W_Gf"].tolist(),
+                "T_W_Gp": g["T_W_Gp"].tolist(),
+                "task_rank": rank,
+            }
+        )
     path = tmp_path / "grasps.json"
     path.write_text(json.dumps({"task": "handover", "grasps": rows}))
     out = tmp_path / "trials.json"
-    assert main(["trial", "--scene", "box", "--grasps", str(path), "--top", "2", "--out", str(out),
-                 "--png", str(tmp_path / "t.png")]) == 0
+    assert (
+        main(
+            [
+                "trial",
+                "--scene",
+                "box",
+                "--grasps",
+                str(path),
+                "--top",
+                "2",
+                "--out",
+                str(out),
+                "--png",
+                str(tmp_path / "t.png"),
+            ]
+        )
+        == 0
+    )
     doc = json.loads(out.read_text())
-    assert [t["index"] for t in doc["trials"]] == [2, 1]  # highest task rank first, the far one left out
+    assert [t["index"] for t in doc["trials"]] == [
+        2,
+        1,
+    ]  # highest task rank first, the far one left out
     air_row, held_row = doc["trials"]
     assert air_row["failure"] == "missed" and not air_row["success"]
     assert held_row["success"] and held_row["lift_m"] >= 0.09 and held_row["contacts"]["thumb"] > 0

@@ -8,7 +8,6 @@ import json
 
 import numpy as np
 import pytest
-
 import taskgrasp as tg
 from taskgrasp.errors import DecompositionError
 from taskgrasp.physics import GraspTrial, coacd_pieces, convex_pieces
@@ -74,9 +73,28 @@ def test_unknown_object_in_the_cli_is_an_error(tmp_path, capsys):
 
     g = _grasp()
     path = tmp_path / "grasps.json"
-    path.write_text(json.dumps({"grasps": [{k: (v.tolist() if isinstance(v, np.ndarray) else v)
-                                            for k, v in g.items()}]}))
-    rc = main(["trial", "--scene", "box", "--grasps", str(path), "--object", "mug", "--out", str(tmp_path / "t.json")])
+    path.write_text(
+        json.dumps(
+            {
+                "grasps": [
+                    {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in g.items()}
+                ]
+            }
+        )
+    )
+    rc = main(
+        [
+            "trial",
+            "--scene",
+            "box",
+            "--grasps",
+            str(path),
+            "--object",
+            "mug",
+            "--out",
+            str(tmp_path / "t.json"),
+        ]
+    )
     assert rc == 2
     assert "no object 'mug'" in capsys.readouterr().err
     assert not (tmp_path / "t.json").exists()
@@ -84,8 +102,9 @@ def test_unknown_object_in_the_cli_is_an_error(tmp_path, capsys):
 
 def test_a_flat_mesh_cannot_be_split(tmp_path):
     # A closed but flat mesh (two triangles back to back): it encloses no volume.
-    (tmp_path / "flat.obj").write_text("v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\n"
-                                       "f 1 2 3\nf 2 4 3\nf 3 2 1\nf 3 4 2\n")
+    (tmp_path / "flat.obj").write_text(
+        "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nf 1 2 3\nf 2 4 3\nf 3 2 1\nf 3 4 2\n"
+    )
     (tmp_path / "s.yaml").write_text("objects:\n  - {mesh: flat.obj, name: sheet}\n")
     scene = tg.Scene.from_yaml(tmp_path / "s.yaml")
     with pytest.raises(DecompositionError, match="sheet"):
@@ -98,8 +117,12 @@ def test_a_flat_given_convex_part_is_rejected(tmp_path):
 
     box = open3d.geometry.TriangleMesh.create_box(0.05, 0.05, 0.05)
     open3d.io.write_triangle_mesh(str(tmp_path / "box.obj"), box)
-    (tmp_path / "flat.obj").write_text("v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nf 1 2 3\nf 2 4 3\n")
-    (tmp_path / "s.yaml").write_text("objects:\n  - {mesh: box.obj, name: cube, convex_parts: [box.obj, flat.obj]}\n")
+    (tmp_path / "flat.obj").write_text(
+        "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nf 1 2 3\nf 2 4 3\n"
+    )
+    (tmp_path / "s.yaml").write_text(
+        "objects:\n  - {mesh: box.obj, name: cube, convex_parts: [box.obj, flat.obj]}\n"
+    )
     scene = tg.Scene.from_yaml(tmp_path / "s.yaml")
     with pytest.raises(DecompositionError, match="convex part 1"):
         GraspTrial(scene, "sdh")
@@ -127,7 +150,11 @@ def test_library_parts_are_used_as_they_are(box_scene):
     pieces = convex_pieces(box_scene, "box", cfg)
     assert len(pieces) == 1 and len(pieces[0].vertices) == 8
     drill = tg.Scene.preset("drill")
-    assert len(convex_pieces(drill, "drill", cfg)) == len(drill.core.element_by_name("drill").parts) > 1
+    assert (
+        len(convex_pieces(drill, "drill", cfg))
+        == len(drill.core.element_by_name("drill").parts)
+        > 1
+    )
     with pytest.raises(tg.UnknownNameError):
         convex_pieces(box_scene, "mug", cfg)
 
@@ -135,7 +162,9 @@ def test_library_parts_are_used_as_they_are(box_scene):
 def test_physics_config_is_typed_and_checked():
     cfg = tg.default_config().physics
     assert cfg.friction[0] == 0.8 and cfg.cone == "elliptic"
-    assert cfg.trial.lift_height == pytest.approx(0.10) and cfg.trial.hold_time == pytest.approx(2.0)
+    assert cfg.trial.lift_height == pytest.approx(0.10) and cfg.trial.hold_time == pytest.approx(
+        2.0
+    )
     with pytest.raises(tg.InvalidInputError, match="physics.cone"):
         tg.load_config(overrides={"physics": {"cone": "round"}})
     with pytest.raises(tg.InvalidInputError, match="success_lift"):

@@ -29,10 +29,18 @@ from taskgrasp.physics.batch import summary
 
 TYPES_LPT = ("lateral", "power", "tripodal")  # the thesis's column order "L / P / T"
 
+
 #: Search of table 4.3 (bottom of table 4.1): V_res 1.5 cm, roll [0, 2 pi), one pitch, yaw 0, pi/6.
 def thesis_params(pitch_deg: float) -> dict:
-    return {"voxel": 0.015, "bin_deg": 30.0,
-            "search": {"roll_deg": [0.0, 360.0], "pitch_deg": {"values": [pitch_deg]}, "yaw_deg": {"values": [0.0]}}}
+    return {
+        "voxel": 0.015,
+        "bin_deg": 30.0,
+        "search": {
+            "roll_deg": [0.0, 360.0],
+            "pitch_deg": {"values": [pitch_deg]},
+            "yaw_deg": {"values": [0.0]},
+        },
+    }
 
 
 #: (scene, label, pitch deg, [(type, thesis successes, thesis trials)], thesis feasible L/P/T, thesis L2 error)
@@ -46,7 +54,14 @@ THESIS_ROWS = [
     ("drill", "drill", 0.0, [("lateral", 10, 10)], (1, 0, 0), "9cm"),
     ("banana", "banana", 0.0, [], (0, 0, 0), "N/A"),
     ("banana", "banana", -90.0, [("lateral", 10, 10)], (5, 0, 0), "10cm"),
-    ("banana", "banana, lateral frame 4 cm forward", -90.0, [("lateral", 10, 10)], (5, 0, 0), "10cm"),
+    (
+        "banana",
+        "banana, lateral frame 4 cm forward",
+        -90.0,
+        [("lateral", 10, 10)],
+        (5, 0, 0),
+        "10cm",
+    ),
 ]
 
 #: Rows planned with the thesis's fix for the banana (4.8.2): the lateral type's grasp frame
@@ -74,7 +89,12 @@ def gripper_for(label: str) -> tg.GripperModel:
 #: Scenes of this experiment that are not presets: the lying tin can turned end-on to the robot
 #: (its axis along x, pointing at the robot), the pose in which a yaw-0 approach meets its end
 #: face, as the thesis's tripodal grasps on the horizontal tin imply.
-EXTRA_SCENES = {"tin_can_end_on": {"name": "tin_can_end_on", "objects": [{"library": "tin_can", "rpy_deg": [90, 0, 90]}]}}
+EXTRA_SCENES = {
+    "tin_can_end_on": {
+        "name": "tin_can_end_on",
+        "objects": [{"library": "tin_can", "rpy_deg": [90, 0, 90]}],
+    }
+}
 
 
 def make_scene(name: str) -> tg.Scene:
@@ -104,12 +124,16 @@ def partial_model(scene: tg.Scene, views: int = 4, seed: int = 0) -> tg.PointClo
 def run_table(trials_per_type: int, pose_error: tuple[float, float], seed: int) -> list[dict]:
     rows = []
     cache: dict[str, tuple[tg.Scene, tg.PointCloud, GraspTrial]] = {}
-    for scene_name, label, pitch, thesis_types, thesis_feasible, l2 in tqdm(THESIS_ROWS, desc="table 4.3", unit="setting"):
+    for scene_name, label, pitch, thesis_types, thesis_feasible, l2 in tqdm(
+        THESIS_ROWS, desc="table 4.3", unit="setting"
+    ):
         if scene_name not in cache:
             scene = make_scene(scene_name)
             cache[scene_name] = (scene, partial_model(scene, seed=seed), GraspTrial(scene, "sdh"))
         scene, cloud, trial = cache[scene_name]
-        plan = tg.GraspPlanner(gripper_for(label), thesis_params(pitch)).plan(cloud, table="auto", task=None)
+        plan = tg.GraspPlanner(gripper_for(label), thesis_params(pitch)).plan(
+            cloud, table="auto", task=None
+        )
         feasible = {t: plan.counts.get(t, 0) for t in TYPES_LPT}
         rng = np.random.default_rng(seed)
         per_type = {}
@@ -122,12 +146,24 @@ def run_table(trials_per_type: int, pose_error: tuple[float, float], seed: int) 
                 g = grasps[int(rng.integers(len(grasps)))]
                 results.append(trial.run(g, seed=seed + k, pose_error=pose_error))
             s = summary(results)
-            per_type[t] = {**s, "thesis": thesis_by_type.get(t),
-                           "lift_m": [r.lift_m for r in results],
-                           "failure_list": [r.failure for r in results]}
-        rows.append({"scene": scene_name, "label": label, "pitch_deg": pitch, "points": len(cloud),
-                     "feasible": feasible, "thesis_feasible": dict(zip(TYPES_LPT, thesis_feasible)),
-                     "thesis_l2_error": l2, "types": per_type})
+            per_type[t] = {
+                **s,
+                "thesis": thesis_by_type.get(t),
+                "lift_m": [r.lift_m for r in results],
+                "failure_list": [r.failure for r in results],
+            }
+        rows.append(
+            {
+                "scene": scene_name,
+                "label": label,
+                "pitch_deg": pitch,
+                "points": len(cloud),
+                "feasible": feasible,
+                "thesis_feasible": dict(zip(TYPES_LPT, thesis_feasible)),
+                "thesis_l2_error": l2,
+                "types": per_type,
+            }
+        )
     return rows
 
 
@@ -147,12 +183,25 @@ def run_top_grasps(seed: int) -> dict:
             rows[name] = {"grasps": 0, "success": False, "failure": "no grasp", "type": None}
             continue
         r = GraspTrial(scene, "sdh").run(plan.grasps[0], seed=seed)
-        rows[name] = {"grasps": len(plan.grasps), "type": r.grasp_type, "success": r.success,
-                      "lift_m": r.lift_m, "pushed": r.pushed, "failure": r.failure, "mass_kg": r.mass_kg,
-                      "contacts": r.contacts}
+        rows[name] = {
+            "grasps": len(plan.grasps),
+            "type": r.grasp_type,
+            "success": r.success,
+            "lift_m": r.lift_m,
+            "pushed": r.pushed,
+            "failure": r.failure,
+            "mass_kg": r.mass_kg,
+            "contacts": r.contacts,
+        }
     n, s = len(rows), sum(r["success"] for r in rows.values())
     lo, hi = wilson_interval(s, n)
-    return {"objects": rows, "successes": s, "trials": n, "success_rate": s / n, "wilson_95": [lo, hi]}
+    return {
+        "objects": rows,
+        "successes": s,
+        "trials": n,
+        "success_rate": s / n,
+        "wilson_95": [lo, hi],
+    }
 
 
 def _cell(t: dict | None) -> str:
@@ -185,22 +234,30 @@ def markdown(result: dict) -> str:
         feas = " / ".join(str(row["feasible"][t]) for t in TYPES_LPT)
         thesis_feas = " / ".join(str(row["thesis_feasible"][t]) for t in TYPES_LPT)
         if not row["types"]:
-            lines.append(f"| {row['label']} | {row['pitch_deg']:g} | none | (0)/0 | - | - | {feas} | (0)/0 | {thesis_feas} |")
+            lines.append(
+                f"| {row['label']} | {row['pitch_deg']:g} | none | (0)/0 | - | - | {feas} | (0)/0 | {thesis_feas} |"
+            )
         for t, v in row["types"].items():
             fails = ", ".join(f"{k} {n}" for k, n in v["failures"].items() if n) or "-"
             th = v["thesis"]
             thesis_cell = "-" if th is None else f"({th[0]})/{th[1]}"
-            lines.append(f"| {row['label']} | {row['pitch_deg']:g} | {t} | {_cell(v)} | {v['pushed']} | {fails} | "
-                         f"{feas} | {thesis_cell} | {thesis_feas} |")
+            lines.append(
+                f"| {row['label']} | {row['pitch_deg']:g} | {t} | {_cell(v)} | {v['pushed']} | {fails} | "
+                f"{feas} | {thesis_cell} | {thesis_feas} |"
+            )
     tot_s = sum(v["successes"] for row in result["table"] for v in row["types"].values())
     tot_n = sum(v["trials"] for row in result["table"] for v in row["types"].values())
     lo, hi = wilson_interval(tot_s, tot_n)
     th = [v for row in result["table"] for v in row["types"].values() if v["thesis"] is not None]
     th_s, th_n = sum(v["successes"] for v in th), sum(v["trials"] for v in th)
     tlo, thi = wilson_interval(th_s, th_n)
-    lines += ["", f"All rows: {tot_s}/{tot_n} lifted (Wilson 95 % [{lo:.2f}, {hi:.2f}]). The rows the thesis "
-              f"ran (object and grasp type as in its table): {th_s}/{th_n} (Wilson 95 % [{tlo:.2f}, {thi:.2f}]); "
-              "the thesis: 90/90 on the real robot.", ""]
+    lines += [
+        "",
+        f"All rows: {tot_s}/{tot_n} lifted (Wilson 95 % [{lo:.2f}, {hi:.2f}]). The rows the thesis "
+        f"ran (object and grasp type as in its table): {th_s}/{th_n} (Wilson 95 % [{tlo:.2f}, {thi:.2f}]); "
+        "the thesis: 90/90 on the real robot.",
+        "",
+    ]
     top = result.get("top_grasp")
     if top:
         lines += [
@@ -219,9 +276,11 @@ def markdown(result: dict) -> str:
             if r["type"] is None:
                 lines.append(f"| {name} | 0 | - | no | - | - | no grasp | - |")
                 continue
-            lines.append(f"| {name} | {r['grasps']} | {r['type']} | {'yes' if r['success'] else 'no'} | "
-                         f"{r['lift_m'] * 100:.1f} | {'yes' if r['pushed'] else 'no'} | {r['failure'] or '-'} | "
-                         f"{r['mass_kg']:.2f} |")
+            lines.append(
+                f"| {name} | {r['grasps']} | {r['type']} | {'yes' if r['success'] else 'no'} | "
+                f"{r['lift_m'] * 100:.1f} | {'yes' if r['pushed'] else 'no'} | {r['failure'] or '-'} | "
+                f"{r['mass_kg']:.2f} |"
+            )
         lines.append("")
     return "\n".join(lines)
 
@@ -232,9 +291,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--trials", type=int, default=10, help="trials per object and grasp type")
     parser.add_argument("--pose-error", default="0.005,2", metavar="M,DEG")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--skip-top", action="store_true", help="skip the top-grasp run over the library")
-    parser.add_argument("--markdown-only", action="store_true",
-                        help="rewrite table_4_3.md from the table_4_3.json in --out without running anything")
+    parser.add_argument(
+        "--skip-top", action="store_true", help="skip the top-grasp run over the library"
+    )
+    parser.add_argument(
+        "--markdown-only",
+        action="store_true",
+        help="rewrite table_4_3.md from the table_4_3.json in --out without running anything",
+    )
     args = parser.parse_args(argv)
     if args.markdown_only:
         result = json.loads((args.out / "table_4_3.json").read_text())
@@ -243,8 +307,12 @@ def main(argv: list[str] | None = None) -> None:
         return
     m, deg = (float(v) for v in args.pose_error.split(","))
     t0 = time.perf_counter()
-    result = {"trials_per_type": args.trials, "pose_error": [m, deg], "seed": args.seed,
-              "table": run_table(args.trials, (m, deg), args.seed)}
+    result = {
+        "trials_per_type": args.trials,
+        "pose_error": [m, deg],
+        "seed": args.seed,
+        "table": run_table(args.trials, (m, deg), args.seed),
+    }
     if not args.skip_top:
         result["top_grasp"] = run_top_grasps(args.seed)
     result["elapsed_s"] = time.perf_counter() - t0

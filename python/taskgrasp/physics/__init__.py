@@ -11,17 +11,17 @@ from taskgrasp.physics.stats import wilson_interval
 from taskgrasp.physics.trial import FAILURES, GraspTrial, TrialResult
 
 __all__ = [
-    "GraspTrial",
-    "TrialResult",
     "FAILURES",
-    "wilson_interval",
-    "perturb_grasp",
-    "build_model",
-    "PhysicsModel",
-    "convex_pieces",
-    "coacd_pieces",
-    "ConvexPiece",
-    "hand_posture",
-    "HandPosture",
     "T_P_G",
+    "ConvexPiece",
+    "GraspTrial",
+    "HandPosture",
+    "PhysicsModel",
+    "TrialResult",
+    "build_model",
+    "coacd_pieces",
+    "convex_pieces",
+    "hand_posture",
+    "perturb_grasp",
+    "wilson_interval",
 ]

@@ -4,14 +4,15 @@ and its Wilson 95 % interval (what ``taskgrasp trial`` writes)."""
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
 from taskgrasp.physics.stats import wilson_interval
 from taskgrasp.physics.trial import FAILURES, GraspTrial, TrialResult
 
-__all__ = ["load_grasps", "top_grasps", "run_trials", "summary"]
+__all__ = ["load_grasps", "run_trials", "summary", "top_grasps"]
 
 
 def load_grasps(path: str | Path) -> list[dict[str, Any]]:
@@ -29,7 +30,9 @@ def load_grasps(path: str | Path) -> list[dict[str, Any]]:
     return grasps
 
 
-def top_grasps(grasps: Sequence[dict[str, Any]], top: int | None) -> list[tuple[int, dict[str, Any]]]:
+def top_grasps(
+    grasps: Sequence[dict[str, Any]], top: int | None
+) -> list[tuple[int, dict[str, Any]]]:
     """(index in the file, grasp) of the best ``top`` grasps: by task rank (highest first) when
     the grasps carry one, else in the file's order (the planner writes them best first)."""
     if top is not None and top < 1:
@@ -55,9 +58,14 @@ def summary(results: Sequence[TrialResult]) -> dict[str, Any]:
     }
 
 
-def run_trials(trial: GraspTrial, grasps: Sequence[tuple[int, dict[str, Any]]], seed: int = 0,
-               pose_error: Sequence[float] | None = None, progress: bool = False,
-               target: str | None = None) -> dict[str, Any]:
+def run_trials(
+    trial: GraspTrial,
+    grasps: Sequence[tuple[int, dict[str, Any]]],
+    seed: int = 0,
+    pose_error: Sequence[float] | None = None,
+    progress: bool = False,
+    target: str | None = None,
+) -> dict[str, Any]:
     """Run every (index, grasp) with seed ``seed + k`` for the k-th (on ``target``, default the
     object nearest each grasp); per-trial rows and the summary. UnknownNameError for an
     unknown target, before any trial runs."""
@@ -66,14 +74,29 @@ def run_trials(trial: GraspTrial, grasps: Sequence[tuple[int, dict[str, Any]]], 
     from taskgrasp.errors import UnknownNameError
 
     if target is not None and target not in trial.object_names:
-        raise UnknownNameError(f"no object '{target}' in scene '{trial.scene.name}' "
-                               f"(objects: {', '.join(trial.object_names)})")
+        raise UnknownNameError(
+            f"no object '{target}' in scene '{trial.scene.name}' "
+            f"(objects: {', '.join(trial.object_names)})"
+        )
     rows, results = [], []
     for k, (index, g) in enumerate(tqdm(grasps, desc="trials", unit="trial", disable=not progress)):
         r = trial.run(g, seed=seed + k, pose_error=pose_error, target=target)
         results.append(r)
-        rows.append({"index": index, "type": r.grasp_type, "task_rank": g.get("task_rank"),
-                     "success": r.success, "lift_m": r.lift_m, "pushed": r.pushed, "push_m": r.push_m,
-                     "tilt_deg": r.tilt_deg, "failure": r.failure, "contacts": r.contacts,
-                     "contacts_end": r.contacts_end, "object": r.object, "seed": r.seed})
+        rows.append(
+            {
+                "index": index,
+                "type": r.grasp_type,
+                "task_rank": g.get("task_rank"),
+                "success": r.success,
+                "lift_m": r.lift_m,
+                "pushed": r.pushed,
+                "push_m": r.push_m,
+                "tilt_deg": r.tilt_deg,
+                "failure": r.failure,
+                "contacts": r.contacts,
+                "contacts_end": r.contacts_end,
+                "object": r.object,
+                "seed": r.seed,
+            }
+        )
     return {"trials": rows, "summary": summary(results)}

@@ -14,7 +14,7 @@ from taskgrasp import _core
 from taskgrasp.config.physics import CoacdConfig
 from taskgrasp.errors import DecompositionError
 
-__all__ = ["ConvexPiece", "convex_pieces", "coacd_pieces"]
+__all__ = ["ConvexPiece", "coacd_pieces", "convex_pieces"]
 
 #: Pieces thinner than this (m^3) cannot carry mass or a contact normal.
 MIN_VOLUME = 1e-9
@@ -45,12 +45,16 @@ def _checked(vertices: np.ndarray, faces: np.ndarray, what: str) -> ConvexPiece:
     if not np.all(np.isfinite(v)):
         raise DecompositionError(f"{what}: non-finite vertices")
     if _hull_volume(v) < MIN_VOLUME:
-        raise DecompositionError(f"{what}: the piece has no volume (fewer than 4 vertices off one "
-                                 f"plane); convex pieces must be solid")
+        raise DecompositionError(
+            f"{what}: the piece has no volume (fewer than 4 vertices off one "
+            f"plane); convex pieces must be solid"
+        )
     return ConvexPiece(v, f)
 
 
-def coacd_pieces(vertices: np.ndarray, faces: np.ndarray, cfg: CoacdConfig, what: str) -> list[ConvexPiece]:
+def coacd_pieces(
+    vertices: np.ndarray, faces: np.ndarray, cfg: CoacdConfig, what: str
+) -> list[ConvexPiece]:
     """CoACD's convex decomposition of a closed mesh. Raises DecompositionError for a mesh with
     no volume or when CoACD returns no solid piece."""
     import coacd
@@ -58,14 +62,20 @@ def coacd_pieces(vertices: np.ndarray, faces: np.ndarray, cfg: CoacdConfig, what
     v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
     f = np.asarray(faces, dtype=np.int32).reshape(-1, 3)
     if len(f) < 4 or not np.all(np.isfinite(v)) or _hull_volume(v) < MIN_VOLUME:
-        raise DecompositionError(f"{what}: the mesh cannot be split into convex pieces: it encloses "
-                                 f"no volume ({len(v)} vertices, {len(f)} triangles); give a closed "
-                                 f"solid mesh or its convex parts (convex_parts in the scene)")
+        raise DecompositionError(
+            f"{what}: the mesh cannot be split into convex pieces: it encloses "
+            f"no volume ({len(v)} vertices, {len(f)} triangles); give a closed "
+            f"solid mesh or its convex parts (convex_parts in the scene)"
+        )
     coacd.set_log_level("error")
     try:
-        parts = coacd.run_coacd(coacd.Mesh(v, f), threshold=cfg.threshold,
-                                max_convex_hull=cfg.max_convex_hull,
-                                preprocess_resolution=cfg.preprocess_resolution, seed=cfg.seed)
+        parts = coacd.run_coacd(
+            coacd.Mesh(v, f),
+            threshold=cfg.threshold,
+            max_convex_hull=cfg.max_convex_hull,
+            preprocess_resolution=cfg.preprocess_resolution,
+            seed=cfg.seed,
+        )
     except Exception as exc:  # CoACD raises plain RuntimeErrors
         raise DecompositionError(f"{what}: CoACD could not split the mesh: {exc}") from exc
     pieces = []
@@ -83,10 +93,18 @@ def convex_pieces(scene, name: str, cfg: CoacdConfig) -> list[ConvexPiece]:
     taskgrasp Scene. Raises UnknownNameError (no such element) or DecompositionError."""
     element = scene.core.element_by_name(name)
     if name in scene.convex_parts:
-        return [_checked(np.asarray(p.vertices), np.asarray(p.triangles), f"object '{name}' convex part {i}")
-                for i, p in enumerate(scene.convex_parts[name])]
+        return [
+            _checked(
+                np.asarray(p.vertices), np.asarray(p.triangles), f"object '{name}' convex part {i}"
+            )
+            for i, p in enumerate(scene.convex_parts[name])
+        ]
     if element.source in _core.library_object_names():
-        return [_checked(np.asarray(p.vertices), np.asarray(p.triangles), f"object '{name}' part {i}")
-                for i, p in enumerate(element.parts)]
+        return [
+            _checked(np.asarray(p.vertices), np.asarray(p.triangles), f"object '{name}' part {i}")
+            for i, p in enumerate(element.parts)
+        ]
     merged = _core.merge_meshes(list(element.parts))
-    return coacd_pieces(np.asarray(merged.vertices), np.asarray(merged.triangles), cfg, f"object '{name}'")
+    return coacd_pieces(
+        np.asarray(merged.vertices), np.asarray(merged.triangles), cfg, f"object '{name}'"
+    )

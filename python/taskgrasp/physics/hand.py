@@ -22,7 +22,7 @@ import numpy as np
 from taskgrasp.config.physics import HandConfig, HandTypeConfig
 from taskgrasp.errors import UnknownNameError
 
-__all__ = ["FINGERS", "HandPosture", "T_P_G", "hand_posture", "hand_mjcf", "actuator_names"]
+__all__ = ["FINGERS", "T_P_G", "HandPosture", "actuator_names", "hand_mjcf", "hand_posture"]
 
 #: The three fingers: the thumb and the two fingers that rotate on the shared axis.
 FINGERS = ("thumb", "finger_a", "finger_b")
@@ -88,8 +88,10 @@ def hand_posture(hand: HandConfig, grasp_type: str) -> HandPosture:
     tripodal) or close ``power_distal_close`` further (power). UnknownNameError for a type the
     hand section does not shape."""
     if grasp_type not in hand.types:
-        raise UnknownNameError(f"the simulated SDH has no posture for grasp type '{grasp_type}' "
-                               f"(physics.hand.types: {', '.join(hand.types)})")
+        raise UnknownNameError(
+            f"the simulated SDH has no posture for grasp type '{grasp_type}' "
+            f"(physics.hand.types: {', '.join(hand.types)})"
+        )
     t: HandTypeConfig = hand.types[grasp_type]
     open_, closed, a = {}, {}, {}
     for f in FINGERS:
@@ -104,8 +106,9 @@ def hand_posture(hand: HandConfig, grasp_type: str) -> HandPosture:
     # tripod, r = pi/3, all three are equal). Equal torques at r = 0 let the two fingers
     # back-drive the thumb and shove the object out of the hand.
     scale = min(1.0, 1.0 / (2.0 * math.cos(t.rotation))) if math.cos(t.rotation) > 1e-9 else 1.0
-    return HandPosture(t.rotation, open_, closed, a, scale, hand.proximal_length, hand.open_reach,
-                       hand.close_reach)
+    return HandPosture(
+        t.rotation, open_, closed, a, scale, hand.proximal_length, hand.open_reach, hand.close_reach
+    )
 
 
 def actuator_names() -> list[str]:
@@ -128,8 +131,8 @@ def _finger_links(hand: HandConfig, name: str, link_mass: tuple[float, float], i
         f'{indent}    <joint name="{name}_distal" type="hinge" axis="0 1 0" range="-1.5708 2.0944"/>\n'
         f'{indent}    <geom name="{name}_distal" class="hand" type="capsule" fromto="0 0 0 0 0 {l2:.9g}" '
         f'size="{r:.9g}" mass="{link_mass[1]:.9g}"/>\n'
-        f'{indent}  </body>\n'
-        f'{indent}</body>\n'
+        f"{indent}  </body>\n"
+        f"{indent}</body>\n"
     )
 
 
@@ -152,7 +155,7 @@ def hand_mjcf(hand: HandConfig) -> dict[str, str]:
         '<default class="hand">\n'
         f'  <geom contype="2" conaffinity="0"/>\n'
         f'  <joint damping="{hand.joint_damping:.9g}" armature="{hand.armature:.9g}"/>\n'
-        '</default>\n'
+        "</default>\n"
     )
     body = (
         '<body name="hand_target" mocap="true" pos="0 0 2"/>\n'
@@ -164,20 +167,20 @@ def hand_mjcf(hand: HandConfig) -> dict[str, str]:
         f'size="{hand.wrist_radius:.9g} {wrist_len / 2:.9g}" mass="0.01"/>\n'
         f'  <body name="thumb_base" pos="{_v((tx, ty, tz))}">\n'
         + _finger_links(hand, "thumb", links, "    ")
-        + '  </body>\n'
+        + "  </body>\n"
         # The rotating fingers: frame x = their closing direction at rotation 0 (-P_x, towards
         # the thumb), turning towards the tripod (-y for finger_a at +y, +y for finger_b).
         f'  <body name="finger_a_base" pos="{_v((kx, abs(ky), kz))}" quat="0 0 0 1" gravcomp="1">\n'
         '    <inertial pos="0 0 0" mass="0.001" diaginertia="1e-7 1e-7 1e-7"/>\n'
         '    <joint name="finger_a_rotation" class="hand" type="hinge" axis="0 0 1" range="0 1.5708"/>\n'
         + _finger_links(hand, "finger_a", links, "    ")
-        + '  </body>\n'
+        + "  </body>\n"
         f'  <body name="finger_b_base" pos="{_v((kx, -abs(ky), kz))}" quat="0 0 0 1" gravcomp="1">\n'
         '    <inertial pos="0 0 0" mass="0.001" diaginertia="1e-7 1e-7 1e-7"/>\n'
         '    <joint name="finger_b_rotation" class="hand" type="hinge" axis="0 0 -1" range="0 1.5708"/>\n'
         + _finger_links(hand, "finger_b", links, "    ")
-        + '  </body>\n'
-        '</body>\n'
+        + "  </body>\n"
+        "</body>\n"
     )
     ws, wi = hand.weld_solref, hand.weld_solimp
     equality = (
@@ -185,12 +188,21 @@ def hand_mjcf(hand: HandConfig) -> dict[str, str]:
         f'solref="{_v(ws)}" solimp="{_v(wi)}"/>\n'
         '<joint name="finger_coupling" joint1="finger_b_rotation" joint2="finger_a_rotation" polycoef="0 1 0 0 0"/>\n'
     )
-    act = [f'<position name="finger_rotation" joint="finger_a_rotation" kp="{4 * hand.kp:.9g}" '
-           f'kv="{4 * hand.kv:.9g}" forcerange="-{hand.proximal_torque:.9g} {hand.proximal_torque:.9g}"/>']
+    act = [
+        f'<position name="finger_rotation" joint="finger_a_rotation" kp="{4 * hand.kp:.9g}" '
+        f'kv="{4 * hand.kv:.9g}" forcerange="-{hand.proximal_torque:.9g} {hand.proximal_torque:.9g}"/>'
+    ]
     for f in FINGERS:
         for j, limit in (("proximal", hand.proximal_torque), ("distal", hand.distal_torque)):
-            act.append(f'<position name="{f}_{j}" joint="{f}_{j}" kp="{hand.kp:.9g}" kv="{hand.kv:.9g}" '
-                       f'forcerange="-{limit:.9g} {limit:.9g}"/>')
+            act.append(
+                f'<position name="{f}_{j}" joint="{f}_{j}" kp="{hand.kp:.9g}" kv="{hand.kv:.9g}" '
+                f'forcerange="-{limit:.9g} {limit:.9g}"/>'
+            )
     # The finger links' joints take the hand class too.
     body = body.replace('type="hinge" axis="0 1 0"', 'class="hand" type="hinge" axis="0 1 0"')
-    return {"default": default, "body": body, "equality": equality, "actuator": "\n".join(act) + "\n"}
+    return {
+        "default": default,
+        "body": body,
+        "equality": equality,
+        "actuator": "\n".join(act) + "\n",
+    }

@@ -60,8 +60,10 @@ def _static_parts(element, what: str) -> list[str]:
         lo, hi = v.min(axis=0), v.max(axis=0)
         on_corner = np.all(np.isclose(v, lo, atol=1e-9) | np.isclose(v, hi, atol=1e-9))
         if len(v) == 8 and on_corner:
-            out.append(f'<geom name="{what}_{i}" class="static" type="box" pos="{_v((lo + hi) / 2)}" '
-                       f'size="{_v((hi - lo) / 2)}"/>')
+            out.append(
+                f'<geom name="{what}_{i}" class="static" type="box" pos="{_v((lo + hi) / 2)}" '
+                f'size="{_v((hi - lo) / 2)}"/>'
+            )
     return out
 
 
@@ -77,17 +79,24 @@ def build_model(scene, cfg: PhysicsConfig) -> PhysicsModel:
         geoms = []
         for k, p in enumerate(pieces):
             mesh = f"{obj.name}__{k}"
-            assets.append(f'<mesh name="{mesh}" vertex="{_v(p.vertices)}" face="{_v(p.faces.astype(int))}"/>')
+            assets.append(
+                f'<mesh name="{mesh}" vertex="{_v(p.vertices)}" face="{_v(p.faces.astype(int))}"/>'
+            )
             geoms.append(f'    <geom name="{mesh}" class="object" type="mesh" mesh="{mesh}"/>')
-        world.append(f'<body name="{obj.name}" pos="{_v(T[:3, 3])}" quat="{_v(quat_from_matrix(T[:3, :3]))}">\n'
-                     f'    <freejoint name="{obj.name}"/>\n' + "\n".join(geoms) + "\n</body>")
+        world.append(
+            f'<body name="{obj.name}" pos="{_v(T[:3, 3])}" quat="{_v(quat_from_matrix(T[:3, :3]))}">\n'
+            f'    <freejoint name="{obj.name}"/>\n' + "\n".join(geoms) + "\n</body>"
+        )
         object_names.append(obj.name)
     for e in scene.elements:
         if e.kind in ("table", "obstacle"):
             T = e.T_W_O
             parts = _static_parts(scene.core.element_by_name(e.name), e.name)
-            world.append(f'<body name="{e.name}" pos="{_v(T[:3, 3])}" quat="{_v(quat_from_matrix(T[:3, :3]))}">\n    '
-                         + "\n    ".join(parts) + "\n</body>")
+            world.append(
+                f'<body name="{e.name}" pos="{_v(T[:3, 3])}" quat="{_v(quat_from_matrix(T[:3, :3]))}">\n    '
+                + "\n    ".join(parts)
+                + "\n</body>"
+            )
     hand = hand_mjcf(cfg.hand)
     xml = f"""<mujoco model="taskgrasp_{scene.name}">
 <compiler angle="radian" autolimits="true"/>
@@ -121,21 +130,38 @@ def build_model(scene, cfg: PhysicsConfig) -> PhysicsModel:
     except ValueError as exc:
         msg = str(exc)
         if "mesh" in msg.lower() or "volume" in msg.lower():
-            raise DecompositionError(f"MuJoCo rejected a convex piece of scene '{scene.name}': {msg}") from exc
+            raise DecompositionError(
+                f"MuJoCo rejected a convex piece of scene '{scene.name}': {msg}"
+            ) from exc
         raise InvalidInputError(f"MuJoCo could not compile scene '{scene.name}': {msg}") from exc
-    name = lambda t, n: mujoco.mj_name2id(model, t, n)  # noqa: E731
-    G, B, J, A = (mujoco.mjtObj.mjOBJ_GEOM, mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_JOINT,
-                  mujoco.mjtObj.mjOBJ_ACTUATOR)
+    name = lambda t, n: mujoco.mj_name2id(model, t, n)
+    G, B, J, A = (
+        mujoco.mjtObj.mjOBJ_GEOM,
+        mujoco.mjtObj.mjOBJ_BODY,
+        mujoco.mjtObj.mjOBJ_JOINT,
+        mujoco.mjtObj.mjOBJ_ACTUATOR,
+    )
     geom_body = np.asarray(model.geom_bodyid)
     bodies = {n: name(B, n) for n in object_names}
-    finger_geoms = {fi: np.array([name(G, f"{fi}_proximal"), name(G, f"{fi}_distal")]) for fi in FINGERS}
+    finger_geoms = {
+        fi: np.array([name(G, f"{fi}_proximal"), name(G, f"{fi}_distal")]) for fi in FINGERS
+    }
     finger_geoms["palm"] = np.array([name(G, "palm"), name(G, "wrist")])
-    table_ids = [i for i in range(model.ngeom) if geom_body[i] != 0 and
-                 any(model.body(int(geom_body[i])).name == e.name for e in scene.elements if e.kind == "table")]
+    table_ids = [
+        i
+        for i in range(model.ngeom)
+        if geom_body[i] != 0
+        and any(
+            model.body(int(geom_body[i])).name == e.name
+            for e in scene.elements
+            if e.kind == "table"
+        )
+    ]
     table_ids.append(name(G, "floor"))
     palm = name(B, "palm")
     return PhysicsModel(
-        model=model, xml=xml,
+        model=model,
+        xml=xml,
         object_bodies=bodies,
         object_geoms={n: np.flatnonzero(geom_body == b) for n, b in bodies.items()},
         object_qpos={n: int(model.jnt_qposadr[name(J, n)]) for n in object_names},

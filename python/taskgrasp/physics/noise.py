@@ -7,7 +7,7 @@ error shifts the whole approach line)."""
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -23,9 +23,13 @@ def parse_pose_error(pose_error: Sequence[float] | None) -> tuple[float, float]:
     try:
         m, deg = (float(v) for v in pose_error)
     except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"pose_error must be (position_m, orientation_deg), got {pose_error!r}") from exc
+        raise InvalidInputError(
+            f"pose_error must be (position_m, orientation_deg), got {pose_error!r}"
+        ) from exc
     if not (math.isfinite(m) and math.isfinite(deg)) or m < 0 or deg < 0:
-        raise InvalidInputError(f"pose_error must be two finite numbers >= 0 (m, deg), got {pose_error!r}")
+        raise InvalidInputError(
+            f"pose_error must be two finite numbers >= 0 (m, deg), got {pose_error!r}"
+        )
     return m, deg
 
 
@@ -34,8 +38,12 @@ def _unit(rng: np.random.Generator) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
-def perturb_grasp(T_W_Gf: np.ndarray, T_W_Gp: np.ndarray, pose_error: tuple[float, float],
-                  rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+def perturb_grasp(
+    T_W_Gf: np.ndarray,
+    T_W_Gp: np.ndarray,
+    pose_error: tuple[float, float],
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray]:
     """(T_W_Gf', T_W_Gp') with the error applied; unchanged when both magnitudes are 0 (the
     generator is drawn from either way, so a seed gives the same draws with and without)."""
     m, deg = pose_error

@@ -9,7 +9,9 @@ from taskgrasp.errors import InvalidInputError
 __all__ = ["wilson_interval"]
 
 
-def wilson_interval(successes: int, trials: int, z: float = 1.959963984540054) -> tuple[float, float]:
+def wilson_interval(
+    successes: int, trials: int, z: float = 1.959963984540054
+) -> tuple[float, float]:
     """Wilson score interval (lo, hi) of a success rate; z = 1.96 is the 95 % interval. With no
     trials the interval is (0, 1): nothing is known."""
     if trials < 0 or successes < 0 or successes > trials:

@@ -7,8 +7,9 @@ per finger and the reason for a failure. Poses are (4, 4) T_W_G in W; SI units."
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -17,11 +18,11 @@ from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.geometry import as_pose
 from taskgrasp.grasp import Grasp, GripperModel
-from taskgrasp.physics.hand import FINGERS, HandPosture, T_P_G, hand_posture
+from taskgrasp.physics.hand import FINGERS, T_P_G, HandPosture, hand_posture
 from taskgrasp.physics.model import PhysicsModel, build_model, quat_from_matrix
 from taskgrasp.physics.noise import parse_pose_error, perturb_grasp
 
-__all__ = ["GraspTrial", "TrialResult", "FAILURES"]
+__all__ = ["FAILURES", "GraspTrial", "TrialResult"]
 
 #: Failure reasons, in the order they are judged.
 FAILURES = ("collided", "knocked_over", "missed", "slipped")
@@ -86,11 +87,15 @@ def _grasp_poses(grasp: Any) -> tuple[str, np.ndarray, np.ndarray]:
     elif isinstance(grasp, Mapping):
         for key in ("type", "T_W_Gf", "T_W_Gp"):
             if key not in grasp:
-                raise InvalidInputError(f"a grasp needs type, T_W_Gf and T_W_Gp; '{key}' is missing")
+                raise InvalidInputError(
+                    f"a grasp needs type, T_W_Gf and T_W_Gp; '{key}' is missing"
+                )
         t, Gf, Gp = grasp["type"], grasp["T_W_Gf"], grasp["T_W_Gp"]
     else:
-        raise InvalidInputError(f"a grasp must be a taskgrasp Grasp or a mapping with type, T_W_Gf and "
-                                f"T_W_Gp, got {type(grasp).__name__}")
+        raise InvalidInputError(
+            f"a grasp must be a taskgrasp Grasp or a mapping with type, T_W_Gf and "
+            f"T_W_Gp, got {type(grasp).__name__}"
+        )
     return str(t), as_pose(Gf, "T_W_Gf"), as_pose(Gp, "T_W_Gp")
 
 
@@ -109,7 +114,9 @@ class GraspTrial:
 
     Raises DecompositionError when an object mesh cannot be split into convex pieces."""
 
-    def __init__(self, scene, gripper: GripperModel | str = "sdh", config: Config | None = None) -> None:
+    def __init__(
+        self, scene, gripper: GripperModel | str = "sdh", config: Config | None = None
+    ) -> None:
         self.config = config or default_config()
         self.cfg = self.config.physics
         self.scene = scene
@@ -127,9 +134,11 @@ class GraspTrial:
         self._is_table = np.zeros(m.ngeom, dtype=bool)
         self._is_table[self.physics.table_geoms] = True
         self._settle()
-        self._joint_qpos = {j: int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)])
-                            for j in ["finger_a_rotation", "finger_b_rotation"]
-                            + [f"{f}_{k}" for f in FINGERS for k in ("proximal", "distal")]}
+        self._joint_qpos = {
+            j: int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)])
+            for j in ["finger_a_rotation", "finger_b_rotation"]
+            + [f"{f}_{k}" for f in FINGERS for k in ("proximal", "distal")]
+        }
 
     # -- helpers ------------------------------------------------------------------------------
     def _settle(self) -> None:
@@ -142,23 +151,31 @@ class GraspTrial:
         m, tc = self.physics.model, self.cfg.trial
         d = mujoco.MjData(m)
         mujoco.mj_forward(m, d)
-        dofs = [int(m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]) for n in self.object_names]
+        dofs = [
+            int(m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)])
+            for n in self.object_names
+        ]
         calm, needed = 0, max(1, int(round(0.1 / self.cfg.control_period)))
         while d.time < tc.rest_max and (calm < needed or d.time < tc.rest_min):
             mujoco.mj_step(m, d, nstep=self._steps)
-            still = all(np.linalg.norm(d.qvel[a:a + 3]) < tc.rest_speed and np.linalg.norm(d.qvel[a + 3:a + 6]) < tc.rest_spin
-                        for a in dofs)
+            still = all(
+                np.linalg.norm(d.qvel[a : a + 3]) < tc.rest_speed
+                and np.linalg.norm(d.qvel[a + 3 : a + 6]) < tc.rest_spin
+                for a in dofs
+            )
             calm = calm + 1 if still else 0
         #: Simulated seconds the scene took to come to rest (<= rest_max).
         self.settle_s = float(d.time)
-        self._rest_qpos = {n: d.qpos[self.physics.object_qpos[n]:self.physics.object_qpos[n] + 7].copy()
-                           for n in self.object_names}
+        self._rest_qpos = {
+            n: d.qpos[self.physics.object_qpos[n] : self.physics.object_qpos[n] + 7].copy()
+            for n in self.object_names
+        }
 
     def _initial_state(self) -> mujoco.MjData:
         d = mujoco.MjData(self.physics.model)
         for n, q in self._rest_qpos.items():
             a = self.physics.object_qpos[n]
-            d.qpos[a:a + 7] = q
+            d.qpos[a : a + 7] = q
         return d
 
     @property
@@ -170,12 +187,15 @@ class GraspTrial:
         d = self._initial_state()
         mujoco.mj_forward(self.physics.model, d)
         p = T_W_Gf[:3, 3]
-        return min(self.object_names, key=lambda n: float(np.linalg.norm(d.xipos[self.physics.object_bodies[n]] - p)))
+        return min(
+            self.object_names,
+            key=lambda n: float(np.linalg.norm(d.xipos[self.physics.object_bodies[n]] - p)),
+        )
 
     def _set_palm(self, d: mujoco.MjData, T_W_P: np.ndarray) -> None:
         a = self.physics.palm_qpos
         q = quat_from_matrix(T_W_P[:3, :3])
-        d.qpos[a:a + 3], d.qpos[a + 3:a + 7] = T_W_P[:3, 3], q
+        d.qpos[a : a + 3], d.qpos[a + 3 : a + 7] = T_W_P[:3, 3], q
         d.mocap_pos[self.physics.mocap], d.mocap_quat[self.physics.mocap] = T_W_P[:3, 3], q
 
     def _ctrl(self, d: mujoco.MjData, posture: HandPosture, s: float) -> None:
@@ -207,8 +227,10 @@ class GraspTrial:
         return counts, hand_table, obj_table
 
     def _weld_force(self, d: mujoco.MjData) -> float:
-        rows = np.flatnonzero((np.asarray(d.efc_type[:d.nefc]) == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-                              & (np.asarray(d.efc_id[:d.nefc]) == self._weld))
+        rows = np.flatnonzero(
+            (np.asarray(d.efc_type[: d.nefc]) == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+            & (np.asarray(d.efc_id[: d.nefc]) == self._weld)
+        )
         return float(np.linalg.norm(d.efc_force[rows[:3]])) if len(rows) else 0.0
 
     def _lowest_z(self, d: mujoco.MjData, obj: str) -> float:
@@ -216,7 +238,7 @@ class GraspTrial:
         z = math.inf
         for g in self.physics.object_geoms[obj]:
             k = int(m.geom_dataid[g])
-            v = m.mesh_vert[m.mesh_vertadr[k]:m.mesh_vertadr[k] + m.mesh_vertnum[k]]
+            v = m.mesh_vert[m.mesh_vertadr[k] : m.mesh_vertadr[k] + m.mesh_vertnum[k]]
             z = min(z, float(np.min(v @ d.geom_xmat[g].reshape(3, 3)[2, :] + d.geom_xpos[g][2])))
         return z
 
@@ -225,23 +247,37 @@ class GraspTrial:
         check): per object the displacement of its centre of mass (``drift_m``), its tilt
         (``tilt_deg``) and the height of its lowest point at the end (``bottom_z``, m in W)."""
         if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
-            raise InvalidInputError(f"duration must be a positive number of seconds, got {duration!r}")
+            raise InvalidInputError(
+                f"duration must be a positive number of seconds, got {duration!r}"
+            )
         m = self.physics.model
-        d = mujoco.MjData(m)  # the scene as built, not the settled state: this measures the settling too
+        d = mujoco.MjData(
+            m
+        )  # the scene as built, not the settled state: this measures the settling too
         mujoco.mj_forward(m, d)
-        start = {n: (d.xipos[b].copy(), d.xmat[b].reshape(3, 3).copy()) for n, b in self.physics.object_bodies.items()}
+        start = {
+            n: (d.xipos[b].copy(), d.xmat[b].reshape(3, 3).copy())
+            for n, b in self.physics.object_bodies.items()
+        }
         mujoco.mj_step(m, d, nstep=max(1, int(round(duration / self.cfg.timestep))))
         out = {}
         for n, b in self.physics.object_bodies.items():
             c0, R0 = start[n]
-            out[n] = {"drift_m": float(np.linalg.norm(d.xipos[b] - c0)),
-                      "tilt_deg": math.degrees(_tilt(R0, d.xmat[b].reshape(3, 3))),
-                      "bottom_z": self._lowest_z(d, n)}
+            out[n] = {
+                "drift_m": float(np.linalg.norm(d.xipos[b] - c0)),
+                "tilt_deg": math.degrees(_tilt(R0, d.xmat[b].reshape(3, 3))),
+                "bottom_z": self._lowest_z(d, n),
+            }
         return out
 
     # -- the trial ----------------------------------------------------------------------------
-    def run(self, grasp: Grasp | Mapping[str, Any], seed: int = 0,
-            pose_error: Sequence[float] | None = None, target: str | None = None) -> TrialResult:
+    def run(
+        self,
+        grasp: Grasp | Mapping[str, Any],
+        seed: int = 0,
+        pose_error: Sequence[float] | None = None,
+        target: str | None = None,
+    ) -> TrialResult:
         """Execute ``grasp`` (a Grasp, or a mapping with ``type``, ``T_W_Gf``, ``T_W_Gp`` as
         written by ``taskgrasp plan``). ``pose_error`` = (position m, orientation deg) is
         added to both poses, drawn from ``seed`` (noise.py); ``target`` names the object
@@ -260,12 +296,22 @@ class GraspTrial:
         if target is None:
             target = self.target_for(Gf)
         elif target not in self.physics.object_bodies:
-            raise UnknownNameError(f"no object '{target}' in scene '{self.scene.name}' "
-                                   f"(objects: {', '.join(self.object_names)})")
+            raise UnknownNameError(
+                f"no object '{target}' in scene '{self.scene.name}' "
+                f"(objects: {', '.join(self.object_names)})"
+            )
         return self._simulate(grasp_type, posture, Gf, Gp, target, int(seed), err)
 
-    def _simulate(self, grasp_type: str, posture: HandPosture, Gf: np.ndarray, Gp: np.ndarray,
-                  obj: str, seed: int, err: tuple[float, float]) -> TrialResult:
+    def _simulate(
+        self,
+        grasp_type: str,
+        posture: HandPosture,
+        Gf: np.ndarray,
+        Gp: np.ndarray,
+        obj: str,
+        seed: int,
+        err: tuple[float, float],
+    ) -> TrialResult:
         m, tc = self.physics.model, self.cfg.trial
         hand = self.cfg.hand
         for f in ("finger_a", "finger_b"):
@@ -360,12 +406,26 @@ class GraspTrial:
             else:
                 failure = "slipped"
         return TrialResult(
-            grasp_type=grasp_type, object=obj, success=bool(success), lift_m=lift, pushed=bool(pushed),
-            push_m=pre_lift_push, tilt_deg=math.degrees(pre_lift_tilt), failure=failure,
-            contacts=contacts, contacts_end=contacts_end, approach_lag_m=lag,
-            approach_push_m=approach_push, max_weld_force_n=weld_force,
-            mass_kg=self.physics.object_mass[obj], seed=seed, pose_error=err,
-            T_W_Gf=Gf, T_W_Gp=Gp, sim_time_s=float(d.time))
+            grasp_type=grasp_type,
+            object=obj,
+            success=bool(success),
+            lift_m=lift,
+            pushed=bool(pushed),
+            push_m=pre_lift_push,
+            tilt_deg=math.degrees(pre_lift_tilt),
+            failure=failure,
+            contacts=contacts,
+            contacts_end=contacts_end,
+            approach_lag_m=lag,
+            approach_push_m=approach_push,
+            max_weld_force_n=weld_force,
+            mass_kg=self.physics.object_mass[obj],
+            seed=seed,
+            pose_error=err,
+            T_W_Gf=Gf,
+            T_W_Gp=Gp,
+            sim_time_s=float(d.time),
+        )
 
     @staticmethod
     def _initial_joints(posture: HandPosture) -> dict[str, float]:
