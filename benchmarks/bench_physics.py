@@ -55,6 +55,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--trials", type=int, default=10, help="trials per case (seeds 0..N-1)")
     args = parser.parse_args(argv)
     cfg = tg.default_config().physics
+    GraspTrial(tg.Scene.preset("box"), "sdh")  # warm-up: MuJoCo's first compile is slower
     rows = []
     for scene_name, obj, grasp_type in tqdm(CASES, desc="physics cases", unit="case"):
         scene = tg.Scene.preset(scene_name)
