@@ -186,3 +186,16 @@ def test_trial_cli_runs_the_top_grasps_by_task_rank(tmp_path, box_center):
     assert s["wilson_95"] == pytest.approx(list(wilson_interval(1, 2)))
     assert s["failures"]["missed"] == 1
     assert (tmp_path / "t.png").stat().st_size > 0
+
+
+def test_two_object_scene_grasps_the_nearest_object_and_watches_the_other():
+    scene = tg.Scene.preset("tin_can_drill")
+    trial = GraspTrial(scene, "sdh")
+    can = scene.element("tin_can")
+    center = can.T_W_O[:3, 3] + np.array([0.0, 0.0, can.dimensions[2] / 2])
+    # From the robot's side, closing along y: the drill stands 22 cm to the +y side.
+    r = trial.run(grasp_pose(center, [1, 0, 0], [0, 1, 0]), seed=0)
+    assert r.object == "tin_can" and r.success
+    assert r.others_push_m < 0.005  # the drill was not bumped
+    with pytest.raises(tg.UnknownNameError):
+        trial.run(grasp_pose(center, [1, 0, 0], [0, 1, 0]), target="mug")

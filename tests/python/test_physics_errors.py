@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import taskgrasp as tg
 from taskgrasp.errors import DecompositionError
-from taskgrasp.physics import GraspTrial, coacd_pieces, convex_pieces
+from taskgrasp.physics import GraspTrial, convex_pieces
 
 
 @pytest.fixture(scope="module")
@@ -128,21 +128,31 @@ def test_a_flat_given_convex_part_is_rejected(tmp_path):
         GraspTrial(scene, "sdh")
 
 
-def test_coacd_splits_a_concave_mesh():
-    """An L of two boxes merged into one concave mesh comes back as at least two convex pieces
-    that together span the L's bounds."""
+def test_coacd_splits_a_concave_user_mesh(tmp_path):
+    """A user's L-shaped mesh without convex parts is split by CoACD into at least two convex
+    pieces that together span the L, and the trial model carries one geom per piece with the
+    L's mass at the configured density."""
     import open3d
 
     a = open3d.geometry.TriangleMesh.create_box(0.12, 0.04, 0.04)
     b = open3d.geometry.TriangleMesh.create_box(0.04, 0.04, 0.12)
     L = (a + b).merge_close_vertices(1e-9)
-    # A watertight union: let Open3D's boolean-free route be CoACD's own preprocessing.
-    cfg = tg.default_config().physics.coacd
-    pieces = coacd_pieces(np.asarray(L.vertices), np.asarray(L.triangles), cfg, "L")
+    open3d.io.write_triangle_mesh(str(tmp_path / "L.obj"), L)
+    (tmp_path / "s.yaml").write_text("objects:\n  - {mesh: L.obj, name: ell}\n")
+    # A lighter CoACD search than the default (about 2 s instead of 6 s a run).
+    config = tg.load_config(
+        overrides={"physics": {"coacd": {"mcts_iterations": 50, "mcts_nodes": 10}}}
+    )
+    scene = tg.Scene.from_yaml(tmp_path / "s.yaml", config)
+    cfg = config.physics
+    pieces = convex_pieces(scene, "ell", cfg.coacd)
     assert len(pieces) >= 2
     allv = np.vstack([p.vertices for p in pieces])
-    assert np.allclose(allv.min(axis=0), [0, 0, 0], atol=5e-3)
-    assert np.allclose(allv.max(axis=0), [0.12, 0.04, 0.12], atol=5e-3)
+    assert np.allclose(allv.max(axis=0) - allv.min(axis=0), [0.12, 0.04, 0.12], atol=5e-3)
+    trial = GraspTrial(scene, "sdh", config)
+    assert len(trial.physics.object_geoms["ell"]) == len(pieces)
+    volume = 0.12 * 0.04 * 0.04 + 0.04 * 0.04 * 0.08
+    assert trial.physics.object_mass["ell"] == pytest.approx(cfg.density * volume, rel=0.15)
 
 
 def test_library_parts_are_used_as_they_are(box_scene):

@@ -154,6 +154,8 @@ physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A)
     threshold: 0.05           # concavity bound (CoACD's default)
     max_convex_hull: 16       # at most this many pieces (-1: no bound)
     preprocess_resolution: 50
+    mcts_iterations: 150      # CoACD's search effort (its defaults); lower is faster and coarser
+    mcts_nodes: 20
     seed: 0
   hand:                       # Schunk SDH (DESIGN.md): palm frame P at the palm base, +z out of the palm
     mass: 1.95                # kg, the whole hand

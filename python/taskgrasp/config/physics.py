@@ -55,6 +55,8 @@ class CoacdConfig:
     threshold: float
     max_convex_hull: int
     preprocess_resolution: int
+    mcts_iterations: int
+    mcts_nodes: int
     seed: int
 
     @classmethod
@@ -64,6 +66,8 @@ class CoacdConfig:
             threshold=_pos(d, "threshold", w),
             max_convex_hull=_int(d, "max_convex_hull", w, -1),
             preprocess_resolution=_int(d, "preprocess_resolution", w, 1),
+            mcts_iterations=_int(d, "mcts_iterations", w, 1),
+            mcts_nodes=_int(d, "mcts_nodes", w, 1),
             seed=_int(d, "seed", w, 0),
         )
 

@@ -92,6 +92,7 @@ def run_trials(
                 "pushed": r.pushed,
                 "push_m": r.push_m,
                 "tilt_deg": r.tilt_deg,
+                "others_push_m": r.others_push_m,
                 "failure": r.failure,
                 "contacts": r.contacts,
                 "contacts_end": r.contacts_end,

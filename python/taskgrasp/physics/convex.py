@@ -55,9 +55,14 @@ def _checked(vertices: np.ndarray, faces: np.ndarray, what: str) -> ConvexPiece:
 def coacd_pieces(
     vertices: np.ndarray, faces: np.ndarray, cfg: CoacdConfig, what: str
 ) -> list[ConvexPiece]:
-    """CoACD's convex decomposition of a closed mesh. Raises DecompositionError for a mesh with
-    no volume or when CoACD returns no solid piece."""
-    import coacd
+    """CoACD's convex decomposition of a closed mesh, run in a child process (a crash of the
+    native library becomes a DecompositionError). Raises DecompositionError for a mesh with no
+    volume, when CoACD fails or crashes, or when it returns no solid piece."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    from taskgrasp.physics import _coacd_worker
 
     v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
     f = np.asarray(faces, dtype=np.int32).reshape(-1, 3)
@@ -67,15 +72,23 @@ def coacd_pieces(
             f"no volume ({len(v)} vertices, {len(f)} triangles); give a closed "
             f"solid mesh or its convex parts (convex_parts in the scene)"
         )
-    coacd.set_log_level("error")
+    options = {
+        "threshold": cfg.threshold,
+        "max_convex_hull": cfg.max_convex_hull,
+        "preprocess_resolution": cfg.preprocess_resolution,
+        "mcts_iterations": cfg.mcts_iterations,
+        "mcts_nodes": cfg.mcts_nodes,
+        "seed": cfg.seed,
+    }
+    # spawn, not fork: the parent may hold MuJoCo's and OpenMP's threads.
+    context = multiprocessing.get_context("spawn")
     try:
-        parts = coacd.run_coacd(
-            coacd.Mesh(v, f),
-            threshold=cfg.threshold,
-            max_convex_hull=cfg.max_convex_hull,
-            preprocess_resolution=cfg.preprocess_resolution,
-            seed=cfg.seed,
-        )
+        with ProcessPoolExecutor(max_workers=1, mp_context=context) as pool:
+            parts = pool.submit(_coacd_worker.run, v, f, options).result()
+    except BrokenProcessPool as exc:
+        raise DecompositionError(
+            f"{what}: CoACD crashed on the mesh; give its convex parts (convex_parts in the scene)"
+        ) from exc
     except Exception as exc:  # CoACD raises plain RuntimeErrors
         raise DecompositionError(f"{what}: CoACD could not split the mesh: {exc}") from exc
     pieces = []

@@ -47,8 +47,9 @@ class TrialResult:
     - ``contacts``: contact points with the object per finger (thumb, finger_a, finger_b) and the
       palm when the fingers have closed; ``contacts_end`` the same at the end of the hold.
     - ``approach_lag_m``: palm distance from G_f at the end of the approach; ``approach_push_m``
-      the object's displacement during the approach; ``max_weld_force_n`` the largest force the
-      soft weld applied to the palm during the approach (N).
+      the object's displacement during the approach; ``others_push_m`` the largest displacement
+      of any other object of the scene before the lift (a neighbour bumped); ``max_weld_force_n``
+      the largest force the soft weld applied to the palm during the approach (N).
     - ``T_W_Gf`` / ``T_W_Gp``: the poses executed (with the pose error); ``pose_error`` the
       error's (m, deg); ``object`` / ``mass_kg`` the grasped object; ``sim_time_s`` simulated.
     """
@@ -65,6 +66,7 @@ class TrialResult:
     contacts_end: dict[str, int]
     approach_lag_m: float
     approach_push_m: float
+    others_push_m: float
     max_weld_force_n: float
     mass_kg: float
     seed: int
@@ -343,12 +345,17 @@ class GraspTrial:
         for _ in range(ticks(tc.settle_time)) if tc.settle_time > 0 else ():
             step(P_p[:3, 3])
         c0, R0 = d.xipos[body].copy(), d.xmat[body].reshape(3, 3).copy()
-        push, tilt = 0.0, 0.0
+        others = [b for n, b in self.physics.object_bodies.items() if n != obj]
+        others0 = d.xipos[others].copy()
+        push, tilt, others_push = 0.0, 0.0, 0.0
 
         def track() -> None:
-            nonlocal push, tilt
+            nonlocal push, tilt, others_push
             push = max(push, float(np.linalg.norm(d.xipos[body] - c0)))
             tilt = max(tilt, _tilt(R0, d.xmat[body].reshape(3, 3)))
+            if others:
+                moved = np.linalg.norm(d.xipos[others] - others0, axis=1)
+                others_push = max(others_push, float(moved.max()))
 
         # Approach: straight line G_p -> G_f at the approach speed.
         distance = float(np.linalg.norm(P_f[:3, 3] - P_p[:3, 3]))
@@ -418,6 +425,7 @@ class GraspTrial:
             contacts_end=contacts_end,
             approach_lag_m=lag,
             approach_push_m=approach_push,
+            others_push_m=others_push,
             max_weld_force_n=weld_force,
             mass_kg=self.physics.object_mass[obj],
             seed=seed,
