@@ -61,10 +61,14 @@ def test_closing_on_air_is_missed(box_trial, box_center):
 
 
 def test_approach_through_the_object_collides(box_trial, box_center):
-    # Top-down, with G_f 12 cm below the box's centre: the palm comes down onto its top face.
-    r = box_trial.run(grasp_pose(box_center + [0.0, 0.0, -0.12], [0, 0, -1], [0, 1, 0]), seed=0)
+    # Top-down from 25 cm above G_f, which is 12 cm below the box's centre: the hand starts clear
+    # of the box and its palm comes down onto the top face.
+    g = grasp_pose(box_center + [0.0, 0.0, -0.12], [0, 0, -1], [0, 1, 0], back=0.25)
+    r = box_trial.run(g, seed=0)
+    assert r.start_penetration_m == 0.0 and r.sim_time_s > 0
     assert not r.success and r.failure == "collided"
-    assert r.approach_lag_m > 0.01
+    assert r.approach_lag_m > 0.1  # the palm stopped on the box, 12 cm and more short of G_f
+    assert r.push_m < 0.01  # the box was pressed into the table, not driven away
     # The soft weld pushes with a bounded force: the mocap leads by at most max_lead.
     assert 0 < r.max_weld_force_n < 500
 
@@ -199,3 +203,29 @@ def test_two_object_scene_grasps_the_nearest_object_and_watches_the_other():
     assert r.others_push_m < 0.005  # the drill was not bumped
     with pytest.raises(tg.UnknownNameError):
         trial.run(grasp_pose(center, [1, 0, 0], [0, 1, 0]), target="mug")
+
+
+def test_a_hand_starting_inside_the_object_collides_without_simulating(box_trial, box_scene):
+    # G_f 8 cm to the side of the box near its top: the open thumb's distal link at G_p is
+    # already 2 cm inside the box's front face.
+    base = box_scene.objects[0].T_W_O[:3, 3]
+    r = box_trial.run(grasp_pose(base + [0.0, 0.08, 0.12], [1, 0, 0], [0, 1, 0]), seed=0)
+    assert r.failure == "collided" and not r.success
+    assert r.start_penetration_m > 0.01 and r.sim_time_s == 0.0
+    assert r.approach_lag_m == pytest.approx(0.10)  # the hand never moved off G_p
+
+
+def test_low_friction_and_a_heavy_box_slip(tmp_path):
+    # The same centred lateral grasp that lifts the 0.32 kg box (mu 0.8) loses a 2.4 kg box
+    # at mu 0.1: the failure is a slip, not a miss.
+    cfg = tg.load_config(
+        overrides={"physics": {"friction": [0.1, 0.001, 0.0001], "density": 3000.0}}
+    )
+    scene = tg.Scene.preset("box", cfg)
+    trial = GraspTrial(scene, "sdh", cfg)
+    o = scene.objects[0]
+    center = o.T_W_O[:3, 3] + np.array([0.0, 0.0, o.dimensions[2] / 2])
+    r = trial.run(grasp_pose(center, [1, 0, 0], [0, 1, 0]), seed=0)
+    assert r.mass_kg == pytest.approx(3000 * 0.09 * 0.06 * 0.15, rel=0.02)
+    assert r.failure == "slipped" and r.lift_m < 0.09
+    assert r.contacts["thumb"] > 0  # it was held when the fingers had closed

@@ -206,3 +206,4 @@ physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A)
     knocked_over_deg: 45.0    # knocked over: tilted more than this before the lift
     collision_lag: 0.01       # collided: the palm stopped this far short of G_f (m) ...
     collision_push: 0.03      # ... or the approach moved the object this far (m)
+    start_penetration: 0.002  # the open hand at G_p overlaps something deeper than this (m): collided, not run

@@ -193,6 +193,7 @@ class TrialConfig:
     knocked_over: float
     collision_lag: float
     collision_push: float
+    start_penetration: float
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> TrialConfig:
@@ -216,6 +217,7 @@ class TrialConfig:
             knocked_over=math.radians(_pos(d, "knocked_over_deg", w)),
             collision_lag=_pos(d, "collision_lag", w),
             collision_push=_pos(d, "collision_push", w),
+            start_penetration=_pos(d, "start_penetration", w),
         )
         if t.success_lift > t.lift_height:
             raise InvalidInputError(f"{w}.success_lift must not exceed lift_height")

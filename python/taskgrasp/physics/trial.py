@@ -51,7 +51,10 @@ class TrialResult:
       of any other object of the scene before the lift (a neighbour bumped); ``max_weld_force_n``
       the largest force the soft weld applied to the palm during the approach (N).
     - ``T_W_Gf`` / ``T_W_Gp``: the poses executed (with the pose error); ``pose_error`` the
-      error's (m, deg); ``object`` / ``mass_kg`` the grasped object; ``sim_time_s`` simulated.
+      error's (m, deg); ``object`` / ``mass_kg`` the grasped object; ``sim_time_s`` simulated;
+      ``start_penetration_m`` how deep the open hand at G_p overlapped anything (a trial whose
+      hand starts more than ``start_penetration`` inside an object or the table is not simulated:
+      it fails as ``collided`` with ``sim_time_s`` 0).
     """
 
     grasp_type: str
@@ -74,6 +77,7 @@ class TrialResult:
     T_W_Gf: np.ndarray = field(repr=False)
     T_W_Gp: np.ndarray = field(repr=False)
     sim_time_s: float = 0.0
+    start_penetration_m: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -228,6 +232,16 @@ class GraspTrial:
         obj_table = bool(np.any((tab[:, 0] & is_obj[:, 1]) | (tab[:, 1] & is_obj[:, 0])))
         return counts, hand_table, obj_table
 
+    def _hand_penetration(self, d: mujoco.MjData) -> float:
+        """Deepest overlap (m, >= 0) between a hand geom and anything else."""
+        n = d.ncon
+        if n == 0:
+            return 0.0
+        pairs = np.asarray(d.contact.geom[:n], dtype=int)
+        hand = (self._owner[pairs] >= 0).any(axis=1)
+        dist = np.asarray(d.contact.dist[:n])
+        return float(max(0.0, -dist[hand].min())) if hand.any() else 0.0
+
     def _weld_force(self, d: mujoco.MjData) -> float:
         rows = np.flatnonzero(
             (np.asarray(d.efc_type[: d.nefc]) == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
@@ -328,6 +342,35 @@ class GraspTrial:
         self._ctrl(d, posture, 0.0)
         mujoco.mj_forward(m, d)
         body, palm = self.physics.object_bodies[obj], self.physics.palm_body
+        depth = self._hand_penetration(d)
+        if depth > tc.start_penetration:
+            # The open hand at G_p already overlaps an object or the table: the approach cannot
+            # start (a real arm could not be there). Simulating would only resolve the overlap
+            # with a violent push, so the trial ends here as a collision.
+            zero = {k: 0 for k in self._owners}
+            return TrialResult(
+                grasp_type=grasp_type,
+                object=obj,
+                success=False,
+                lift_m=0.0,
+                pushed=False,
+                push_m=0.0,
+                tilt_deg=0.0,
+                failure="collided",
+                contacts=zero,
+                contacts_end=dict(zero),
+                approach_lag_m=float(np.linalg.norm(P_f[:3, 3] - P_p[:3, 3])),
+                approach_push_m=0.0,
+                others_push_m=0.0,
+                max_weld_force_n=0.0,
+                mass_kg=self.physics.object_mass[obj],
+                seed=seed,
+                pose_error=err,
+                T_W_Gf=Gf,
+                T_W_Gp=Gp,
+                sim_time_s=0.0,
+                start_penetration_m=depth,
+            )
         dt = self.cfg.control_period
 
         def step(target_pos: np.ndarray) -> None:
@@ -433,6 +476,7 @@ class GraspTrial:
             T_W_Gf=Gf,
             T_W_Gp=Gp,
             sim_time_s=float(d.time),
+            start_penetration_m=depth,
         )
 
     @staticmethod
