@@ -36,3 +36,5 @@ def test_readme_quick_start_runs(tmp_path, capsys):
     # The robot example solves IK and plans the arm to the same pose in the freed room.
     assert namespace["sol"].success
     assert namespace["arm_plan"].success
+    # The physics example ran one MuJoCo trial of the best grasp.
+    assert namespace["result"].failure in (None, "collided", "knocked_over", "missed", "slipped")

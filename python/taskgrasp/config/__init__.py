@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 import yaml
 
+from taskgrasp.config.physics import PhysicsConfig
 from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
 
 __all__ = [
@@ -31,6 +32,7 @@ __all__ = [
     "RobotConfig",
     "IkConfig",
     "PlanningConfig",
+    "PhysicsConfig",
     "load_config",
     "default_config",
     "raw_defaults",
@@ -698,6 +700,7 @@ class Config:
     world_octree: WorldOctreeConfig
     robot: RobotConfig
     planning: PlanningConfig
+    physics: PhysicsConfig
     raw: Mapping[str, Any] = field(repr=False)
 
     @classmethod
@@ -723,6 +726,7 @@ class Config:
             world_octree=WorldOctreeConfig.from_dict(d["world_octree"]),
             robot=RobotConfig.from_dict(d["robot"]),
             planning=PlanningConfig.from_dict(d["planning"]),
+            physics=PhysicsConfig.from_dict(d["physics"]),
             raw=d,
         )
 
