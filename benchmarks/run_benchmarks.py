@@ -17,8 +17,10 @@ from tqdm import tqdm
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def run(build_dir: Path, out_dir: Path, repetitions: int) -> list[Path]:
+def run(build_dir: Path, out_dir: Path, repetitions: int, only: str | None = None) -> list[Path]:
     programs = sorted(p for p in build_dir.glob("bench_*") if p.is_file() and p.stat().st_mode & 0o111)
+    if only is not None:
+        programs = [p for p in programs if p.name == only]
     if not programs:
         sys.exit(f"no benchmark programs in {build_dir}; run `make build` first")
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -106,8 +108,14 @@ def main() -> None:
     parser.add_argument("--build-dir", type=Path, default=ROOT / "build" / "cmake")
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
     parser.add_argument("--repetitions", type=int, default=5)
+    parser.add_argument("--only", default=None, metavar="PROGRAM",
+                        help="re-run this benchmark program only (e.g. bench_registration); the summary "
+                             "then uses the other programs' existing results")
     args = parser.parse_args()
-    results = run(args.build_dir, args.out, args.repetitions)
+    run(args.build_dir, args.out, args.repetitions, args.only)
+    # C++ benchmark results only: the Python benchmarks write their own JSON next to them.
+    results = sorted(p for p in args.out.glob("bench_*.json")
+                     if (args.build_dir / p.stem).is_file())
     summarise(results, ROOT / "docs" / "benchmarks.md", ROOT / "docs" / "img" / "benchmarks.png")
     print(f"wrote {len(results)} result files to {args.out} and docs/benchmarks.md")
 

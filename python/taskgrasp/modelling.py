@@ -291,8 +291,8 @@ class ObjectModeller:
         x / y / yaw search of ``registration.coarse`` when it is enabled. Its window is what the
         pose-error model allows between two views, each off by up to the offset and the yaw
         (about the sensor, so the object, up to ``nbv.outer_radius`` away, moves by range x
-        yaw): +-2 (offset + range x yaw) plus a step, +-(2 yaw + a step). At 15 cm / 5 deg that is
-        +-0.43 m, far beyond GICP's 12.5 cm correspondence distance."""
+        sin yaw): +-2 (offset + range x sin yaw) plus a step, +-(2 yaw + a step). At 15 cm /
+        5 deg that is +-0.57 m, far beyond GICP's 12.5 cm correspondence distance."""
         cc = self.config.registration.coarse
         if not cc.enabled or len(source) == 0 or len(target) == 0:
             return np.eye(4)

@@ -39,9 +39,9 @@ THESIS = {
 
 
 def one_run(scene: tg.Scene, omega: float, method: str, seed: int, scans: int,
-            pose_error: tuple[float, float]) -> dict:
+            pose_error: tuple[float, float], config: tg.Config | None = None) -> dict:
     """Five (``scans``) views of the loop; TS, failures and errors of its registrations."""
-    modeller = ObjectModeller(scene, omega=omega, selector="cr", registration=method,
+    modeller = ObjectModeller(scene, config=config, omega=omega, selector="cr", registration=method,
                               pose_error=pose_error, seed=seed)
     result = modeller.run(max_views=scans)
     registered = [v for v in result.views if v.ts_cm is not None]
@@ -76,16 +76,22 @@ def summarise(runs: list[dict]) -> dict:
 
 
 def run(scene_name: str, seeds: int, scans: int, pose_error: tuple[float, float],
-        omegas: tuple[float, ...] = OMEGAS, methods: tuple[str, ...] = METHODS) -> dict:
-    scene = tg.Scene.preset(scene_name)
+        omegas: tuple[float, ...] = OMEGAS, methods: tuple[str, ...] = METHODS,
+        range_sigma: float | None = None) -> dict:
+    """Every cell of the table; ``range_sigma`` (m) overrides the Hokuyo's range noise."""
+    config = None
+    if range_sigma is not None:
+        config = tg.load_config(overrides={"sensors": {"hokuyo": {"range_sigma": float(range_sigma)}}})
+    scene = tg.Scene.preset(scene_name, config)
     cells: dict[str, dict] = {}
     jobs = [(w, m, s) for w in omegas for m in methods for s in range(seeds)]
     runs: dict[tuple[float, str], list[dict]] = {}
     for w, m, s in tqdm(jobs, desc="table 3.1", unit="run"):
-        runs.setdefault((w, m), []).append(one_run(scene, w, m, s, scans, pose_error))
+        runs.setdefault((w, m), []).append(one_run(scene, w, m, s, scans, pose_error, config))
     for (w, m), rs in runs.items():
         cells.setdefault(f"{w:.1f}", {})[m] = {"summary": summarise(rs), "runs": rs}
-    return {"scene": scene_name, "seeds": seeds, "scans": scans,
+    sigma = (config or tg.default_config()).hokuyo.range_sigma
+    return {"scene": scene_name, "seeds": seeds, "scans": scans, "range_sigma_m": sigma,
             "pose_error": {"max_offset_m": pose_error[0], "max_yaw_deg": pose_error[1]}, "cells": cells}
 
 
@@ -100,7 +106,8 @@ def markdown(result: dict) -> str:
         "",
         f"Scene `{result['scene']}`, {result['scans']} scans per run with the composite-rank "
         f"selector, base-pose error up to {pe['max_offset_m'] * 100:.0f} cm / {pe['max_yaw_deg']:.0f} deg "
-        f"drawn anew for every view, {result['seeds']} seeds per cell. TS is the thesis's (3.7.2): "
+        f"drawn anew for every view, Hokuyo range noise {result.get('range_sigma_m', 0.01) * 100:.1f} cm, "
+        f"{result['seeds']} seeds per cell. TS is the thesis's (3.7.2): "
         "the distance between the estimated and the ideal transform applied to the origin of W, "
         "averaged over a run's registrations, then over runs; a registration fails when its TS "
         "exceeds 5 cm. 'failed runs' is the fraction of runs with at least one failure; 'first "
@@ -133,24 +140,31 @@ def plot(result: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     omegas = [float(w) for w in result["cells"]]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5), dpi=100)
+    fig, axes = plt.subplots(1, 4, figsize=(19, 4.5), dpi=100)
     for m, color in (("gicp3p", "tab:red"), ("gicp6p", "tab:green")):
         cells = [result["cells"][f"{w:.1f}"].get(m) for w in omegas]
-        ts = [c["summary"]["mean_ts_cm"] if c else np.nan for c in cells]
-        fr = [100 * c["summary"]["failure_rate"] if c else np.nan for c in cells]
-        cov = [c["summary"]["mean_coverage"] if c else np.nan for c in cells]
-        axes[0].plot(omegas, ts, "o-", color=color, label=f"{m} (sim)")
-        axes[1].plot(omegas, fr, "o-", color=color, label=m)
-        axes[2].plot(omegas, cov, "o-", color=color, label=m)
+
+        def column(key: str, scale: float = 1.0) -> list[float]:
+            return [c["summary"][key] * scale if c and c["summary"][key] is not None else np.nan for c in cells]
+
+        axes[0].plot(omegas, column("mean_ts_cm"), "o-", color=color, label=f"{m} (sim)")
         axes[0].plot(omegas, [THESIS[w][m][1] for w in omegas], "x--", color=color, alpha=0.6,
                      label=f"{m} (thesis)")
-    axes[0].set_ylabel("mean TS (cm)")
-    axes[1].set_ylabel("runs with a failed registration (%)")
-    axes[2].set_ylabel("coverage after the scans")
+        axes[1].plot(omegas, column("mean_object_error_cm"), "o-", color=color, label=m)
+        axes[2].plot(omegas, column("failure_rate", 100.0), "o-", color=color, label=m)
+        axes[3].plot(omegas, column("mean_coverage"), "o-", color=color, label=m)
+    axes[0].set_ylabel("mean TS at the W origin (cm)")
+    axes[1].set_ylabel("mean error over the object's surface (cm)")
+    axes[2].set_ylabel("runs with a failed registration (%)")
+    axes[2].set_ylim(0, 105)
+    axes[3].set_ylabel("coverage after the scans")
+    axes[3].set_ylim(0, 1)
     for ax in axes:
         ax.set_xlabel("omega")
         ax.legend(fontsize=8)
-    fig.suptitle(f"table 3.1 in simulation ({result['scene']}, {result['seeds']} seeds)")
+    pe = result["pose_error"]
+    fig.suptitle(f"table 3.1 in simulation ({result['scene']}, {result['seeds']} seeds, base error "
+                 f"{pe['max_offset_m'] * 100:.0f} cm / {pe['max_yaw_deg']:.0f} deg)")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
@@ -164,10 +178,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--scans", type=int, default=5)
     parser.add_argument("--pose-error", default="0.15,5", help="max offset m, max yaw deg")
     parser.add_argument("--omegas", default=",".join(map(str, OMEGAS)))
+    parser.add_argument("--range-sigma", type=float, default=None,
+                        help="Hokuyo range noise in m (default: the config's, 0.01)")
     args = parser.parse_args(argv)
     err = tuple(float(v) for v in args.pose_error.split(","))
     result = run(args.scene, args.seeds, args.scans, (err[0], err[1]),
-                 tuple(float(w) for w in args.omegas.split(",")))
+                 tuple(float(w) for w in args.omegas.split(",")), range_sigma=args.range_sigma)
     write_results(args.out, result, "table_3_1.json", markdown, "table_3_1.md", plot, "table_3_1.png")
 
 if __name__ == "__main__":
