@@ -21,7 +21,7 @@ import numpy as np
 from taskgrasp import nbv
 from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config, default_config
-from taskgrasp.errors import InvalidInputError, UnknownNameError
+from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
 from taskgrasp.mapping import ObjectMap
 from taskgrasp.perception import segment_table_plane
 from taskgrasp.registration import (merge_into_model, planar_search, prepare_scan, register_scans,
@@ -302,13 +302,14 @@ class ObjectModeller:
                              max_yaw=2.0 * yaw + cc.yaw_step).T_target_source
 
     def _table_plane(self, cloud: PointCloud) -> np.ndarray | None:
-        """The table plane (n, d) of one prepared scan (RANSAC, ``perception.table``), or None."""
+        """The table plane (n, d) of one prepared scan (RANSAC, ``perception.table``), or None
+        when the scan holds none (a view that saw only the object, or too few points)."""
         table = self.config.perception.table
         try:
             return segment_table_plane(cloud, distance_threshold=table.distance_threshold,
                                        max_iterations=table.max_iterations, max_tilt=table.max_tilt,
                                        seed=self.seed).plane
-        except InvalidInputError:
+        except TaskgraspError:  # "no plane found" is an Error, too few points an InvalidInputError
             return None
 
     def _above_table(self, cloud: PointCloud, plane: np.ndarray | None) -> PointCloud:

@@ -42,6 +42,19 @@ def test_with_registration_on_the_tin_can_still_reaches_90_percent_and_terminate
     assert all(v.registration_failed == (v.ts_cm > 5.0) for v in registered)
 
 
+def test_a_scan_without_a_table_registers_all_its_points():
+    # A view that sees no horizontal plane (here: one vertical face of the box) is not an
+    # error: the registration then uses the whole scan.
+    m = ObjectModeller(tg.Scene.preset("box"), registration="gicp6p", seed=0)
+    truth, _ = m.scene.sample_surface(2000, seed=2)
+    n0 = truth.normals[np.argmax(np.abs(truth.normals[:, 0]))]
+    face = truth.normals @ n0 > 0.99
+    wall = tg.PointCloud(truth.points[face], truth.normals[face])
+    assert len(wall) > 50
+    assert m._table_plane(wall) is None
+    assert len(m._above_table(wall, None)) == len(wall)
+
+
 def test_registration_recovers_coverage_lost_to_base_pose_error():
     # 5 cm / 2 deg of base error per view: merging at the believed poses smears the can, the
     # correlative search plus GICP_3P puts the scans back (measured 0.62 -> 0.91 mean over these
