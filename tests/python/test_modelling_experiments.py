@@ -14,6 +14,7 @@ def test_table_3_1_summaries_follow_their_runs(tmp_path):
     cell = result["cells"]["0.4"]["gicp6p"]
     runs, s = cell["runs"], cell["summary"]
     assert s["runs"] == 2 and all(r["scans"] <= 3 for r in runs)
+    assert result["range_sigma_m"] == 0.01  # the simulator's Hokuyo noise, recorded
     assert s["registrations"] == sum(len(r["ts_cm"]) for r in runs)
     assert np.isclose(s["mean_ts_cm"], np.mean([np.mean(r["ts_cm"]) for r in runs if r["ts_cm"]]))
     assert s["failure_rate"] == np.mean([bool(r["failed_scans"]) for r in runs])
