@@ -80,9 +80,15 @@ def summarise(results: list[Path], doc: Path, chart: Path) -> None:
         "  cluttered room (table, shelf, cabinet, pillar; IK goal + RRT-Connect + shortcutting +",
         "  fine re-check; `rrt_connect_ms` is RRT-Connect alone), and the grasp base-pose ranking",
         "  of 30 base poses x 20 grasps x 50 reservoir clones (args: threads); docs/robot_planning.md.",
+        "- `bench_registration` runs GICP_3P, GICP_6P and PCL's GICP on two ~10k-point box scans",
+        "  (5 cm / 10 deg apart; arg: range noise in mm; target under 100 ms), and the modelling",
+        "  loop's registration on the box's points above the table with a (0.20, -0.10) m / 8 deg",
+        "  base error: the planar x / y / yaw search, the search then planar GICP_6P, and GICP_6P",
+        "  from the odometry (which does not converge); docs/registration.md has quiet-machine figures.",
         "- Debian's Google Benchmark library reports that it was itself built as DEBUG; that",
         "  affects only its own timing loop, not the code measured (built Release, -O3).",
-        "- Timings on this shared 2-core machine vary by about 10 % between runs.",
+        "- Timings on this shared 2-core machine vary by about 10 % between quiet runs, and by",
+        "  up to 4x when another job runs (the 2026-12-14 bench_registration rows: load 2 - 4).",
         "",
     ]
     doc.write_text("\n".join(lines))
