@@ -182,6 +182,27 @@ def _cmd_model(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_mission(args: argparse.Namespace) -> int:
+    from taskgrasp.mission import Mission
+    from taskgrasp.mission.report import write_report
+
+    config = load_config(args.config)
+    types = None
+    if args.grasp_types is not None:
+        types = [t.strip() for part in args.grasp_types for t in part.split(",") if t.strip()]
+    mission = Mission(args.scene, config, task=args.task, grasp_types=types, base_error=args.base_error,
+                      seed=args.seed)
+    result = mission.run(progress=True)
+    args.out.mkdir(parents=True, exist_ok=True)
+    result.write_json(args.out / "mission.json")
+    write_report(result, args.out / "report.html", mission.config)
+    print(f"mission {mission.scene.name} (seed {args.seed}): {'success' if result.success else 'FAILED'}: "
+          f"{result.reason}; {result.nbv_scans} NBV scans, grasp {result.grasp_type}, lift {result.lift_m:.3f} m, "
+          f"run {result.total_run_s:.0f} s (motion {result.motion_execution_s:.0f} s, planning "
+          f"{result.planning_s:.2f} s) -> {args.out}/mission.json, {args.out}/report.html")
+    return 0 if result.success else 1
+
+
 def _cmd_trial(args: argparse.Namespace) -> int:
     from taskgrasp.physics import GraspTrial
     from taskgrasp.physics.batch import load_grasps, run_trials, top_grasps
@@ -318,6 +339,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, type=Path, help="output reach.json")
     p.set_defaults(func=_cmd_reach)
+
+    p = sub.add_parser("mission", help="the autonomous mission in simulation: map, model, pick, lift (chapter 2)")
+    p.add_argument("--scene", required=True, help="preset name or scene YAML path")
+    p.add_argument("--task", default=None, help="handover or secure (default mission.task)")
+    p.add_argument("--grasp-types", nargs="+", default=None, metavar="TYPE",
+                   help="grasp types the mission may use (names or a comma-separated list; default all)")
+    p.add_argument("--base-error", type=_parse_pose_error, default=None, metavar="M,DEG",
+                   help="bound of the base's error after every move (default mission.base_error)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, type=Path, help="output directory (mission.json, report.html)")
+    p.set_defaults(func=_cmd_mission)
 
     p = sub.add_parser("trial", help="physics trials of planned grasps in MuJoCo: close, lift 10 cm, hold 2 s")
     p.add_argument("--scene", required=True, help="preset name or scene YAML path (the scene the grasps were planned in)")

@@ -145,6 +145,8 @@ class ObjectModeller:
             keep = ~((truth.normals[:, 2] < -0.9) & (truth.points[:, 2] < table_z + 0.01))
         self._truth = truth.points[keep]
         self.last_ranks: list[nbv.ViewRank] | None = None
+        #: (N,) views a caller has ruled out (the mission: no base pose or arm plan reaches them).
+        self.excluded = np.zeros(len(self.views), bool)
         self._B0: np.ndarray | None = None
         self._model_table: np.ndarray | None = None  # (n, d) of the table in the model frame
         self.world = None
@@ -163,7 +165,7 @@ class ObjectModeller:
         """The view to scan next and its rank, or None when modelling has terminated. The first
         view is a random candidate that W does not block (nothing to rank yet, figure 3.4)."""
         if not self.records:
-            open_views = np.flatnonzero(~self.blocked_by_world(None))
+            open_views = np.flatnonzero(~(self.blocked_by_world(None) | self.excluded))
             if len(open_views) == 0:
                 return None
             return int(open_views[self._rng.integers(len(open_views))]), None
@@ -172,7 +174,7 @@ class ObjectModeller:
         visited = np.zeros(len(self.views), bool)
         visited[[r.view for r in self.records]] = True
         target = self.object_estimate()
-        blocked = visited | self.blocked_by_world(target)
+        blocked = visited | self.excluded | self.blocked_by_world(target)
         ranks = nbv.rank_views(self.map, self.views, self.config, omega=self.omega, blocked=blocked,
                                target_W=target)
         self.last_ranks = ranks
@@ -181,21 +183,32 @@ class ObjectModeller:
         i = nbv.select_view(ranks, self.selector, seed=self.seed + len(self.records), blocked=blocked)
         return None if i is None else (i, ranks[i])
 
-    def step(self) -> ViewRecord | None:
-        """Scan from the next best view and update M and the model; None once terminated."""
+    def step(self, choice: tuple[int, nbv.ViewRank | None] | None = None, T_W_E_true: np.ndarray | None = None,
+             T_W_B: np.ndarray | None = None) -> ViewRecord | None:
+        """Scan from the next best view and update M and the model; None once terminated.
+
+        A state machine that plans the robot's motion to the view first passes the view it got
+        from :meth:`next_view` as ``choice``, where the sensor really was (``T_W_E_true``, W;
+        default: the view off by an error drawn from ``pose_error``) and the believed base pose
+        ``T_W_B`` (W; default the origin) whose box the eye-in-hand self filter ignores in W."""
         t0 = time.perf_counter()
-        choice = self.next_view()
+        if choice is None:
+            choice = self.next_view()
         t_rank = time.perf_counter() - t0
         if choice is None:
             self.terminated = True
             return None
         index, rank = choice
         T_cmd = self.views[index]
-        E = _pose_error(self._rng, *self.pose_error)
-        # The error moves the whole base: rotate about the vertical through the sensor.
-        T_true = T_cmd.copy()
-        T_true[:3, :3] = E[:3, :3] @ T_cmd[:3, :3]
-        T_true[:3, 3] = T_cmd[:3, 3] + E[:3, 3]
+        if T_W_E_true is None:
+            E = _pose_error(self._rng, *self.pose_error)
+            # The error moves the whole base: rotate about the vertical through the sensor.
+            T_true = T_cmd.copy()
+            T_true[:3, :3] = E[:3, :3] @ T_cmd[:3, :3]
+            T_true[:3, 3] = T_cmd[:3, 3] + E[:3, 3]
+        else:
+            T_true = np.asarray(T_W_E_true, dtype=float)
+        base_box = None if self.world is None else self.world.base_box(np.eye(4) if T_W_B is None else T_W_B)
         t1 = time.perf_counter()
         scan = self.scene.scan(T_W_E=T_true, seed=self.seed + 1000 + len(self.records))
         t_scan = time.perf_counter() - t1
@@ -243,7 +256,7 @@ class ObjectModeller:
         t2 = time.perf_counter()
         self.map.insert_rays(origins, pts)
         if self.world is not None:
-            self.world.insert_scan(origins, pts, ignore_boxes=[self.world.base_box(np.eye(4))])
+            self.world.insert_scan(origins, pts, ignore_boxes=[base_box])
         t_map = time.perf_counter() - t2
         coverage = self.coverage()
         rec = ViewRecord(
@@ -255,6 +268,33 @@ class ObjectModeller:
         )
         self.records.append(rec)
         return rec
+
+    def align_scan(self, points_W: np.ndarray, origins_W: np.ndarray, max_offset: float, max_yaw: float
+                   ) -> tuple[Any, PointCloud, PointCloud]:
+        """Registers a scan that is not merged (the mission's correction scan, 3.6) against the
+        model as :meth:`step` registers its scans: cropped to O and prepared, the points above
+        the table, the planar search over +-``max_offset`` (m) / +-``max_yaw`` (rad), then the
+        loop's GICP. Returns (RegistrationResult with T_model_scan, the scan's registered
+        points (source, in the scan's frame), the model's (target)). Raises InvalidInputError
+        before the first scan or when the scan has no point in O."""
+        if self.model is None or len(self.model) == 0:
+            raise InvalidInputError("align_scan: there is no model yet")
+        cloud = self._prepare(np.asarray(points_W, float), np.asarray(origins_W, float))
+        if len(cloud) == 0:
+            raise InvalidInputError("align_scan: the scan has no point inside the object region O")
+        plane = self._table_plane(cloud)
+        source = self._above_table(cloud, plane if plane is not None else self._model_table)
+        target = self._above_table(self.model, self._model_table)
+        method = self.registration if self.registration != "none" else "gicp3p"
+        cc = self.config.registration.coarse
+        initial = np.eye(4)
+        if cc.enabled:
+            initial = planar_search(source, target, config=self.config, max_offset=float(max_offset),
+                                    max_yaw=float(max_yaw)).T_target_source
+        reg = self.config.registration
+        res = register_scans(source, target, method=method, params=dataclasses.replace(reg, planar=reg.loop_planar),
+                             initial=initial)
+        return res, source, target
 
     def blocked_by_world(self, target: np.ndarray | None) -> np.ndarray:
         """(N,) views whose line of sight to the object (``target``, else the box centre) passes

@@ -15,6 +15,7 @@ from typing import Any, Mapping
 
 import yaml
 
+from taskgrasp.config.mission import MissionConfig
 from taskgrasp.config.physics import PhysicsConfig
 from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
 
@@ -33,6 +34,7 @@ __all__ = [
     "IkConfig",
     "PlanningConfig",
     "PhysicsConfig",
+    "MissionConfig",
     "load_config",
     "default_config",
     "raw_defaults",
@@ -701,6 +703,7 @@ class Config:
     robot: RobotConfig
     planning: PlanningConfig
     physics: PhysicsConfig
+    mission: MissionConfig
     raw: Mapping[str, Any] = field(repr=False)
 
     @classmethod
@@ -727,6 +730,7 @@ class Config:
             robot=RobotConfig.from_dict(d["robot"]),
             planning=PlanningConfig.from_dict(d["planning"]),
             physics=PhysicsConfig.from_dict(d["physics"]),
+            mission=MissionConfig.from_dict(d["mission"]),
             raw=d,
         )
 

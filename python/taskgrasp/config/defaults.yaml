@@ -284,3 +284,32 @@ physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A)
     collision_lag: 0.01       # collided: the palm stopped this far short of G_f (m) ...
     collision_push: 0.03      # ... or the approach moved the object this far (m)
     start_penetration: 0.002  # the open hand at G_p overlaps something deeper than this (m): collided, not run
+
+mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.8.2); docs/mission.md
+  task: handover              # handover or secure (4.6.6)
+  grasp_types: []             # types the mission may use; empty: every type of the gripper
+  base_error: [0.15, 5.0]     # m, deg: bound of the base's error after every move (3.7.1)
+  max_views: 6                # NBV scans before modelling gives up
+  registration: gicp3p        # the modelling loop's registration (docs/modelling.md)
+  grasp:                      # overrides of grasp: for the mission (table 4.1 bottom: the base
+    voxel: 0.015              # faces the object; side approaches; no top-down grasps, whose open
+    search:                   # fingers reach the table on small objects, docs/physics.md)
+      roll_deg: [0.0, 360.0]
+      pitch_deg: {values: [0.0]}
+      yaw_deg: {values: [0.0]}
+  max_grasps: 20              # best grasps (task order) given to the base-pose ranking
+  max_pick_attempts: 4        # Pick attempts before the mission ends
+  base_candidates: 5          # ranked base poses tried per Pick attempt (figure 2.5, loop 1)
+  rescan_max_offset: 0.45     # m: correction scan's planar search window (2 x 15 cm + margin)
+  rescan_max_yaw_deg: 12.0
+  rescan_min_overlap: 0.5     # share of re-scan points within rescan_overlap_radius of the model
+  rescan_overlap_radius: 0.01 # m
+  link_radius: 0.05           # m: capsules around the arm links checked against the true scene
+  path_step_deg: 2.0          # joint step between states checked against the true scene
+  others_push: 0.01           # m: another object moved more than this is a collision
+  disable_distance: 0.02      # m: a grasp this close to a disabled one (same type) stays disabled
+  disable_angle_deg: 15.0
+  base_disable_distance: 0.10 # m: a base pose this close to a disabled one stays disabled
+  scan_turn_s: 0.1            # s: one Velodyne turn (10 Hz)
+  faults: []                  # injected once each: bad_registration, unreachable_after_correction,
+                              # blocked_navigation, arm_abort

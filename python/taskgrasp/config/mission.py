@@ -1,0 +1,131 @@
+"""Typed ``mission`` section of defaults.yaml: the autonomous mission's state machine
+(thesis 2.4, 2.5, 3.6, 3.7.4, 4.8.2; docs/mission.md).
+
+Lengths in m, times in s; angles given in degrees in the YAML file are exposed in radians
+(names without ``_deg``)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from taskgrasp.config.physics import _int, _num, _pos
+from taskgrasp.errors import InvalidInputError, UnknownNameError
+
+__all__ = ["FAULTS", "MissionConfig"]
+
+#: Faults the simulated mission can inject (docs/mission.md, "Injected faults").
+FAULTS = ("bad_registration", "unreachable_after_correction", "blocked_navigation", "arm_abort")
+TASKS = ("handover", "secure")
+REGISTRATIONS = ("none", "gicp6p", "gicp3p")
+
+
+def _pair(d: Mapping[str, Any], key: str, where: str) -> tuple[float, float]:
+    v = d.get(key)
+    if not (isinstance(v, (list, tuple)) and len(v) == 2):
+        raise InvalidInputError(f"{where}.{key} must be [metres, degrees], got {v!r}")
+    a = _num({"v": v[0]}, "v", f"{where}.{key}[0]", 0.0)
+    b = _num({"v": v[1]}, "v", f"{where}.{key}[1]", 0.0)
+    return a, b
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    """The mission's parameters.
+
+    - ``task``: handover or secure (4.6.6); ``grasp_types``: the types the mission may use
+      (empty: every type of the gripper).
+    - ``base_error``: (m, deg) bound of the base's error at the end of every move (3.7.1: up to
+      15 cm and 5 deg); drawn uniformly in a disc and in +-deg from the seed.
+    - ``max_views``: NBV scans before modelling gives up; ``registration``: the modelling
+      loop's (3.5); ``grasp``: overrides of the ``grasp`` section for the mission's planner
+      (table 4.1, bottom).
+    - ``max_grasps``: best grasps (task order) given to the base-pose ranking;
+      ``max_pick_attempts``: Pick attempts before the mission ends; ``base_candidates``: ranked
+      base poses tried per attempt (figure 2.5 loop 1).
+    - ``rescan_max_offset`` (m) / ``rescan_max_yaw`` (rad): window of the correction scan's
+      planar search; ``rescan_min_overlap``: share of the re-scan's points that must lie within
+      ``rescan_overlap_radius`` (m) of the model after registration, else the laser servoing
+      failed (3.6).
+    - ``link_radius`` (m): radius of the capsules around the arm links that are checked against
+      the true scene; ``path_step`` (rad): joint step between checked states.
+    - ``others_push`` (m): another object moved further than this is a collision.
+    - ``disable_distance`` (m) / ``disable_angle`` (rad): a grasp this close to a disabled one
+      (same type) stays disabled; ``base_disable_distance`` (m) the same for base poses.
+    - ``scan_turn_s``: one Velodyne turn (s); ``faults``: names of FAULTS injected once each.
+    """
+
+    task: str
+    grasp_types: tuple[str, ...]
+    base_error: tuple[float, float]
+    max_views: int
+    registration: str
+    grasp: Mapping[str, Any]
+    max_grasps: int
+    max_pick_attempts: int
+    base_candidates: int
+    rescan_max_offset: float
+    rescan_max_yaw: float
+    rescan_min_overlap: float
+    rescan_overlap_radius: float
+    link_radius: float
+    path_step: float
+    others_push: float
+    disable_distance: float
+    disable_angle: float
+    base_disable_distance: float
+    scan_turn_s: float
+    faults: tuple[str, ...]
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "MissionConfig":
+        w = "mission"
+        if not isinstance(d, Mapping):
+            raise InvalidInputError("mission must be a mapping")
+        task = d.get("task")
+        if task not in TASKS:
+            raise UnknownNameError(f"unknown task {task!r} (known: {', '.join(TASKS)})")
+        types = d.get("grasp_types")
+        if not isinstance(types, (list, tuple)) or not all(isinstance(t, str) for t in types):
+            raise InvalidInputError(f"{w}.grasp_types must be a list of grasp type names, got {types!r}")
+        reg = d.get("registration")
+        if reg not in REGISTRATIONS:
+            raise UnknownNameError(f"unknown {w}.registration {reg!r} (known: {', '.join(REGISTRATIONS)})")
+        grasp = d.get("grasp")
+        if not isinstance(grasp, Mapping):
+            raise InvalidInputError(f"{w}.grasp must be a mapping of grasp-section overrides")
+        faults = d.get("faults")
+        if not isinstance(faults, (list, tuple)):
+            raise InvalidInputError(f"{w}.faults must be a list, got {faults!r}")
+        for f in faults:
+            if f not in FAULTS:
+                raise UnknownNameError(f"unknown fault {f!r} (known: {', '.join(FAULTS)})")
+        overlap = _num(d, "rescan_min_overlap", w, 0.0)
+        if overlap > 1:
+            raise InvalidInputError(f"{w}.rescan_min_overlap must be in [0, 1], got {overlap}")
+        err_m, err_deg = _pair(d, "base_error", w)
+        return cls(
+            task=str(task),
+            grasp_types=tuple(types),
+            base_error=(err_m, err_deg),
+            max_views=_int(d, "max_views", w, 1),
+            registration=str(reg),
+            grasp=dict(grasp),
+            max_grasps=_int(d, "max_grasps", w, 1),
+            max_pick_attempts=_int(d, "max_pick_attempts", w, 1),
+            base_candidates=_int(d, "base_candidates", w, 1),
+            rescan_max_offset=_pos(d, "rescan_max_offset", w),
+            rescan_max_yaw=math.radians(_pos(d, "rescan_max_yaw_deg", w)),
+            rescan_min_overlap=overlap,
+            rescan_overlap_radius=_pos(d, "rescan_overlap_radius", w),
+            link_radius=_num(d, "link_radius", w, 0.0),
+            path_step=math.radians(_pos(d, "path_step_deg", w)),
+            others_push=_pos(d, "others_push", w),
+            disable_distance=_pos(d, "disable_distance", w),
+            disable_angle=math.radians(_pos(d, "disable_angle_deg", w)),
+            base_disable_distance=_pos(d, "base_disable_distance", w),
+            scan_turn_s=_pos(d, "scan_turn_s", w),
+            faults=tuple(faults),
+        )

@@ -1,0 +1,122 @@
+"""The hardware backend the mission drives (thesis 2.2, 2.5): base, arm, gripper and lidars.
+
+The state machine only ever talks to a :class:`RobotBackend`; :class:`taskgrasp.mission.
+SimulatedRobot` implements it on the simulated scene, and a real robot implements the same
+methods on its drivers. Everything the backend reports is what the robot can know: poses are
+the believed (localised) ones in W, scans are expressed from the believed sensor pose. Poses
+are (4, 4) ``T_W_<frame>``; arm configurations are the arm joints' values (rad, order of
+``robot.arm_joints``); lengths m, times s.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["BaseMove", "ArmMove", "GripResult", "LidarScan", "RobotBackend"]
+
+
+@dataclass(frozen=True)
+class BaseMove:
+    """A base motion: ``status`` arrived or blocked (the base did not move: an obstacle the map
+    did not hold); ``T_W_B`` the believed pose at the end; ``duration_s`` the motion time."""
+
+    status: str
+    T_W_B: np.ndarray
+    duration_s: float
+    message: str = ""
+
+    @property
+    def arrived(self) -> bool:
+        return self.status == "arrived"
+
+
+@dataclass(frozen=True)
+class ArmMove:
+    """An arm trajectory: ``status`` done, aborted (the arm stopped at ``q_end`` without
+    touching anything: a joint missed its waypoint) or collision (the arm touched the scene:
+    ``contact`` says where); ``duration_s`` the motion time."""
+
+    status: str
+    q_end: np.ndarray
+    duration_s: float
+    contact: str | None = None
+    message: str = ""
+
+    @property
+    def done(self) -> bool:
+        return self.status == "done"
+
+
+@dataclass(frozen=True)
+class GripResult:
+    """Closing the hand at the final grasp pose and lifting (4.8.2): ``success`` the object
+    was raised ``lift_m`` (m) and is held; ``failure`` None or the reason (collided,
+    knocked_over, missed, slipped, others_pushed); ``collision`` whether the hand or the lift
+    disturbed the scene beyond the grasped object's own motion; ``duration_s`` motion time;
+    ``details`` the backend's own record (JSON-ready)."""
+
+    success: bool
+    lift_m: float
+    failure: str | None
+    collision: bool
+    duration_s: float
+    details: dict
+
+
+@dataclass(frozen=True)
+class LidarScan:
+    """Returns ``points_W`` (N, 3) and their ray origins ``origins_W`` (N, 3) in W as the robot
+    believes it, from ``lidar`` (velodyne or eye_in_hand), taking ``duration_s``."""
+
+    lidar: str
+    points_W: np.ndarray
+    origins_W: np.ndarray
+    duration_s: float
+
+
+class RobotBackend(ABC):
+    """What the mission needs of a mobile manipulator. Implementations must never move base
+    and arm together (table 2.1, "not possible")."""
+
+    @abstractmethod
+    def base_pose(self) -> np.ndarray:
+        """The believed base pose T_W_B (localisation)."""
+
+    @abstractmethod
+    def arm_configuration(self) -> np.ndarray:
+        """The arm's current values (rad)."""
+
+    @abstractmethod
+    def move_base(self, waypoints: np.ndarray, duration_s: float, grasping: bool = False) -> BaseMove:
+        """Drives along planned (K, 3) (x, y, yaw) waypoints in W, the last one the goal; the
+        planner's ``duration_s`` is the expected time; ``grasping``: the drive to a grasping
+        base pose (slower limits, 3.7.1). The arm must be folded."""
+
+    @abstractmethod
+    def execute_arm(self, path: np.ndarray, duration_s: float) -> ArmMove:
+        """Follows a planned (K, 6) joint path (rad) starting at the current configuration;
+        ``duration_s`` at the joints' velocity limits."""
+
+    @abstractmethod
+    def eye_in_hand_scan(self, T_W_E: np.ndarray) -> LidarScan:
+        """One wrist-lidar sweep with the arm at the configuration whose (believed) sensor pose is
+        ``T_W_E``."""
+
+    @abstractmethod
+    def velodyne_scan(self) -> LidarScan:
+        """One Velodyne turn from the mast at the current base pose."""
+
+    @abstractmethod
+    def true_sensor_pose(self, T_W_E: np.ndarray) -> np.ndarray | None:
+        """Where the sensor really is when the robot believes it at ``T_W_E``: known in
+        simulation (for the model's evaluation), None on a real robot."""
+
+    @abstractmethod
+    def grasp_and_lift(self, grasp_type: str, T_W_Gp: np.ndarray, T_W_Gf: np.ndarray,
+                       approach_path: np.ndarray | None = None) -> GripResult:
+        """From the pre-grasp G_p (the hand open there), the straight line to G_f (the planned
+        (K, 6) joint path ``approach_path``), closing every finger and lifting (believed poses
+        in W)."""

@@ -1,0 +1,96 @@
+"""Contact of the simulated arm with the true scene (the collisions the mission counts).
+
+The arm is approximated by capsules around its kinematic chain (shoulder, elbow, wrist, flange,
+the SDH's knuckles), ``mission.link_radius`` thick; each capsule is probed by five rays along
+it (its axis and four lines on its surface) cast into the scene's true geometry (Embree). A ray
+that meets a surface within the segment is a contact. The fingers in front of the knuckles are
+left to MuJoCo (the physics trial judges the hand at G_p and on its approach). Frames: base
+poses ``T_W_B`` in W (true ones: this is the simulator's ground truth); arm values rad.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from taskgrasp.robot import Robot
+
+__all__ = ["ArmContactChecker", "densify_path"]
+
+#: Points of the chain, (link, offset in the link frame m): shoulder, elbow, wrist, flange,
+#: knuckles (the palm's face, 0.0745 m in front of the flange).
+CHAIN = (("arm_link_2", (0.0, 0.0, 0.0)), ("arm_link_3", (0.0, 0.0, 0.0)), ("arm_link_5", (0.0, 0.0, 0.0)),
+         ("arm_flange", (0.0, 0.0, 0.0)), ("sdh_palm", (0.0, 0.0, 0.0745)))
+
+
+def densify_path(path: np.ndarray, step: float) -> np.ndarray:
+    """(K, 6) joint path with states inserted so that no joint moves more than ``step`` rad
+    between consecutive states (the first and last states kept)."""
+    P = np.asarray(path, dtype=float)
+    if len(P) < 2:
+        return P
+    out = [P[0]]
+    for a, b in zip(P[:-1], P[1:]):
+        n = max(1, int(math.ceil(np.max(np.abs(b - a)) / step)))
+        for k in range(1, n + 1):
+            out.append(a + (b - a) * (k / n))
+    return np.asarray(out)
+
+
+class ArmContactChecker:
+    """Probes the arm's capsules against ``scene`` (a :class:`taskgrasp.sim.Scene`)."""
+
+    def __init__(self, scene: Any, robot: Robot, link_radius: float) -> None:
+        self.scene = scene
+        self.robot = robot
+        self.radius = float(link_radius)
+        self._names = {e.id: e.name for e in scene.elements}
+
+    def _chain_W(self, T_W_B: np.ndarray, q_arm: np.ndarray) -> np.ndarray:
+        poses = self.robot.link_poses(np.asarray(q_arm, float))
+        pts = []
+        for link, off in CHAIN:
+            T = T_W_B @ poses[link]
+            pts.append(T[:3, :3] @ np.asarray(off) + T[:3, 3])
+        return np.asarray(pts)
+
+    def contact(self, T_W_B: np.ndarray, q_arm: np.ndarray) -> str | None:
+        """The name of the scene element a capsule of the arm touches at ``q_arm`` with the base
+        at ``T_W_B`` (true, W), or None."""
+        pts = self._chain_W(T_W_B, q_arm)
+        origins, dirs, lengths = [], [], []
+        for a, b in zip(pts[:-1], pts[1:]):
+            d = b - a
+            n = float(np.linalg.norm(d))
+            if n < 1e-9:
+                continue
+            u = d / n
+            helper = np.array([0.0, 0.0, 1.0]) if abs(u[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+            e1 = np.cross(u, helper)
+            e1 /= np.linalg.norm(e1)
+            e2 = np.cross(u, e1)
+            for off in (np.zeros(3), e1, -e1, e2, -e2):
+                origins.append(a + self.radius * off)
+                dirs.append(u)
+                lengths.append(n)
+        if not origins:
+            return None
+        hits = self.scene.ray_caster.cast(np.asarray(origins), np.asarray(dirs), 0.0, float(max(lengths)), 1)
+        dist = np.asarray(hits.distance)
+        ids = np.asarray(hits.element_id)
+        inside = np.flatnonzero(dist <= np.asarray(lengths))
+        if len(inside) == 0:
+            return None
+        return self._names.get(int(ids[inside[0]]), f"element {int(ids[inside[0]])}")
+
+    def path_contact(self, T_W_B: np.ndarray, path: np.ndarray, step: float) -> tuple[int, str] | None:
+        """The first state (index into the densified path) and element of a contact along the
+        (K, 6) ``path``, densified to ``step`` rad, or None."""
+        dense = densify_path(path, step)
+        for k, q in enumerate(dense):
+            where = self.contact(T_W_B, q)
+            if where is not None:
+                return k, where
+        return None

@@ -1,0 +1,119 @@
+"""Model state (thesis 2.5.2, figure 2.4; 3.3 - 3.5): one NBV scan, then grasp planning.
+
+Loop 1: the next best view (:meth:`ObjectModeller.next_view`), base poses under it from which
+IK reaches it and whose footprint is free in W (:func:`modelling_base_poses`), a collision-free
+arm plan to the view at that base (RRT-Connect against W), and the drive there (Navigation
+state). Loop 2: the arm moves to the view, the wrist sweeps (table 2.1 "scanning": the
+eye-in-hand lidar feeds W), :meth:`ObjectModeller.step` registers and merges the scan. A view
+that no base pose or arm plan reaches is excluded and the next one is tried. After every scan
+the grasp planner runs on the model; grasps of the allowed types that Pick has not disabled
+pause modelling (the "final grasp pose MSG" of figure 2.3). Poses in W (the model's frame)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from taskgrasp.mapping import lidar_gate
+from taskgrasp.mission.context import MissionAbort, MissionContext
+from taskgrasp.mission.navigation_state import fold_arm, move_arm, navigate
+from taskgrasp.mission.sim_robot import sweep_duration
+from taskgrasp.planning import ArmPlanner, modelling_base_poses
+
+__all__ = ["model_step", "plan_grasps"]
+
+#: modelling base poses tried per view before the view is excluded, and views tried per step
+#: before modelling counts as terminated (nothing reachable).
+BASES_PER_VIEW = 3
+VIEWS_PER_STEP = 20
+
+
+def plan_grasps(ctx: MissionContext) -> int:
+    """Grasp planning on the current model; keeps ``ctx.grasps`` (allowed types, not disabled,
+    task order) and returns how many there are."""
+    model = ctx.modeller.model
+    if model is None or len(model) == 0:
+        ctx.grasps = []
+        return 0
+    with ctx.clock.measure("grasp_planning"):
+        plan = ctx.planner.plan(model, types=list(ctx.grasp_types), task=ctx.task)
+    ctx.grasps = [g for g in plan.grasps if not ctx.grasp_disabled(g)]
+    ctx.report["grasp_plans"].append({"scan": len(ctx.modeller.records), "counts": dict(plan.counts),
+                                      "usable": len(ctx.grasps),
+                                      "positions": [g.position.tolist() for g in plan.grasps[:400]],
+                                      "types": [g.type for g in plan.grasps[:400]]})
+    ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps),
+                 seconds=round(plan.stats["timing_s"]["total"], 3))
+    return len(ctx.grasps)
+
+
+def model_step(ctx: MissionContext) -> str:
+    """One pass of the Model state. Returns ``scanned``, ``terminated`` (every CR zero, no view
+    left, or none of ``VIEWS_PER_STEP`` views reachable) or ``budget`` (``mission.max_views``
+    scans made)."""
+    m = ctx.modeller
+    mc = ctx.config.mission
+    if len(m.records) >= mc.max_views:
+        return "budget"
+    T_O, _ = ctx.scene.object_region
+    for _ in range(VIEWS_PER_STEP):
+        with ctx.clock.measure("nbv_planning"):
+            choice = m.next_view()
+        if choice is None:
+            m.terminated = True
+            return "terminated"
+        index, rank = choice
+        T_W_E = m.views[index]
+        with ctx.clock.measure("base_planning"):
+            bases, _ = modelling_base_poses(ctx.robot, [T_W_E], T_O[:3, 3], world=ctx.world, seed=ctx.next_seed(),
+                                            config=ctx.config)
+        reached = None
+        for b in bases[:BASES_PER_VIEW]:
+            q = ctx.robot.arm_values(b.q)
+            with ctx.clock.measure("nbv_planning"):
+                arm = ArmPlanner(ctx.robot, ctx.world, b.T_W_B)
+                plan = arm.plan(np.asarray(ctx.config.robot.home, float), q, seed=ctx.next_seed())
+            if not plan.success:
+                continue
+            nav = navigate(ctx, b.T_W_B, grasping=False, bucket="nbv_planning", back_to="model")
+            if not nav.arrived:
+                continue
+            # The robot believes it reached the goal (its error is unknown to it): the planned
+            # arm path stands.
+            if move_arm(ctx, plan.path, plan.duration, f"view {index}") != "done":
+                fold_arm(ctx, "nbv_planning")
+                continue
+            reached = b
+            break
+        if reached is None:
+            m.excluded[index] = True
+            ctx.log.note("view unreachable", view=int(index), reason="no base pose with a collision-free arm plan")
+            continue
+        break
+    else:
+        ctx.log.note("no view reachable", tried=VIEWS_PER_STEP)
+        return "terminated"
+    gate = lidar_gate(base_stationary=True, manipulator_moving=True, movement_predefined=True)
+    if not gate.enabled("eye_in_hand"):
+        raise MissionAbort(f"table 2.1 keeps the eye-in-hand lidar off while scanning ({gate.comment})")
+    T_B = ctx.backend.base_pose()
+    T_true = ctx.backend.true_sensor_pose(T_W_E)
+    if T_true is None:
+        raise MissionAbort("the backend cannot give the sensor pose the ObjectModeller's simulated scan needs")
+    # The modeller scans the scene itself (simulation): from the true sensor pose, the returns
+    # expressed from the believed view (the arm reaches the view within IK's 0.5 cm / 1 deg).
+    with ctx.clock.measure("other"):
+        rec = m.step(choice=(index, rank), T_W_E_true=T_true, T_W_B=T_B)
+        ctx.notch()
+    # The sweep's ray casting is the simulator's work, not the robot's.
+    ctx.clock.compute["other"] -= rec.timing_s["scan"]
+    ctx.clock.simulation_s += rec.timing_s["scan"]
+    ctx.clock.add_motion(sweep_duration(ctx.config.hokuyo))
+    ctx.report["scans"].append({"view": int(index), "cr": float(rec.cr), "coverage": float(rec.coverage),
+                                "points": int(len(m.model) if m.model is not None else 0),
+                                "ranks": None if m.last_ranks is None else [float(r.cr) for r in m.last_ranks],
+                                "T_W_B": T_B.tolist(), "T_W_E": T_W_E.tolist(),
+                                "model": None if m.model is None else m.model.points[::4].tolist()})
+    ctx.log.note("scan", view=int(index), cr=round(float(rec.cr), 2), coverage=round(float(rec.coverage), 3),
+                 lidar="eye_in_hand", gate=gate.comment, registration_failed=bool(rec.registration_failed),
+                 object_error_cm=None if rec.object_error_cm is None else round(float(rec.object_error_cm), 2))
+    return "scanned"

@@ -1,0 +1,202 @@
+"""Pick state (thesis 2.5.3, figure 2.5; 2.9.2, 3.6, 3.6.1).
+
+Loop 1: grasping base poses sampled around the grasps (free in W), ranked by the grasps they
+reach and, with reservoir sampling, by the pre-grasp clones still reached; the best base whose
+arm plan to its best grasp's G_p and straight line to G_f both exist is driven to (Navigation
+state). Loop 3: the eye-in-hand lidar scans the object again from that base (laser servoing),
+the scan is registered against the model, the transform corrects the grasp (T_W_G1 = T_corr
+T_W_G0; the base pose that would keep the planned arm configuration, B_1, is logged), the arm
+is re-planned to the corrected grasp from where the base stands (the thesis does not drive
+again: that would bring back the base error), executed, and the hand closes and lifts. A failure
+before the hand moves to the object (no plan, goal not free, blocked drive, laser servoing,
+unreachable after correction, an aborted trajectory) disables that grasp and base and returns
+to modelling (loop 2); a contact with the scene or a failed lift ends the mission.
+Poses in W (the model's frame); m, rad, s."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from taskgrasp.mapping import lidar_gate
+from taskgrasp.mission.context import MissionAbort, MissionContext
+from taskgrasp.mission.navigation_state import feed_world, fold_arm, move_arm, navigate
+from taskgrasp.planning import (ArmPlanner, ReservoirSampler, cartesian_path, correct_base_pose, correct_grasp_pose,
+                                rank_grasp_base_poses, sample_grasp_base_poses)
+
+__all__ = ["PickOutcome", "pick"]
+
+#: NBV candidate views tried as the correction scan's pose from a grasping base, and grasps
+#: (of those a base reaches) tried for a collision-free arm plan before the base is rejected.
+RESCAN_VIEWS = 12
+GRASPS_PER_BASE = 8
+
+
+@dataclass
+class PickOutcome:
+    """``success``; ``reason`` what happened; ``grasp`` the grasp executed (or tried);
+    ``reselected`` the executed choice was not the first one ranked; ``l2_cm`` the correction
+    at the grasp (cm); ``lift_m``."""
+
+    success: bool
+    reason: str
+    grasp: object | None = None
+    reselected: bool = False
+    l2_cm: float | None = None
+    lift_m: float = 0.0
+
+
+def _plan_grasp(ctx: MissionContext, T_W_B: np.ndarray, q_start: np.ndarray, Gp: np.ndarray, Gf: np.ndarray):
+    """Arm plan from q_start to G_p and the straight line to G_f at base T_W_B, or (None, why)."""
+    with ctx.clock.measure("pick_planning"):
+        arm = ArmPlanner(ctx.robot, ctx.world, T_W_B)
+        to_pre = arm.plan_to_pose(Gp, q_start=q_start, seed=ctx.next_seed())
+        if not to_pre.success:
+            return None, f"no arm plan to G_p ({to_pre.status})"
+        line = cartesian_path(ctx.robot, to_pre.path[-1], np.linalg.inv(T_W_B) @ Gf, config=ctx.config)
+        if not line.success:
+            return None, f"no straight line G_p -> G_f ({line.message})"
+    return (to_pre, line), ""
+
+
+def _rescan_view(ctx: MissionContext, T_W_B: np.ndarray):
+    """(T_W_E, arm plan) of the correction scan: of the NBV candidates nearest the arm, the first
+    that IK reaches from T_W_B with a collision-free plan from the current configuration."""
+    A = T_W_B @ np.array([0.10, 0.0, 0.0, 1.0])
+    views = ctx.modeller.views
+    order = np.argsort([np.hypot(*(V[:2, 3] - A[:2])) for V in views])
+    with ctx.clock.measure("pick_planning"):
+        arm = ArmPlanner(ctx.robot, ctx.world, T_W_B)
+        for i in order[:RESCAN_VIEWS]:
+            plan = arm.plan_to_pose(views[i], q_start=ctx.backend.arm_configuration(), tip="E", seed=ctx.next_seed())
+            if plan.success:
+                return views[i], plan
+    return None, None
+
+
+def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | None, str]:
+    """3.6: scan again and register against the model; (T_corr mapping the planned model onto
+    the re-scan, "") or (None, why)."""
+    mc = ctx.config.mission
+    T_W_E, plan = _rescan_view(ctx, T_W_B)
+    if T_W_E is None:
+        return None, "no correction-scan view reachable"
+    if move_arm(ctx, plan.path, plan.duration, "the correction-scan view") != "done":
+        return None, "trajectory to the correction-scan view aborted"
+    with ctx.clock.measure("simulation"):
+        scan = ctx.backend.eye_in_hand_scan(T_W_E)
+    ctx.clock.add_motion(scan.duration_s)
+    feed_world(ctx, scan, base_stationary=True, manipulator_moving=True, predefined=True)
+    with ctx.clock.measure("other"):
+        try:
+            res, src, tgt = ctx.modeller.align_scan(scan.points_W, scan.origins_W, mc.rescan_max_offset,
+                                                    mc.rescan_max_yaw)
+        except ValueError as exc:  # InvalidInputError: nothing of the object in the scan
+            return None, f"laser servoing failed: {exc}"
+        T = res.T_target_source
+        moved = src.points @ T[:3, :3].T + T[:3, 3]
+        d, _ = cKDTree(tgt.points).query(moved, distance_upper_bound=mc.rescan_overlap_radius)
+        overlap = float(np.mean(np.isfinite(d)))
+    T_corr = np.linalg.inv(T)
+    c = tgt.points.mean(axis=0)
+    shift = float(np.linalg.norm(T_corr[:3, :3] @ c + T_corr[:3, 3] - c))
+    ctx.log.note("laser servoing", converged=bool(res.converged), overlap=round(overlap, 3),
+                 object_shift_cm=round(100 * shift, 2), fitness=float(res.fitness))
+    if not res.converged:
+        return None, f"laser servoing failed: registration did not converge ({res.reason})"
+    if overlap < mc.rescan_min_overlap:
+        return None, (f"laser servoing failed: only {overlap:.0%} of the re-scan lies on the model "
+                      f"(< {mc.rescan_min_overlap:.0%})")
+    if shift > mc.rescan_max_offset:
+        return None, f"laser servoing failed: correction {100 * shift:.1f} cm beyond the search window"
+    return T_corr, ""
+
+
+def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool) -> PickOutcome:
+    """Navigation to T_W_B0 and loop 3 for ``grasp``; a recoverable failure returns
+    success=False, a terminal one raises MissionAbort."""
+    nav = navigate(ctx, T_W_B0, grasping=True, bucket="pick_planning", back_to="pick")
+    if not nav.arrived:
+        return PickOutcome(False, nav.reason, grasp)
+    T_B = ctx.backend.base_pose()
+    T_corr, why = _laser_servo(ctx, T_B)
+    if T_corr is None:
+        return PickOutcome(False, why, grasp)
+    G1p = correct_grasp_pose(T_corr, grasp.T_W_Gp)
+    G1f = correct_grasp_pose(T_corr, grasp.T_W_Gf)
+    B1 = correct_base_pose(T_corr, T_W_B0, grasp.T_W_Gf)
+    l2 = 100.0 * float(np.linalg.norm(G1f[:3, 3] - grasp.T_W_Gf[:3, 3]))
+    ctx.log.note("pose corrected", l2_error_cm=round(l2, 2), B1=[round(float(v), 4) for v in B1[:2, 3]])
+    planned, why = _plan_grasp(ctx, T_B, ctx.backend.arm_configuration(), G1p, G1f)
+    if "unreachable_after_correction" in ctx.config.mission.faults and not ctx.report.get("fault_unreachable"):
+        ctx.report["fault_unreachable"] = True
+        planned, why = None, "IK of the corrected grasp made to fail (injected fault)"
+    if planned is None:
+        return PickOutcome(False, f"unreachable after correction: {why}", grasp, l2_cm=l2)
+    to_pre, line = planned
+    if move_arm(ctx, to_pre.path, to_pre.duration, "the pre-grasp pose") != "done":
+        return PickOutcome(False, "trajectory to the pre-grasp pose aborted", grasp, l2_cm=l2)
+    q_line = np.asarray([ctx.robot.arm_values(q) for q in line.q])
+    with ctx.clock.measure("simulation"):
+        grip = ctx.backend.grasp_and_lift(grasp.type, G1p, G1f, approach_path=q_line)
+    ctx.clock.add_motion(grip.duration_s)
+    ctx.report["picks"].append({"type": grasp.type, "T_W_B0": T_W_B0.tolist(), "T_W_B1": B1.tolist(),
+                                "T_W_G0": grasp.T_W_Gf.tolist(), "T_W_G1": G1f.tolist(), "l2_cm": l2,
+                                "lift_m": grip.lift_m, "failure": grip.failure,
+                                "trace": grip.details.get("trace")})
+    ctx.log.note("grasp and lift", grasp_type=grasp.type, success=grip.success, lift_m=round(grip.lift_m, 4),
+                 failure=grip.failure)
+    if grip.collision:
+        ctx.collisions += 1
+        raise MissionAbort(f"the hand disturbed the scene ({grip.failure}) on the {grasp.type} grasp", collision=True)
+    if not grip.success:
+        raise MissionAbort(f"the {grasp.type} grasp did not lift the object ({grip.failure})")
+    return PickOutcome(True, "object lifted", grasp, reselected=not first, l2_cm=l2, lift_m=grip.lift_m)
+
+
+def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
+    """One Pick attempt on ``ctx.grasps``; ``reselected``: an earlier attempt failed."""
+    mc = ctx.config.mission
+    grasps = ctx.grasps[:mc.max_grasps]
+    if not grasps:
+        return PickOutcome(False, "no usable grasp")
+    centre = np.mean([g.T_W_Gf[:3, 3] for g in grasps], axis=0)
+    with ctx.clock.measure("base_planning"):
+        bases, stats = sample_grasp_base_poses(centre, world=ctx.world, seed=ctx.next_seed(), config=ctx.config)
+    bases = [b for b in bases if not ctx.base_disabled(b)]
+    ctx.log.note("grasping base poses", sampled=stats.sampled, not_free=stats.not_free, usable=len(bases))
+    if not bases:
+        return PickOutcome(False, "no free grasping base pose")
+    with ctx.clock.measure("pick_planning"):
+        sampler = ReservoirSampler(seed=ctx.next_seed(), config=ctx.config)
+        ranked = rank_grasp_base_poses(ctx.robot, bases, grasps, sampler, seed=ctx.next_seed(), config=ctx.config)
+    ranked = [r for r in ranked if r.rank > 0]
+    ctx.log.note("base poses ranked", reaching=len(ranked),
+                 best_rank=ranked[0].rank if ranked else 0,
+                 best_reservoir_rank=ranked[0].reservoir_rank if ranked else None)
+    first = not reselected
+    home = np.asarray(ctx.config.robot.home, float)
+    for cand in ranked[:mc.base_candidates]:
+        # The base's reachable grasps in task order; the first with a collision-free arm plan
+        # (RRT-Connect to G_p against W, then the straight line) is the one to execute.
+        grasp, why = None, "no reachable grasp"
+        for gi in sorted(cand.reachable)[:GRASPS_PER_BASE]:
+            planned, why = _plan_grasp(ctx, cand.T_W_B, home, grasps[gi].T_W_Gp, grasps[gi].T_W_Gf)
+            if planned is not None:
+                grasp = grasps[gi]
+                break
+            first = False
+        if grasp is None:
+            ctx.log.note("base pose rejected", reason=why)
+            ctx.disable(None, cand.T_W_B)
+            first = False
+            continue
+        out = _attempt(ctx, cand.T_W_B, grasp, first)
+        if out.success:
+            return out
+        ctx.disable(grasp, cand.T_W_B)
+        fold_arm(ctx, "pick_planning")
+        return out
+    return PickOutcome(False, "no ranked base pose has a collision-free plan to its grasp")
