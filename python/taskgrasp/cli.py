@@ -191,7 +191,7 @@ def _cmd_mission(args: argparse.Namespace) -> int:
     if args.grasp_types is not None:
         types = [t.strip() for part in args.grasp_types for t in part.split(",") if t.strip()]
     mission = Mission(args.scene, config, task=args.task, grasp_types=types, base_error=args.base_error,
-                      seed=args.seed)
+                      seed=args.seed, target=args.object)
     result = mission.run(progress=True)
     args.out.mkdir(parents=True, exist_ok=True)
     result.write_json(args.out / "mission.json")
@@ -348,6 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--base-error", type=_parse_pose_error, default=None, metavar="M,DEG",
                    help="bound of the base's error after every move (default mission.base_error)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--object", default=None, help="the object of interest (default: any object in the region O)")
     p.add_argument("--out", required=True, type=Path, help="output directory (mission.json, report.html)")
     p.set_defaults(func=_cmd_mission)
 

@@ -287,16 +287,17 @@ physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A)
 
 mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.8.2); docs/mission.md
   task: handover              # handover or secure (4.6.6)
-  grasp_types: []             # types the mission may use; empty: every type of the gripper
+  grasp_types: [lateral, power]  # types the mission may use (empty: every type of the gripper); tripodal
+                              # grasps from the side knock objects over in MuJoCo (docs/physics.md)
   base_error: [0.15, 5.0]     # m, deg: bound of the base's error after every move (3.7.1)
   max_views: 6                # NBV scans before modelling gives up
   registration: gicp3p        # the modelling loop's registration (docs/modelling.md)
-  grasp:                      # overrides of grasp: for the mission (table 4.1 bottom: the base
-    voxel: 0.015              # faces the object; side approaches; no top-down grasps, whose open
-    search:                   # fingers reach the table on small objects, docs/physics.md)
-      roll_deg: [0.0, 360.0]
+  grasp:                      # overrides of grasp: for the mission (table 4.1 bottom, but every
+    voxel: 0.015              # yaw: grasping bases are sampled all round the object; side
+    search:                   # approaches only: top-down grasps' open fingers reach the table on
+      roll_deg: [0.0, 360.0]  # small objects, docs/physics.md)
       pitch_deg: {values: [0.0]}
-      yaw_deg: {values: [0.0]}
+      yaw_deg: [0.0, 360.0]
   max_grasps: 20              # best grasps (task order) given to the base-pose ranking
   max_pick_attempts: 4        # Pick attempts before the mission ends
   base_candidates: 5          # ranked base poses tried per Pick attempt (figure 2.5, loop 1)

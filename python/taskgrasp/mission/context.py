@@ -41,6 +41,7 @@ class MissionContext:
     clock: MissionClock
     log: EventLog
     world: Any = None
+    target: str | None = None                           #: name of the object of interest (None: any)
     modeller: Any = None
     grasps: list = field(default_factory=list)          #: current plan's usable grasps, task order
     disabled_grasps: list = field(default_factory=list)  #: (type, T_W_Gf) Pick gave up on

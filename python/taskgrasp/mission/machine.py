@@ -33,14 +33,16 @@ TASKS = ("handover", "secure")
 class Mission:
     """One autonomous mission in ``scene`` (a :class:`taskgrasp.sim.Scene`, or a preset name or
     YAML path). ``task`` / ``grasp_types`` / ``base_error`` ((m, deg)) default to the
-    ``mission`` section; ``backend`` defaults to a :class:`SimulatedRobot` in the scene.
+    ``mission`` section; ``backend`` defaults to a :class:`SimulatedRobot` in the scene;
+    ``target`` names the object of interest (default: any object in O).
 
     Raises UnknownNameError for an unknown scene, task or grasp type, InvalidInputError for a
     bad base error, seed or configuration, before anything moves."""
 
     def __init__(self, scene: Any, config: Config | None = None, task: str | None = None,
                  grasp_types: Sequence[str] | None = None, base_error: tuple[float, float] | None = None,
-                 seed: int = 0, backend: RobotBackend | None = None, faults: Sequence[str] | None = None) -> None:
+                 seed: int = 0, backend: RobotBackend | None = None, faults: Sequence[str] | None = None,
+                 target: str | None = None) -> None:
         from dataclasses import replace
 
         from taskgrasp.config.mission import FAULTS
@@ -63,6 +65,10 @@ class Mission:
             if f not in FAULTS:
                 raise UnknownNameError(f"unknown fault {f!r} (known: {', '.join(FAULTS)})")
         self.scene = scene if isinstance(scene, Scene) else Scene.load(scene, cfg)
+        names = [o.name for o in self.scene.objects]
+        if target is not None and target not in names:
+            raise UnknownNameError(f"no object {target!r} in scene '{self.scene.name}' (objects: {', '.join(names)})")
+        self.target = target
         planner = GraspPlanner(None, mc.grasp, cfg)
         types = tuple(mc.grasp_types if grasp_types is None else grasp_types) or tuple(planner.gripper.type_names)
         for t in types:
@@ -85,7 +91,7 @@ class Mission:
         log = EventLog(clock)
         mc = self.config.mission
         ctx = MissionContext(self.scene, self.config, self.robot, self.backend, self.planner, mc.task,
-                             mc.grasp_types, self.seed, clock, log)
+                             mc.grasp_types, self.seed, clock, log, target=self.target)
         bar = None
         if progress:
             from tqdm import tqdm

@@ -27,6 +27,28 @@ BASES_PER_VIEW = 3
 VIEWS_PER_STEP = 20
 
 
+def designated(ctx: MissionContext) -> dict[str, np.ndarray]:
+    """Where each object appears in the robot's first scan (the model's frame): the operator's
+    designation of the object of interest, as if clicked in that scan (simulation: the object's
+    true centre mapped into the first scan's believed frame)."""
+    B0 = ctx.modeller._B0 if ctx.modeller._B0 is not None else np.eye(4)
+    out = {}
+    for o in ctx.scene.objects:
+        c = o.T_W_O[:3, 3] + o.T_W_O[:3, :3] @ np.array([0.0, 0.0, o.dimensions[2] / 2])
+        out[o.name] = B0[:3, :3] @ c + B0[:3, 3]
+    return out
+
+
+def on_target(ctx: MissionContext, g) -> bool:
+    """With ``ctx.target`` set, whether grasp ``g``'s centre is nearer the target's designation
+    than any other object's; always True without a target."""
+    if ctx.target is None:
+        return True
+    pts = designated(ctx)
+    d = {n: float(np.linalg.norm(g.T_W_Gf[:3, 3] - p)) for n, p in pts.items()}
+    return min(d, key=d.get) == ctx.target
+
+
 def plan_grasps(ctx: MissionContext) -> int:
     """Grasp planning on the current model; keeps ``ctx.grasps`` (allowed types, not disabled,
     task order) and returns how many there are."""
@@ -36,7 +58,7 @@ def plan_grasps(ctx: MissionContext) -> int:
         return 0
     with ctx.clock.measure("grasp_planning"):
         plan = ctx.planner.plan(model, types=list(ctx.grasp_types), task=ctx.task)
-    ctx.grasps = [g for g in plan.grasps if not ctx.grasp_disabled(g)]
+    ctx.grasps = [g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)]
     ctx.report["grasp_plans"].append({"scan": len(ctx.modeller.records), "counts": dict(plan.counts),
                                       "usable": len(ctx.grasps),
                                       "positions": [g.position.tolist() for g in plan.grasps[:400]],

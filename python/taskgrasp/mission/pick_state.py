@@ -145,7 +145,8 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool) -> Pic
     ctx.report["picks"].append({"type": grasp.type, "T_W_B0": T_W_B0.tolist(), "T_W_B1": B1.tolist(),
                                 "T_W_G0": grasp.T_W_Gf.tolist(), "T_W_G1": G1f.tolist(), "l2_cm": l2,
                                 "lift_m": grip.lift_m, "failure": grip.failure,
-                                "trace": grip.details.get("trace")})
+                                "object": grip.details.get("object"),
+                                "others_push_m": grip.details.get("others_push_m")})
     ctx.log.note("grasp and lift", grasp_type=grasp.type, success=grip.success, lift_m=round(grip.lift_m, 4),
                  failure=grip.failure)
     if grip.collision:

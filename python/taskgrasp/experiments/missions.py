@@ -1,0 +1,149 @@
+"""Thesis tables 4.4 and 4.5 in simulation: complete autonomous missions (4.8.2, experiment 7).
+
+Table 4.4: the tin can, the box and the cone, any grasp type the mission allows; table 4.5: the
+cone with the power grasp only. Every row is ``--seeds`` missions (seeds 0 .. N-1) with the base
+error of the thesis's experiments (up to 15 cm and 5 deg after every move). Reports per object
+the successes, NBV scans, final-pose reselections, every timing column (mean, min - max over
+the successful missions; planning over all), the compensated L2 error and the failure reasons,
+beside the thesis's numbers. Writes ``tables_4_4_4_5.json`` and ``tables_4_4_4_5.md``.
+
+    python -m taskgrasp.experiments.missions --out docs/experiments --seeds 10
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from taskgrasp.config import default_config
+from taskgrasp.mission import Mission
+
+#: (table, object, grasp types or None for the mission's default, thesis rows: scans,
+#: reselected, total, motion, base, nbv, pick, L2 cm)
+THESIS = {
+    ("4.4", "tin_can"): [(2, "No", 810, 613, 0.002, 11.496, 169.324, 15.4)],
+    ("4.4", "box"): [(3, "No", 950, 733, 0.002, 14.360, 192.532, 9.6)],
+    ("4.4", "cone"): [(3, "No", 993, 813, 0.001, 36.842, 135.298, 7.6)],
+    ("4.5", "cone"): [(3, "Yes", 915, 807, 0.002, 53.449, 43.408, 10.6), (3, "No", 1124, 911, 0.001, 35.036, 170.96, 6.3),
+                      (4, "Yes", 1181, 1040, 0.001, 57.517, 71.790, 11.1)],
+}
+ROWS = [("4.4", "tin_can", None), ("4.4", "box", None), ("4.4", "cone", None), ("4.5", "cone", ("power",))]
+COLUMNS = ("total_run_s", "motion_execution_s", "base_planning_s", "nbv_planning_s", "pick_planning_s")
+
+
+def run_row(scene: str, types: tuple[str, ...] | None, seeds: int, base_error: tuple[float, float],
+            bar: Any = None) -> list[dict[str, Any]]:
+    """``seeds`` missions; per mission the mission.json keys (without the events), the reason,
+    the Pick attempts, the grasp-planning and other compute, and the wall time."""
+    out = []
+    for seed in range(seeds):
+        t0 = time.perf_counter()
+        res = Mission(scene, grasp_types=types, base_error=base_error, seed=seed).run()
+        d = {k: v for k, v in res.to_dict().items() if k != "events"}
+        d.update({"seed": seed, "reason": res.reason, "pick_attempts": res.pick_attempts,
+                  "planning_s": res.planning_s, "grasp_planning_s": res.timing["grasp_planning"],
+                  "other_compute_s": res.timing["other"], "wall_s": time.perf_counter() - t0})
+        out.append(d)
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(scene=scene, ok=sum(r["success"] for r in out))
+    return out
+
+
+def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    ok = [r for r in runs if r["success"]]
+
+    def stat(key: str, rows: list[dict[str, Any]]) -> dict[str, float] | None:
+        v = [r[key] for r in rows if r[key] is not None]
+        return None if not v else {"mean": float(np.mean(v)), "min": float(np.min(v)), "max": float(np.max(v))}
+
+    return {
+        "missions": len(runs), "successes": len(ok),
+        "nbv_scans": stat("nbv_scans", ok), "reselected": sum(bool(r["final_pose_reselected"]) for r in ok),
+        **{c: stat(c, ok) for c in COLUMNS},
+        "planning_s_all": stat("planning_s", runs), "grasp_planning_s_all": stat("grasp_planning_s", runs),
+        "l2_error_compensated_cm": stat("l2_error_compensated_cm", ok),
+        "grasp_types": dict(Counter(r["grasp_type"] for r in ok)),
+        "failures": dict(Counter(r["reason"] for r in runs if not r["success"])),
+        "collisions": int(sum(r["collisions"] for r in runs)),
+    }
+
+
+def _fmt(s: dict[str, float] | None, digits: int = 1) -> str:
+    if s is None:
+        return "-"
+    return f"{s['mean']:.{digits}f} ({s['min']:.{digits}f} - {s['max']:.{digits}f})"
+
+
+def markdown(result: dict[str, Any]) -> str:
+    m, deg = result["base_error"]
+    lines = [
+        "# Tables 4.4 and 4.5 in simulation: autonomous missions",
+        "",
+        f"Every row: {result['seeds']} missions (seeds 0 - {result['seeds'] - 1}) of `taskgrasp mission` on the "
+        f"simulated robot, base error up to {m * 100:.0f} cm / {deg:.0f} deg after every move, the defaults of "
+        "the `mission:` section (docs/mission.md). Timing columns: mean (min - max) over the successful "
+        "missions, in s; motion is simulated time (base, arm, wrist sweeps, MuJoCo's grasp and lift), planning "
+        "is compute on this machine (2 shared cores). `planning (all)`: base + NBV + pick planning over every "
+        "mission (target < 10 s). Thesis: the real robot, one mission per row. Regenerate with "
+        f"`python -m taskgrasp.experiments.missions --out docs/experiments --seeds {result['seeds']}` "
+        f"({result['elapsed_s']:.0f} s).",
+        "",
+        "| table | object | grasp types | successes | NBV scans | reselected | total run | motion | base planning "
+        "| NBV planning | pick planning | planning (all) | L2 compensated (cm) | grasps used | failures |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for row in result["rows"]:
+        s = row["summary"]
+        fails = "; ".join(f"{k} ({v})" for k, v in s["failures"].items()) or "-"
+        used = ", ".join(f"{k} {v}" for k, v in s["grasp_types"].items()) or "-"
+        lines.append(
+            f"| {row['table']} | {row['scene']} | {row['types']} | {s['successes']}/{s['missions']} | "
+            f"{_fmt(s['nbv_scans'])} | {s['reselected']} | {_fmt(s['total_run_s'], 0)} | "
+            f"{_fmt(s['motion_execution_s'], 0)} | {_fmt(s['base_planning_s'], 3)} | {_fmt(s['nbv_planning_s'], 2)} | "
+            f"{_fmt(s['pick_planning_s'], 2)} | {_fmt(s['planning_s_all'], 2)} | "
+            f"{_fmt(s['l2_error_compensated_cm'])} | {used} | {fails} |")
+    lines += ["", "Thesis (real robot):", "",
+              "| table | object | NBV scans | reselected | total run | motion | base planning | NBV planning | "
+              "pick planning | L2 compensated (cm) |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for (table, obj), rows in THESIS.items():
+        for r in rows:
+            lines.append(f"| {table} | {obj} | {r[0]} | {r[1]} | {r[2]} | {r[3]} | {r[4]} | {r[5]} | {r[6]} | {r[7]} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--base-error", default=None, metavar="M,DEG",
+                        help="default: mission.base_error")
+    parser.add_argument("--only", default=None, help="comma-separated objects to run (default all rows)")
+    args = parser.parse_args(argv)
+    err = default_config().mission.base_error if args.base_error is None else tuple(
+        float(v) for v in args.base_error.split(","))
+    rows = [r for r in ROWS if args.only is None or r[1] in args.only.split(",")]
+    t0 = time.perf_counter()
+    result: dict[str, Any] = {"seeds": args.seeds, "base_error": list(err), "rows": []}
+    with tqdm(total=len(rows) * args.seeds, desc="missions", unit="mission") as bar:
+        for table, scene, types in rows:
+            runs = run_row(scene, types, args.seeds, err, bar)
+            result["rows"].append({"table": table, "scene": scene,
+                                   "types": ", ".join(types) if types else "default",
+                                   "summary": summarise(runs), "runs": runs})
+    result["elapsed_s"] = time.perf_counter() - t0
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "tables_4_4_4_5.json").write_text(json.dumps(result, indent=1))
+    (args.out / "tables_4_4_4_5.md").write_text(markdown(result))
+    print(f"wrote {args.out}/tables_4_4_4_5.json, tables_4_4_4_5.md")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,37 @@
+"""Injected faults take the thesis's recovery path (2.5.3: abort, disable Pick, continue
+modelling) and end in success or a clean, explained failure: never an exception or a hang."""
+
+from __future__ import annotations
+
+import pytest
+
+from taskgrasp.mission import Mission
+
+#: fault -> what the log says when Pick gives up because of it.
+RECOVERY = {
+    "bad_registration": "laser servoing failed",
+    "unreachable_after_correction": "unreachable after correction",
+    "blocked_navigation": "navigation blocked",
+    "arm_abort": "aborted",
+}
+
+
+@pytest.mark.parametrize("fault", sorted(RECOVERY))
+def test_fault_takes_the_recovery_path(fault):
+    m = Mission("tin_can", base_error=(0.15, 5.0), seed=0, faults=[fault])
+    res = m.run()
+    tr = [e for e in res.events if e["kind"] == "transition"]
+    # The fault made a Pick attempt give up and modelling (or Pick with the remaining grasps)
+    # go on: a transition back to model naming the fault's consequence.
+    back = [t for t in tr if t["from"] == "pick" and t["to"] == "model" and RECOVERY[fault] in t["reason"]]
+    assert back, [t["reason"] for t in tr]
+    assert "Pick disabled" in back[0]["reason"]
+    after = tr[tr.index(back[0]) + 1:]
+    assert after, "the mission must go on after the fault"
+    assert tr[-1]["to"] == "end" and tr[-1]["reason"]
+    if res.success:
+        assert res.final_pose_reselected and res.collisions == 0
+    else:
+        assert res.reason and tr[-1]["reason"].startswith("mission failed: ")
+    if fault != "unreachable_after_correction":  # a planner-side fault; the others are the robot's
+        assert m.backend.fired == [fault]
