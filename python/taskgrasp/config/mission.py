@@ -55,6 +55,9 @@ class MissionConfig:
     - ``disable_distance`` (m) / ``disable_angle`` (rad): a grasp this close to a disabled one
       (same type) stays disabled; ``base_disable_distance`` (m) the same for base poses.
     - ``scan_turn_s``: one Velodyne turn (s); ``faults``: names of FAULTS injected once each.
+    - ``correction_moves``: how often Pick may drive to the corrected base pose B_1 (3.6) when
+      the corrected grasp has no arm plan from where the base stands; ``correction_error``
+      (m, deg) bounds the error of that short move (the grasping tolerance of 3.7.1).
     """
 
     task: str
@@ -78,6 +81,8 @@ class MissionConfig:
     base_disable_distance: float
     scan_turn_s: float
     faults: tuple[str, ...]
+    correction_moves: int = 0
+    correction_error: tuple[float, float] = (0.04, 5.0)
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "MissionConfig":
@@ -128,4 +133,6 @@ class MissionConfig:
             base_disable_distance=_pos(d, "base_disable_distance", w),
             scan_turn_s=_pos(d, "scan_turn_s", w),
             faults=tuple(faults),
+            correction_moves=_int(d, "correction_moves", w, 0),
+            correction_error=_pair(d, "correction_error", w),
         )

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from taskgrasp.config import default_config
+from taskgrasp.config import load_config
 from taskgrasp.mission import Mission
 
 #: (table, object, grasp types or None for the mission's default, thesis rows: scans,
@@ -39,13 +39,13 @@ COLUMNS = ("total_run_s", "motion_execution_s", "base_planning_s", "nbv_planning
 
 
 def run_row(scene: str, types: tuple[str, ...] | None, seeds: int, base_error: tuple[float, float],
-            bar: Any = None) -> list[dict[str, Any]]:
+            bar: Any = None, config: Any = None) -> list[dict[str, Any]]:
     """``seeds`` missions; per mission the mission.json keys (without the events), the reason,
     the Pick attempts, the grasp-planning and other compute, and the wall time."""
     out = []
     for seed in range(seeds):
         t0 = time.perf_counter()
-        res = Mission(scene, grasp_types=types, base_error=base_error, seed=seed).run()
+        res = Mission(scene, config, grasp_types=types, base_error=base_error, seed=seed).run()
         d = {k: v for k, v in res.to_dict().items() if k != "events"}
         d.update({"seed": seed, "reason": res.reason, "pick_attempts": res.pick_attempts,
                   "planning_s": res.planning_s, "grasp_planning_s": res.timing["grasp_planning"],
@@ -94,7 +94,8 @@ def markdown(result: dict[str, Any]) -> str:
         "is compute on this machine (2 shared cores). `planning (all)`: base + NBV + pick planning over every "
         "mission (target < 10 s). Thesis: the real robot, one mission per row. Regenerate with "
         f"`python -m taskgrasp.experiments.missions --out docs/experiments --seeds {result['seeds']}` "
-        f"({result['elapsed_s']:.0f} s).",
+        f"({result['elapsed_s']:.0f} s)." + (f" Configuration overlay: `{result['config']}`." if result.get("config")
+                                             else ""),
         "",
         "| table | object | grasp types | successes | NBV scans | reselected | total run | motion | base planning "
         "| NBV planning | pick planning | planning (all) | L2 compensated (cm) | grasps used | failures |",
@@ -126,23 +127,27 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--base-error", default=None, metavar="M,DEG",
                         help="default: mission.base_error")
     parser.add_argument("--only", default=None, help="comma-separated objects to run (default all rows)")
+    parser.add_argument("--config", type=Path, default=None, help="a YAML file overlaid on defaults.yaml")
+    parser.add_argument("--name", default="tables_4_4_4_5", help="base name of the JSON and Markdown files")
     args = parser.parse_args(argv)
-    err = default_config().mission.base_error if args.base_error is None else tuple(
+    config = load_config(args.config)
+    err = config.mission.base_error if args.base_error is None else tuple(
         float(v) for v in args.base_error.split(","))
     rows = [r for r in ROWS if args.only is None or r[1] in args.only.split(",")]
     t0 = time.perf_counter()
-    result: dict[str, Any] = {"seeds": args.seeds, "base_error": list(err), "rows": []}
+    result: dict[str, Any] = {"seeds": args.seeds, "base_error": list(err), "rows": [],
+                              "config": None if args.config is None else str(args.config)}
     with tqdm(total=len(rows) * args.seeds, desc="missions", unit="mission") as bar:
         for table, scene, types in rows:
-            runs = run_row(scene, types, args.seeds, err, bar)
+            runs = run_row(scene, types, args.seeds, err, bar, config)
             result["rows"].append({"table": table, "scene": scene,
                                    "types": ", ".join(types) if types else "default",
                                    "summary": summarise(runs), "runs": runs})
     result["elapsed_s"] = time.perf_counter() - t0
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "tables_4_4_4_5.json").write_text(json.dumps(result, indent=1))
-    (args.out / "tables_4_4_4_5.md").write_text(markdown(result))
-    print(f"wrote {args.out}/tables_4_4_4_5.json, tables_4_4_4_5.md")
+    (args.out / f"{args.name}.json").write_text(json.dumps(result, indent=1))
+    (args.out / f"{args.name}.md").write_text(markdown(result))
+    print(f"wrote {args.out}/{args.name}.json, {args.name}.md")
 
 
 if __name__ == "__main__":

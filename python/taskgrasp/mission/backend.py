@@ -90,10 +90,12 @@ class RobotBackend(ABC):
         """The arm's current values (rad)."""
 
     @abstractmethod
-    def move_base(self, waypoints: np.ndarray, duration_s: float, grasping: bool = False) -> BaseMove:
+    def move_base(self, waypoints: np.ndarray, duration_s: float, grasping: bool = False,
+                  short: bool = False) -> BaseMove:
         """Drives along planned (K, 3) (x, y, yaw) waypoints in W, the last one the goal; the
         planner's ``duration_s`` is the expected time; ``grasping``: the drive to a grasping
-        base pose (slower limits, 3.7.1). The arm must be folded."""
+        base pose (slower limits, 3.7.1); ``short``: the short move to a corrected base pose
+        (3.6), ended within the grasping tolerance. The arm must be folded."""
 
     @abstractmethod
     def execute_arm(self, path: np.ndarray, duration_s: float) -> ArmMove:

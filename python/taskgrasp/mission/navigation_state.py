@@ -69,9 +69,11 @@ def fold_arm(ctx: MissionContext, bucket: str) -> bool:
     return True
 
 
-def navigate(ctx: MissionContext, goal: np.ndarray, grasping: bool, bucket: str, back_to: str) -> NavOutcome:
+def navigate(ctx: MissionContext, goal: np.ndarray, grasping: bool, bucket: str, back_to: str,
+             short: bool = False) -> NavOutcome:
     """Navigation state: from the current base pose to ``goal``; ``grasping`` uses the slower
-    limits of 3.7.1. ``bucket`` books the fold's arm planning; the log returns to ``back_to``."""
+    limits of 3.7.1, ``short`` marks the move to a corrected base pose (3.6). ``bucket`` books
+    the fold's arm planning; the log returns to ``back_to``."""
     ctx.log.transition("navigation", f"base goal ({goal[0, 3]:.2f}, {goal[1, 3]:.2f}) m from {back_to}")
     if not fold_arm(ctx, bucket):
         return _done(ctx, back_to, NavOutcome(False, "the arm cannot fold"))
@@ -83,7 +85,7 @@ def navigate(ctx: MissionContext, goal: np.ndarray, grasping: bool, bucket: str,
     if not path.success:
         return _done(ctx, back_to, NavOutcome(False, f"no drive to the goal: {path.status}"))
     with ctx.clock.measure("simulation"):
-        res = ctx.backend.move_base(path.waypoints, path.duration, grasping=grasping)
+        res = ctx.backend.move_base(path.waypoints, path.duration, grasping=grasping, short=short)
     ctx.clock.add_motion(res.duration_s)
     if not res.arrived:
         return _done(ctx, back_to, NavOutcome(False, f"navigation blocked: {res.message}"))

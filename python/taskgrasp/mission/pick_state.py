@@ -120,21 +120,35 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool) -> Pic
     nav = navigate(ctx, T_W_B0, grasping=True, bucket="pick_planning", back_to="pick")
     if not nav.arrived:
         return PickOutcome(False, nav.reason, grasp)
-    T_B = ctx.backend.base_pose()
-    T_corr, why = _laser_servo(ctx, T_B)
-    if T_corr is None:
-        return PickOutcome(False, why, grasp)
-    G1p = correct_grasp_pose(T_corr, grasp.T_W_Gp)
-    G1f = correct_grasp_pose(T_corr, grasp.T_W_Gf)
-    B1 = correct_base_pose(T_corr, T_W_B0, grasp.T_W_Gf)
-    l2 = 100.0 * float(np.linalg.norm(G1f[:3, 3] - grasp.T_W_Gf[:3, 3]))
-    ctx.log.note("pose corrected", l2_error_cm=round(l2, 2), B1=[round(float(v), 4) for v in B1[:2, 3]])
-    planned, why = _plan_grasp(ctx, T_B, ctx.backend.arm_configuration(), G1p, G1f)
-    if "unreachable_after_correction" in ctx.config.mission.faults and not ctx.report.get("fault_unreachable"):
-        ctx.report["fault_unreachable"] = True
-        planned, why = None, "IK of the corrected grasp made to fail (injected fault)"
-    if planned is None:
-        return PickOutcome(False, f"unreachable after correction: {why}", grasp, l2_cm=l2)
+    moves_left = ctx.config.mission.correction_moves
+    while True:
+        T_B = ctx.backend.base_pose()
+        T_corr, why = _laser_servo(ctx, T_B)
+        if T_corr is None:
+            return PickOutcome(False, why, grasp)
+        # The planned grasp G_0 (model frame) corrected onto the object as the re-scan sees it.
+        G1p = correct_grasp_pose(T_corr, grasp.T_W_Gp)
+        G1f = correct_grasp_pose(T_corr, grasp.T_W_Gf)
+        B1 = correct_base_pose(T_corr, T_W_B0, grasp.T_W_Gf)
+        l2 = 100.0 * float(np.linalg.norm(G1f[:3, 3] - grasp.T_W_Gf[:3, 3]))
+        ctx.log.note("pose corrected", l2_error_cm=round(l2, 2), B1=[round(float(v), 4) for v in B1[:2, 3]])
+        planned, why = _plan_grasp(ctx, T_B, ctx.backend.arm_configuration(), G1p, G1f)
+        fault = "unreachable_after_correction" in ctx.config.mission.faults and not ctx.report.get("fault_unreachable")
+        if fault:
+            ctx.report["fault_unreachable"] = True
+            planned, why = None, "IK of the corrected grasp made to fail (injected fault)"
+        if planned is not None:
+            break
+        if fault or moves_left == 0:
+            return PickOutcome(False, f"unreachable after correction: {why}", grasp, l2_cm=l2)
+        # 3.6: a short move to B_1, from which the planned configuration reaches G_1; then the
+        # laser servoing again (the move brings back a small error).
+        moves_left -= 1
+        ctx.log.note("to the corrected base pose", reason=f"corrected grasp not reachable here: {why}")
+        nav = navigate(ctx, B1, grasping=True, bucket="pick_planning", back_to="pick", short=True)
+        if not nav.arrived:
+            return PickOutcome(False, f"unreachable after correction: corrected base pose not reached ({nav.reason})",
+                               grasp, l2_cm=l2)
     to_pre, line = planned
     if move_arm(ctx, to_pre.path, to_pre.duration, "the pre-grasp pose") != "done":
         return PickOutcome(False, "trajectory to the pre-grasp pose aborted", grasp, l2_cm=l2)

@@ -2,7 +2,8 @@
 
 - Base: every move ends at its goal off by an error drawn from the seed (a planar offset
   uniform in a disc of ``mission.base_error[0]`` m and a yaw uniform in +-``base_error[1]``
-  deg); the robot believes it reached the goal exactly. The error does not accumulate: each
+  deg; a short move to a corrected base pose within ``mission.correction_error``, the grasping
+  tolerance of 3.7.1); the robot believes it reached the goal exactly. The error does not accumulate: each
   move's end is drawn about its goal in W (localisation against the map bounds it).
 - Arm: follows the planned joint path exactly; every state (densified to
   ``mission.path_step``) is probed against the true scene (:mod:`taskgrasp.mission.contact`);
@@ -103,16 +104,21 @@ class SimulatedRobot(RobotBackend):
         return False
 
     # -- base ---------------------------------------------------------------------------------
-    def move_base(self, waypoints: np.ndarray, duration_s: float, grasping: bool = False) -> BaseMove:
+    def move_base(self, waypoints: np.ndarray, duration_s: float, grasping: bool = False,
+                  short: bool = False) -> BaseMove:
         wp = np.asarray(waypoints, dtype=float).reshape(-1, 3)
         if grasping and "blocked_navigation" in self.faults:
             self.faults.discard("blocked_navigation")
             self.fired.append("blocked_navigation")
             return BaseMove("blocked", self.base_pose(), 0.0, "an obstacle not in W blocks the goal (injected fault)")
         goal = planar_pose(*wp[-1])
-        r = self.base_error[0] * math.sqrt(self._rng.uniform())
+        e_m, e_yaw = self.base_error
+        if short:
+            c_m, c_deg = self.config.mission.correction_error
+            e_m, e_yaw = min(e_m, c_m), min(e_yaw, math.radians(c_deg))
+        r = e_m * math.sqrt(self._rng.uniform())
         a = self._rng.uniform(0.0, 2.0 * math.pi)
-        dyaw = self._rng.uniform(-self.base_error[1], self.base_error[1]) if self.base_error[1] > 0 else 0.0
+        dyaw = self._rng.uniform(-e_yaw, e_yaw) if e_yaw > 0 else 0.0
         true = goal.copy()
         c, s = math.cos(dyaw), math.sin(dyaw)
         true[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ goal[:3, :3]
