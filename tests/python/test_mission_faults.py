@@ -18,7 +18,7 @@ RECOVERY = {
 
 @pytest.mark.parametrize("fault", sorted(RECOVERY))
 def test_fault_takes_the_recovery_path(fault):
-    m = Mission("tin_can", base_error=(0.15, 5.0), seed=0, faults=[fault])
+    m = Mission("tin_can", base_error=(0.15, 5.0), seed=1, faults=[fault])
     res = m.run()
     tr = [e for e in res.events if e["kind"] == "transition"]
     # The fault made a Pick attempt give up and modelling (or Pick with the remaining grasps)

@@ -312,9 +312,9 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   disable_angle_deg: 15.0
   base_disable_distance: 0.10 # m: a base pose this close to a disabled one stays disabled
   scan_turn_s: 0.1            # s: one Velodyne turn (10 Hz)
-  correction_moves: 0         # drives to the corrected base pose B_1 (3.6) when the corrected
+  correction_moves: 1         # drives to the corrected base pose B_1 (3.6) when the corrected
                               # grasp has no arm plan from where the base stands (0: never, as
-                              # 2.5.3 does; docs/mission.md compares 1)
+                              # 2.5.3 does; docs/mission.md compares both)
   correction_error: [0.04, 5.0]   # m, deg: error bound of that short move (3.7.1 grasping tolerance)
   faults: []                  # injected once each: bad_registration, unreachable_after_correction,
                               # blocked_navigation, arm_abort

@@ -81,7 +81,7 @@ class MissionConfig:
     base_disable_distance: float
     scan_turn_s: float
     faults: tuple[str, ...]
-    correction_moves: int = 0
+    correction_moves: int = 1
     correction_error: tuple[float, float] = (0.04, 5.0)
 
     @classmethod
