@@ -47,7 +47,7 @@ demo: build
 	  --out $(OUT)/demo/tin_can_scan.ply --png $(OUT)/demo/tin_can_scan.png
 	$(VENV)/bin/taskgrasp plan $(OUT)/demo/tin_can_scan.ply --task handover \
 	  --out $(OUT)/demo/tin_can_grasps.json --png $(OUT)/demo/tin_can_grasps.png
-	$(VENV)/bin/taskgrasp mission --scene tin_can --seed 0 --out $(OUT)/demo/mission; test $$? -le 1  # 1: a failed mission, still reported
+	$(VENV)/bin/taskgrasp mission --scene tin_can --seed 1 --out $(OUT)/demo/mission; test $$? -le 1  # 1: a failed mission, still reported
 	@echo "demo: model $(OUT)/demo/tin_can_scan.ply ($(OUT)/demo/tin_can_scan.png), grasps $(OUT)/demo/tin_can_grasps.json ($(OUT)/demo/tin_can_grasps.png)"
 	@echo "demo: mission report $(OUT)/demo/mission/report.html (result $(OUT)/demo/mission/mission.json)"
 

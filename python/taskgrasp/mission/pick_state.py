@@ -20,7 +20,6 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from taskgrasp.mapping import lidar_gate
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import feed_world, fold_arm, move_arm, navigate
 from taskgrasp.planning import (ArmPlanner, ReservoirSampler, cartesian_path, correct_base_pose, correct_grasp_pose,
