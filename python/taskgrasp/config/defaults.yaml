@@ -284,3 +284,37 @@ physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A)
     collision_lag: 0.01       # collided: the palm stopped this far short of G_f (m) ...
     collision_push: 0.03      # ... or the approach moved the object this far (m)
     start_penetration: 0.002  # the open hand at G_p overlaps something deeper than this (m): collided, not run
+
+mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.8.2); docs/mission.md
+  task: handover              # handover or secure (4.6.6)
+  grasp_types: [lateral, power]  # types the mission may use (empty: every type of the gripper); tripodal
+                              # grasps from the side knock objects over in MuJoCo (docs/physics.md)
+  base_error: [0.15, 5.0]     # m, deg: bound of the base's error after every move (3.7.1)
+  max_views: 6                # NBV scans before modelling gives up
+  registration: gicp3p        # the modelling loop's registration (docs/modelling.md)
+  grasp:                      # overrides of grasp: for the mission (table 4.1 bottom, but every
+    voxel: 0.015              # yaw: grasping bases are sampled all round the object; side
+    search:                   # approaches only: top-down grasps' open fingers reach the table on
+      roll_deg: [0.0, 360.0]  # small objects, docs/physics.md)
+      pitch_deg: {values: [0.0]}
+      yaw_deg: [0.0, 360.0]
+  max_grasps: 20              # best grasps (task order) given to the base-pose ranking
+  max_pick_attempts: 4        # Pick attempts before the mission ends
+  base_candidates: 5          # ranked base poses tried per Pick attempt (figure 2.5, loop 1)
+  rescan_max_offset: 0.45     # m: correction scan's planar search window (2 x 15 cm + margin)
+  rescan_max_yaw_deg: 12.0
+  rescan_min_overlap: 0.5     # share of re-scan points within rescan_overlap_radius of the model
+  rescan_overlap_radius: 0.01 # m
+  link_radius: 0.05           # m: capsules around the arm links checked against the true scene
+  path_step_deg: 2.0          # joint step between states checked against the true scene
+  others_push: 0.01           # m: another object moved more than this is a collision
+  disable_distance: 0.02      # m: a grasp this close to a disabled one (same type) stays disabled
+  disable_angle_deg: 15.0
+  base_disable_distance: 0.10 # m: a base pose this close to a disabled one stays disabled
+  scan_turn_s: 0.1            # s: one Velodyne turn (10 Hz)
+  correction_moves: 1         # drives to the corrected base pose B_1 (3.6) when the corrected
+                              # grasp has no arm plan from where the base stands (0: never, as
+                              # 2.5.3 does; docs/mission.md compares both)
+  correction_error: [0.04, 5.0]   # m, deg: error bound of that short move (3.7.1 grasping tolerance)
+  faults: []                  # injected once each: bad_registration, unreachable_after_correction,
+                              # blocked_navigation, arm_abort
