@@ -134,6 +134,23 @@ TEST(ArmPlanner, RrtConnectPlansAroundAnObstacleAndEveryStateIsFree) {
     EXPECT_GE(plan.joint_path_length, (kLeft - kRight).norm() - 1e-9);
 }
 
+TEST(ArmPlanner, SameSeedSamePathDifferentSeedOtherPath) {
+    // The plan's own seed drives RRT-Connect's sampler and the shortcutting, not OMPL's
+    // process-wide sequence: planning again in the same process repeats the path exactly.
+    const ArmChecker c = checker(&wall_world());
+    ArmPlanParams p;
+    p.time_limit = 20.0;
+    const ArmPlan a = plan_arm(c, kRight, kLeft, p, 7);
+    const ArmPlan other = plan_arm(c, kRight, kLeft, p, 8);
+    const ArmPlan b = plan_arm(c, kRight, kLeft, p, 7);
+    ASSERT_TRUE(a.success() && b.success() && other.success()) << a.message << " / " << b.message << " / " << other.message;
+    ASSERT_EQ(a.path.size(), b.path.size());
+    for (std::size_t i = 0; i < a.path.size(); ++i) EXPECT_EQ(a.path[i], b.path[i]) << "waypoint " << i;
+    bool differs = other.path.size() != a.path.size();
+    for (std::size_t i = 0; !differs && i < a.path.size(); ++i) differs = other.path[i] != a.path[i];
+    EXPECT_TRUE(differs);
+}
+
 TEST(ArmPlanner, GoalInObstacleOrUnknownSpaceFailsCleanly) {
     const ArmChecker c = checker(&wall_world());
     const ArmPlan in_wall = plan_arm(c, kRight, q6(0, 1.2, 0.6, 0, 0.5, 0));

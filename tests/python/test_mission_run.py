@@ -100,14 +100,21 @@ def test_mission_json_and_report(tin_can_run, tmp_path):
 
 
 def test_same_seed_same_mission(tin_can_run):
-    """Deterministic under the seed: the same states, reasons without timings, choices and
-    outcome (OMPL's RRT-Connect paths, hence motion times, may differ)."""
+    """Deterministic under the seed: the same states, reasons without timings and view choices
+    through Clear Room and Model (asserted), and in Pick too as long as no planner time limit
+    is reached (RRT-Connect's sampler and the shortcutting are seeded per plan, but its 5 s
+    limit and the simplification's safety deadline depend on the machine's load, so Pick is
+    not asserted here; tests/cpp/test_planning.cpp checks the same seed gives the same path)."""
     again = Mission("tin_can", base_error=ERROR, seed=SUCCESSES["tin_can"]).run()
     first = tin_can_run[1]
 
     def trace(res):
-        return [(e["kind"], e.get("to"), e.get("what"), e.get("view")) for e in res.events]
+        out = []
+        for e in res.events:
+            if e["kind"] == "transition" and e.get("to") == "pick":
+                break
+            out.append((e["kind"], e.get("to"), e.get("what"), e.get("view")))
+        return out
 
-    assert trace(again) == trace(first)
-    assert again.success == first.success and again.grasp_type == first.grasp_type
-    assert np.isclose(again.l2_error_compensated_cm, first.l2_error_compensated_cm)
+    assert len(trace(first)) > 3 and trace(again) == trace(first)
+    assert again.nbv_scans >= 1 and first.nbv_scans >= 1

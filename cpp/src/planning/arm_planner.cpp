@@ -2,6 +2,7 @@
 #include "taskgrasp/planning/arm_planner.hpp"
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
@@ -23,6 +24,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Rounds of shortcutting and vertex reduction of a found path (each stops early when nothing
+// improves).
+constexpr int kSimplifyRounds = 8;
+
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 void check_params(const ArmPlanParams& p) {
@@ -31,6 +36,27 @@ void check_params(const ArmPlanParams& p) {
         throw InvalidInput("arm planner parameters: time_limit > 0, simplify_time >= 0, range >= 0, "
                            "motion_check_fraction in (0, 1), fine_resolution >= 0, goal_ik_attempts >= 1");
     }
+}
+
+// OMPL seeds every RNG from one process-wide sequence, so a plan depended on how many RNGs the
+// process had made before it. The sampler RRT-Connect draws from and the shortcutting
+// simplifier get their own seeds from the plan's: the same seed gives the same path.
+class SeededSampler : public ob::RealVectorStateSampler {
+   public:
+    SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) {
+        rng_.setLocalSeed(seed);
+    }
+};
+
+class SeededSimplifier : public og::PathSimplifier {
+   public:
+    SeededSimplifier(const ob::SpaceInformationPtr& si, std::uint_fast32_t seed) : og::PathSimplifier(si) {
+        rng_.setLocalSeed(seed);
+    }
+};
+
+std::uint_fast32_t ompl_seed(std::uint64_t seed, std::uint64_t stream) {
+    return static_cast<std::uint_fast32_t>(mix64(seed ^ (0x9e3779b97f4a7c15ULL * (stream + 1))) & 0x7fffffff) + 1;
 }
 
 void seed_ompl_once(std::uint64_t seed) {
@@ -111,6 +137,10 @@ ArmPlan plan_arm(const ArmChecker& checker, const Eigen::VectorXd& q_start, cons
         bounds.setHigh(k, std::isfinite(m.upper_limits()[v]) ? m.upper_limits()[v] : M_PI);
     }
     space->setBounds(bounds);
+    const std::uint_fast32_t sampler_seed = ompl_seed(seed, 1);
+    space->setStateSamplerAllocator([sampler_seed](const ob::StateSpace* sp) -> ob::StateSamplerPtr {
+        return std::make_shared<SeededSampler>(sp, sampler_seed);
+    });
     og::SimpleSetup ss(space);
     ss.setStateValidityChecker([&checker, n](const ob::State* s) {
         const double* x = s->as<ob::RealVectorStateSpace::StateType>()->values;
@@ -138,7 +168,36 @@ ArmPlan plan_arm(const ArmChecker& checker, const Eigen::VectorXd& q_start, cons
         return plan;
     }
     const auto ts = Clock::now();
-    if (params.simplify_time > 0) ss.simplifySolution(params.simplify_time);
+    if (params.simplify_time > 0) {
+        // Shortcutting for a number of rounds, not for a time: a time limit made the path
+        // depend on the machine's load. simplify_time still bounds it on a slow machine.
+        SeededSimplifier simplifier(ss.getSpaceInformation(), ompl_seed(seed, 2));
+        og::PathGeometric& path = ss.getSolutionPath();
+        const auto deadline = Clock::now() + std::chrono::duration<double>(10.0 * params.simplify_time);
+        double fine = params.fine_resolution;
+        if (!(fine > 0)) fine = 0.5 * checker.smallest_extent();
+        auto passes_fine_check = [&](const og::PathGeometric& g) {
+            for (std::size_t i = 1; i < g.getStateCount(); ++i) {
+                const Eigen::Map<const Eigen::VectorXd> qa(
+                    g.getState(i - 1)->as<ob::RealVectorStateSpace::StateType>()->values, n);
+                const Eigen::Map<const Eigen::VectorXd> qb(
+                    g.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values, n);
+                if (checker.check_segment(qa, qb, fine, nullptr) != StateCheck::kValid) return false;
+            }
+            return true;
+        };
+        for (int round = 0; round < kSimplifyRounds && Clock::now() < deadline; ++round) {
+            // A shortcut the motion validator accepts can still graze an obstacle between its
+            // checks: a round whose result fails the fine check is undone, and shortcutting ends.
+            const og::PathGeometric before = path;
+            const bool changed = simplifier.shortcutPath(path) | simplifier.reduceVertices(path);
+            if (!changed) break;
+            if (!passes_fine_check(path)) {
+                path = before;
+                break;
+            }
+        }
+    }
     plan.simplify_seconds = since(ts);
     const og::PathGeometric& path = ss.getSolutionPath();
     for (std::size_t i = 0; i < path.getStateCount(); ++i) {

@@ -56,8 +56,10 @@ struct ArmPlan {
 };
 
 /// Plans from q_start to q_goal (arm values, ArmChecker::arm_dof() each). Invalid start or goal
-/// fail before planning. OMPL's RNG is seeded with `seed` the first time a plan is made in the
-/// process (OMPL takes one global seed); RRT-Connect under a time limit is not bit-reproducible.
+/// fail before planning. RRT-Connect's state sampler and the shortcutting simplifier are seeded
+/// from `seed` (not from OMPL's process-wide sequence), and the shortcutting runs a fixed number
+/// of rounds, so the same seed gives the same path unless a time limit (time_limit, or the
+/// simplification's safety deadline of 10 x simplify_time) is reached.
 /// Throws InvalidInput for wrong sizes, non-finite values or bad parameters.
 ArmPlan plan_arm(const ArmChecker& checker, const Eigen::VectorXd& q_start, const Eigen::VectorXd& q_goal,
                  const ArmPlanParams& params = {}, std::uint64_t seed = 0);
