@@ -3,31 +3,15 @@ and its Wilson 95 % interval (what ``taskgrasp trial`` writes)."""
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
-from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
+from taskgrasp.errors import InvalidInputError
+from taskgrasp.grasp.grasps_file import load_grasps  # noqa: F401 (part of this module's API)
 from taskgrasp.physics.stats import wilson_interval
 from taskgrasp.physics.trial import FAILURES, GraspTrial, TrialResult
 
 __all__ = ["load_grasps", "run_trials", "summary", "top_grasps"]
-
-
-def load_grasps(path: str | Path) -> list[dict[str, Any]]:
-    """The grasp entries of a grasps.json written by ``taskgrasp plan`` (or a bare list)."""
-    p = Path(path)
-    if not p.is_file():
-        raise FileIOError(f"grasps file '{p}': no such file")
-    try:
-        doc = json.loads(p.read_text())
-    except json.JSONDecodeError as exc:
-        raise MalformedFileError(f"grasps file '{p}' is not JSON: {exc}") from exc
-    grasps = doc.get("grasps") if isinstance(doc, dict) else doc
-    if not isinstance(grasps, list) or not all(isinstance(g, dict) for g in grasps):
-        raise MalformedFileError(f"grasps file '{p}' must hold a list 'grasps' of grasp objects")
-    return grasps
 
 
 def top_grasps(

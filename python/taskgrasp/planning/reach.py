@@ -5,7 +5,6 @@ best one. What ``taskgrasp reach`` writes. Poses in W (4, 4); m, s."""
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 from typing import Any, Sequence
@@ -13,7 +12,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from taskgrasp.config import Config, default_config
-from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
+from taskgrasp.errors import InvalidInputError
+from taskgrasp.grasp.grasps_file import load_grasps as read_grasps_file
 from taskgrasp.planning.bases import ReservoirSampler, grasp_poses, rank_grasp_base_poses, sample_grasp_base_poses
 from taskgrasp.planning.navigation import Navigator
 from taskgrasp.planning.room_map import map_room
@@ -23,22 +23,9 @@ __all__ = ["load_grasps", "reach_report"]
 
 
 def load_grasps(path: str | Path) -> list[dict[str, Any]]:
-    """The grasps of a ``taskgrasp plan`` JSON file (``{"grasps": [{T_W_Gp, T_W_Gf, ...}]}``)
-    or a plain list of such entries. Raises FileIOError, MalformedFileError, InvalidInputError
-    (no grasps)."""
-    p = Path(path)
-    if not p.is_file():
-        raise FileIOError(f"grasps '{path}': no such file")
-    try:
-        doc = json.loads(p.read_text())
-    except json.JSONDecodeError as exc:
-        raise MalformedFileError(f"grasps '{path}' is not JSON: {exc}") from exc
-    grasps = doc.get("grasps") if isinstance(doc, dict) else doc
-    if not isinstance(grasps, list):
-        raise MalformedFileError(f"grasps '{path}': expected a 'grasps' list (the output of taskgrasp plan)")
-    if not grasps:
-        raise InvalidInputError(f"grasps '{path}': the grasp list is empty")
-    return grasps
+    """The grasps of a ``taskgrasp plan`` JSON file; an empty list is an InvalidInputError here
+    (there is nothing to reach). See :func:`taskgrasp.grasp.grasps_file.load_grasps`."""
+    return read_grasps_file(path, allow_empty=False)
 
 
 def reach_report(scene: Any, grasps: Sequence[Any], reservoir: int | None = None, seed: int = 0,
