@@ -234,8 +234,6 @@ def _cmd_trial(args: argparse.Namespace) -> int:
     return 0
 
 
-
-
 def _cmd_reach(args: argparse.Namespace) -> int:
     from taskgrasp.planning.reach import load_grasps, reach_report
     from taskgrasp.sim import Scene

@@ -11,6 +11,8 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <utility>
+#include <vector>
 
 #include "taskgrasp/core/error.hpp"
 #include "taskgrasp/core/random.hpp"
@@ -167,57 +169,55 @@ ArmPlan plan_arm(const ArmChecker& checker, const Eigen::VectorXd& q_start, cons
         plan.total_seconds = since(t0);
         return plan;
     }
+    // The fine re-check: every segment at a resolution finer than the smallest link. Returns
+    // the first failing segment (0: none) and its state check.
+    double res = params.fine_resolution;
+    if (!(res > 0)) res = 0.5 * checker.smallest_extent();
+    plan.fine_resolution = res;
+    auto first_failing_segment = [&](const std::vector<Eigen::VectorXd>& q, int* checked) {
+        for (std::size_t i = 1; i < q.size(); ++i) {
+            const StateCheck c = checker.check_segment(q[i - 1], q[i], res, checked);
+            if (c != StateCheck::kValid) return std::make_pair(i, c);
+        }
+        return std::make_pair(std::size_t{0}, StateCheck::kValid);
+    };
+    auto waypoints = [n](const og::PathGeometric& g) {
+        std::vector<Eigen::VectorXd> q;
+        for (std::size_t i = 0; i < g.getStateCount(); ++i)
+            q.emplace_back(Eigen::Map<const Eigen::VectorXd>(
+                g.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values, n));
+        return q;
+    };
+
     const auto ts = Clock::now();
+    og::PathGeometric& path = ss.getSolutionPath();
     if (params.simplify_time > 0) {
         // Shortcutting for a number of rounds, not for a time: a time limit made the path
         // depend on the machine's load. simplify_time still bounds it on a slow machine.
         SeededSimplifier simplifier(ss.getSpaceInformation(), ompl_seed(seed, 2));
-        og::PathGeometric& path = ss.getSolutionPath();
         const auto deadline = Clock::now() + std::chrono::duration<double>(10.0 * params.simplify_time);
-        double fine = params.fine_resolution;
-        if (!(fine > 0)) fine = 0.5 * checker.smallest_extent();
-        auto passes_fine_check = [&](const og::PathGeometric& g) {
-            for (std::size_t i = 1; i < g.getStateCount(); ++i) {
-                const Eigen::Map<const Eigen::VectorXd> qa(
-                    g.getState(i - 1)->as<ob::RealVectorStateSpace::StateType>()->values, n);
-                const Eigen::Map<const Eigen::VectorXd> qb(
-                    g.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values, n);
-                if (checker.check_segment(qa, qb, fine, nullptr) != StateCheck::kValid) return false;
-            }
-            return true;
-        };
         for (int round = 0; round < kSimplifyRounds && Clock::now() < deadline; ++round) {
             // A shortcut the motion validator accepts can still graze an obstacle between its
             // checks: a round whose result fails the fine check is undone, and shortcutting ends.
             const og::PathGeometric before = path;
             const bool changed = simplifier.shortcutPath(path) | simplifier.reduceVertices(path);
             if (!changed) break;
-            if (!passes_fine_check(path)) {
+            if (first_failing_segment(waypoints(path), nullptr).first != 0) {
                 path = before;
                 break;
             }
         }
     }
     plan.simplify_seconds = since(ts);
-    const og::PathGeometric& path = ss.getSolutionPath();
-    for (std::size_t i = 0; i < path.getStateCount(); ++i) {
-        const double* x = path.getState(i)->as<ob::RealVectorStateSpace::StateType>()->values;
-        plan.path.push_back(Eigen::Map<const Eigen::VectorXd>(x, n));
+    plan.path = waypoints(path);
+    const auto [failed, check] = first_failing_segment(plan.path, &plan.fine_states_checked);
+    if (failed != 0) {
+        plan.status = PlanStatus::kRecheckFailed;
+        plan.message = std::string("fine re-check failed on segment ") + std::to_string(failed) + ": " + to_string(check);
+        plan.total_seconds = since(t0);
+        return plan;
     }
-    // Fine re-check of every segment.
-    double res = params.fine_resolution;
-    if (!(res > 0)) res = 0.5 * checker.smallest_extent();
-    plan.fine_resolution = res;
-    for (std::size_t i = 1; i < plan.path.size(); ++i) {
-        const StateCheck c = checker.check_segment(plan.path[i - 1], plan.path[i], res, &plan.fine_states_checked);
-        if (c != StateCheck::kValid) {
-            plan.status = PlanStatus::kRecheckFailed;
-            plan.message = std::string("fine re-check failed on segment ") + std::to_string(i) + ": " + to_string(c);
-            plan.total_seconds = since(t0);
-            return plan;
-        }
-        plan.joint_path_length += (plan.path[i] - plan.path[i - 1]).norm();
-    }
+    for (std::size_t i = 1; i < plan.path.size(); ++i) plan.joint_path_length += (plan.path[i] - plan.path[i - 1]).norm();
     plan.duration = path_duration(checker, plan.path);
     plan.status = PlanStatus::kSolved;
     plan.total_seconds = since(t0);
