@@ -44,7 +44,8 @@ void bind_arm(py::module_& m) {
         .value("joint_limits", StateCheck::kJointLimits)
         .value("self_collision", StateCheck::kSelfCollision)
         .value("world_collision", StateCheck::kWorldCollision)
-        .value("outside_room", StateCheck::kOutsideRoom);
+        .value("outside_room", StateCheck::kOutsideRoom)
+        .value("obstacle_collision", StateCheck::kObstacleCollision);
     py::class_<ArmChecker>(m, "ArmChecker", "Arm configuration validity at base pose T_W_B against W.")
         .def(py::init([](const robot::RobotCollision& c, const std::vector<int>& vars, const Eigen::VectorXd& q_fixed,
                          const Eigen::Matrix4d& T_W_B, const mapping::WorldOctree* world) {
@@ -52,6 +53,13 @@ void bind_arm(py::module_& m) {
              }),
              py::arg("collision"), py::arg("arm_variables"), py::arg("q_fixed"), py::arg("T_W_B"),
              py::arg("world").none(true), py::keep_alive<1, 2>())
+        .def(
+            "add_box",
+            [](ArmChecker& c, const Eigen::Matrix4d& T, const Eigen::Vector3d& size) {
+                c.add_box(to_pose(T, "obstacle box T_W_box"), size);
+            },
+            py::arg("T_W_box"), py::arg("size"))
+        .def_property_readonly("box_count", &ArmChecker::box_count)
         .def_property_readonly("arm_dof", &ArmChecker::arm_dof)
         .def_property_readonly("arm_variables", &ArmChecker::arm_variables)
         .def_property_readonly("smallest_extent", &ArmChecker::smallest_extent)

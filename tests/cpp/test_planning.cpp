@@ -107,6 +107,26 @@ TEST(ArmChecker, UnknownSpaceAndObstaclesAreInvalid) {
     EXPECT_EQ(checker(&unknown).check(kRight), StateCheck::kWorldCollision);
 }
 
+TEST(ArmChecker, ObstacleBoxesBlockWhatTheyCoverOnly) {
+    ArmChecker c = checker(nullptr);
+    const Eigen::VectorXd q = q6(0, 1.2, 0.6, 0, 0.5, 0);
+    ASSERT_EQ(c.check(q), StateCheck::kValid);
+    // A box far from the arm changes nothing; one around the hand blocks this state.
+    c.add_box(Pose(Eigen::Translation3d(-2.0, 0.0, 0.5)), Eigen::Vector3d(0.2, 0.2, 0.2));
+    EXPECT_EQ(c.check(q), StateCheck::kValid);
+    const auto poses = model().link_poses(c.full(q));
+    const Eigen::Vector3d hand = poses[model().link_index("sdh_palm")].translation();
+    c.add_box(Pose(Eigen::Translation3d(hand)), Eigen::Vector3d(0.1, 0.1, 0.1));
+    EXPECT_EQ(c.box_count(), 2);
+    EXPECT_EQ(c.check(q), StateCheck::kObstacleCollision);
+    EXPECT_EQ(c.check(kRight), StateCheck::kValid);
+    EXPECT_THROW(c.add_box(Pose::Identity(), Eigen::Vector3d(0.1, 0.0, 0.1)), InvalidInput);
+    Pose skew = Pose::Identity();
+    skew.matrix()(0, 1) = 0.5;
+    EXPECT_THROW(c.add_box(skew, Eigen::Vector3d(0.1, 0.1, 0.1)), InvalidInput);
+    EXPECT_EQ(c.box_count(), 2);
+}
+
 TEST(ArmPlanner, RrtConnectPlansAroundAnObstacleAndEveryStateIsFree) {
     const ArmChecker c = checker(&wall_world());
     // The straight joint-space motion sweeps the arm through the wall.

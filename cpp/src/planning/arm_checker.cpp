@@ -1,5 +1,6 @@
 #include "taskgrasp/planning/arm_checker.hpp"
 
+#include <fcl/geometry/shape/box.h>
 #include <fcl/narrowphase/collision_object.h>
 
 #include <algorithm>
@@ -23,6 +24,8 @@ const char* to_string(StateCheck s) {
             return "world collision";
         case StateCheck::kOutsideRoom:
             return "outside the room";
+        case StateCheck::kObstacleCollision:
+            return "obstacle collision";
     }
     return "?";
 }
@@ -85,6 +88,17 @@ ArmChecker::ArmChecker(const robot::RobotCollision& collision, std::vector<int> 
 ArmChecker::~ArmChecker() = default;
 ArmChecker::ArmChecker(ArmChecker&&) noexcept = default;
 
+void ArmChecker::add_box(const Pose& T_W_box, const Eigen::Vector3d& size) {
+    robot::require_rigid(T_W_box, "arm checker obstacle box T_W_box");
+    if (!size.allFinite() || (size.array() <= 0.0).any()) {
+        throw InvalidInput("arm checker obstacle box: every edge length must be > 0 (m)");
+    }
+    auto geom = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
+    auto obj = std::make_shared<fcl::CollisionObjectd>(geom, T_W_box.rotation(), T_W_box.translation());
+    obj->computeAABB();
+    boxes_.push_back(obj);
+}
+
 const robot::RobotModel& ArmChecker::model() const { return collision_->model(); }
 
 Eigen::VectorXd ArmChecker::full(const Eigen::VectorXd& q_arm) const {
@@ -119,6 +133,12 @@ StateCheck ArmChecker::check(const Eigen::VectorXd& q_arm) const {
         const auto& world = *static_cast<const fcl::CollisionObjectd*>(world_object_.get());
         if (collision_->first_world_collision(world, T_W_B_, poses, world_links_) >= 0) {
             return StateCheck::kWorldCollision;
+        }
+    }
+    for (const auto& b : boxes_) {
+        const auto& box = *static_cast<const fcl::CollisionObjectd*>(b.get());
+        if (collision_->first_world_collision(box, T_W_B_, poses, world_links_) >= 0) {
+            return StateCheck::kObstacleCollision;
         }
     }
     return StateCheck::kValid;

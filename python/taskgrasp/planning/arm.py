@@ -10,13 +10,14 @@ Cartesian goals in B. Arm configurations are the arm joints' values (rad), in th
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from taskgrasp import _core
 from taskgrasp.config import Config, PlanningConfig
+from taskgrasp.errors import InvalidInputError
 from taskgrasp.geometry import as_pose
 from taskgrasp.robot import Robot
 
@@ -46,7 +47,7 @@ def cartesian_params(cfg: PlanningConfig) -> _core.CartesianParams:
 class ArmPlanResult:
     """``status``: solved, start_invalid, goal_invalid, goal_unreachable, no_plan or
     recheck_failed; ``path`` (K, 6) arm waypoints (rad), start first; why start / goal are invalid
-    (valid, joint_limits, self_collision, world_collision, outside_room); times (s); the fine
+    (valid, joint_limits, self_collision, world_collision, outside_room, obstacle_collision); times (s); the fine
     re-check's state count and resolution (m); joint-space length (rad); duration at the joints'
     velocity limits (s); ``message`` what failed."""
 
@@ -87,26 +88,38 @@ class CartesianResult:
     message: str
 
 
+def _box_size(size: ArrayLike) -> np.ndarray:
+    s = np.asarray(size, dtype=float)
+    if s.shape != (3,) or not np.all(np.isfinite(s)) or np.any(s <= 0):
+        raise InvalidInputError(f"an obstacle box's size must be 3 edge lengths > 0 (m), got {size!r}")
+    return s
+
+
 class ArmPlanner:
     """Plans the arm of ``robot`` at base pose ``T_W_B`` against ``world`` (a
-    :class:`taskgrasp.mapping.WorldOctree`; None: self-collision and joint limits only). The hand
-    is held open (``robot.hand_open_deg``)."""
+    :class:`taskgrasp.mapping.WorldOctree`; None: self-collision and joint limits only) and the
+    obstacle ``boxes``, each (T_W_box centre frame in W, edge lengths (3,) m): surfaces known more
+    finely than W's leaves, such as the perceived table top under the notched object box. The
+    hand is held open (``robot.hand_open_deg``). Raises InvalidInputError for a malformed box."""
 
     def __init__(self, robot: Robot, world: Any | None = None, T_W_B: ArrayLike | None = None,
-                 config: Config | None = None) -> None:
+                 config: Config | None = None, boxes: Sequence[tuple[ArrayLike, ArrayLike]] = ()) -> None:
         self.robot = robot
         self.config = config or robot.config
         self.T_W_B = as_pose(np.eye(4) if T_W_B is None else T_W_B, "T_W_B")
         core_world = None if world is None else getattr(world, "_core", world)
         self._checker = _core.ArmChecker(robot.collision, list(robot.arm_indices), robot.configuration(),
                                          self.T_W_B, core_world)
+        for T_box, size in boxes:
+            self._checker.add_box(as_pose(T_box, "T_W_box"), _box_size(size))
 
     @property
     def checker(self) -> _core.ArmChecker:
         return self._checker
 
     def check(self, q_arm: ArrayLike) -> str:
-        """valid, joint_limits, self_collision, world_collision or outside_room."""
+        """valid, joint_limits, self_collision, world_collision, outside_room or
+        obstacle_collision."""
         return self._checker.check(np.asarray(q_arm, dtype=float)).name
 
     def check_path(self, path: ArrayLike, resolution: float) -> tuple[str, int]:

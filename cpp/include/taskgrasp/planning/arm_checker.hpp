@@ -2,7 +2,9 @@
 // valid when it is inside the joint limits, free of self-collision, every checked link (the arm
 // and hand) is inside the room box of W and free of W's occupied leaves (W starts fully
 // occupied, so unseen space is an obstacle; outside the room box nothing is known, so leaving it
-// is invalid too). Frames: the robot's root is B, placed in W by T_W_B; m, rad.
+// is invalid too), and free of any obstacle box added with add_box (a surface known more finely
+// than W's leaves, such as the perceived table top under the notched object box). Frames: the
+// robot's root is B, placed in W by T_W_B; m, rad.
 #pragma once
 
 #include <cstdint>
@@ -22,6 +24,7 @@ enum class StateCheck : std::uint8_t {
     kSelfCollision,
     kWorldCollision,  ///< a checked link overlaps an occupied (or never observed) leaf of W
     kOutsideRoom,     ///< a checked link leaves W's room box (unknown space)
+    kObstacleCollision,  ///< a checked link overlaps an obstacle box (add_box)
 };
 
 const char* to_string(StateCheck s);
@@ -37,6 +40,12 @@ class ArmChecker {
                const Pose& T_W_B, const mapping::WorldOctree* world);
     ~ArmChecker();
     ArmChecker(ArmChecker&&) noexcept;
+
+    /// Adds a box obstacle (centre frame T_W_box in W, edge lengths `size` m, each > 0) that
+    /// every later check tests the checked links against. Not thread-safe: add boxes before
+    /// planning. Throws InvalidInput for a non-rigid pose or a size that is not positive.
+    void add_box(const Pose& T_W_box, const Eigen::Vector3d& size);
+    int box_count() const { return static_cast<int>(boxes_.size()); }
 
     const robot::RobotModel& model() const;
     const std::vector<int>& arm_variables() const { return vars_; }
@@ -72,6 +81,7 @@ class ArmChecker {
     std::shared_ptr<void> world_object_;  ///< fcl::CollisionObject<double> of W (type-erased)
     Eigen::Vector3d room_min_, room_max_;
     bool has_world_ = false;
+    std::vector<std::shared_ptr<void>> boxes_;  ///< fcl::CollisionObject<double> per box (type-erased)
     std::vector<int> world_links_;
     std::vector<double> lever_;  ///< per arm variable: the displacement bound's lever arm (m)
 };
