@@ -41,7 +41,10 @@ class ViewRecord:
     ``ts_cm`` the transform similarity of the registration against the ideal (None without
     registration), taken at the origin of W as in the thesis; ``object_error_cm`` the same
     difference averaged over the object's true surface, which a rotation about a distant W
-    origin does not inflate; ``timing_s`` the seconds of each step."""
+    origin does not inflate; ``timing_s`` the seconds of each step; ``free_share`` the share of
+    the registered points that land where the object map M held free space (the robot's own
+    check, :meth:`ObjectMap.free_share`), and ``rejected`` whether it exceeded
+    ``registration.max_free_share`` so the scan was not merged into the model or M."""
 
     index: int
     view: int
@@ -57,6 +60,8 @@ class ViewRecord:
     registration_failed: bool
     map_counts: dict[str, int]
     timing_s: dict[str, float]
+    free_share: float | None = None
+    rejected: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -65,6 +70,7 @@ class ViewRecord:
             "frontier": self.frontier, "points": self.points, "coverage": self.coverage,
             "ts_cm": self.ts_cm, "object_error_cm": self.object_error_cm,
             "registration_failed": self.registration_failed,
+            "free_share": self.free_share, "rejected": self.rejected,
             "map_counts": self.map_counts, "timing_s": self.timing_s,
         }
 
@@ -223,7 +229,7 @@ class ObjectModeller:
         origins = scan.origins_W @ believed[:3, :3].T + believed[:3, 3]
         t3 = time.perf_counter()
         cloud = self._prepare(pts, origins)
-        ts_cm, obj_cm, failed, t_reg = None, None, False, 0.0
+        ts_cm, obj_cm, failed, t_reg, free_share, rejected = None, None, False, 0.0, None, False
         if self.registration != "none" and self.model is not None and len(cloud) > 0:
             # 3.5: align the scan to the model. The ideal transform takes this scan's believed
             # frame to the model's (the first scan's believed frame): B0 inv(B_k).
@@ -244,17 +250,25 @@ class ObjectModeller:
             truth_k = self._truth @ believed[:3, :3].T + believed[:3, 3]
             obj_cm = 100.0 * transform_similarity(res.T_target_source, T_ideal, points=truth_k)
             failed = (not res.converged) or registration_failed(ts, self.config.registration.failure_ts)
-            if res.converged:
+            moved = source.points @ res.T_target_source[:3, :3].T + res.T_target_source[:3, 3]
+            # The robot's own check of the result (no ground truth): registered points where
+            # earlier rays passed through free space mean a wrong alignment (a wrong peak of the
+            # planar search); such a scan would smear the model, so it is not merged.
+            free_share = self.map.free_share(moved, reg.free_margin)
+            rejected = free_share > reg.max_free_share
+            if res.converged and not rejected:
                 T = res.T_target_source
                 cloud = cloud.transformed(T)
                 pts = pts @ T[:3, :3].T + T[:3, 3]
                 origins = origins @ T[:3, :3].T + T[:3, 3]
-        if self.model is None and self.registration != "none" and self.config.registration.exclude_table:
+        if self.model is None:
             self._model_table = self._table_plane(cloud)
-        self._merge(cloud)
+        if not rejected:
+            self._merge(cloud)
         t_model = time.perf_counter() - t3 - t_reg
         t2 = time.perf_counter()
-        self.map.insert_rays(origins, pts)
+        if not rejected:
+            self.map.insert_rays(origins, pts)
         if self.world is not None:
             self.world.insert_scan(origins, pts, ignore_boxes=[base_box])
         t_map = time.perf_counter() - t2
@@ -265,6 +279,7 @@ class ObjectModeller:
             frontier=0 if rank is None else rank.frontier, points=len(cloud), coverage=coverage,
             ts_cm=ts_cm, object_error_cm=obj_cm, registration_failed=failed, map_counts=self.map.counts(),
             timing_s={"rank": t_rank, "scan": t_scan, "register": t_reg, "map": t_map, "model": t_model},
+            free_share=free_share, rejected=rejected,
         )
         self.records.append(rec)
         return rec
@@ -295,6 +310,12 @@ class ObjectModeller:
         res = register_scans(source, target, method=method, params=dataclasses.replace(reg, planar=reg.loop_planar),
                              initial=initial)
         return res, source, target
+
+    @property
+    def table_plane(self) -> np.ndarray | None:
+        """The table plane (n, d) with n . p + d = 0 (model frame, unit n pointing up), segmented
+        from the first scan; None before it or when that scan held no table."""
+        return None if self._model_table is None else self._model_table.copy()
 
     def blocked_by_world(self, target: np.ndarray | None) -> np.ndarray:
         """(N,) views whose line of sight to the object (``target``, else the box centre) passes

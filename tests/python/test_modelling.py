@@ -127,3 +127,35 @@ def test_model_cli_writes_the_model_and_its_record(tmp_path, capsys):
     assert tg.PointCloud.read(out / "model.ply").has_normals
     assert (out / "m.png").read_bytes()[:4] == b"\x89PNG"
     assert main(["model", "--scene", "box", "--omega", "2", "--out", str(out)]) == 2
+
+
+def _misaligned_second_scan(max_free_share: float):
+    """Two scans of the tin can; the second taken 12 cm and 8 deg off its believed pose with
+    the correlative search off and a 5 mm correspondence gate, so GICP cannot undo it."""
+    from taskgrasp.config import load_config
+
+    cfg = load_config(overrides={"registration": {"max_free_share": max_free_share, "coarse": {"enabled": False},
+                                                  "max_correspondence_distance": 0.005}})
+    m = ObjectModeller(tg.Scene.preset("tin_can"), cfg, registration="gicp3p", seed=0)
+    first = m.step()
+    n_model, counts = len(m.model), m.map.counts()
+    index, rank = m.next_view()
+    T = m.views[index].copy()
+    c, s = np.cos(np.radians(8.0)), np.sin(np.radians(8.0))
+    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    T[:3, :3] = R @ T[:3, :3]
+    T[:3, 3] += np.array([0.12, 0.0, 0.0])
+    second = m.step(choice=(index, rank), T_W_E_true=T)
+    return first, second, n_model, counts, m
+
+
+def test_a_scan_that_contradicts_the_map_is_not_merged():
+    first, second, n_model, counts, m = _misaligned_second_scan(0.02)
+    assert first.free_share is None and not first.rejected
+    assert second.free_share > 0.02 and second.rejected
+    assert second.object_error_cm > 5.0   # the ground truth agrees: the alignment is wrong
+    assert len(m.model) == n_model and m.map.counts() == counts
+    # With the check off the same scan is merged.
+    _, merged, n_model, _, m = _misaligned_second_scan(1.0)
+    assert not merged.rejected and merged.free_share == pytest.approx(second.free_share)
+    assert len(m.model) > n_model

@@ -503,6 +503,8 @@ class RegistrationConfig:
     planar: bool = False
     loop_planar: bool = True
     exclude_table: bool = True
+    free_margin: float = 0.02
+    max_free_share: float = 1.0
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "RegistrationConfig":
@@ -535,7 +537,16 @@ class RegistrationConfig:
             planar=_bool(d, "planar", w),
             loop_planar=_bool(d, "loop_planar", w),
             exclude_table=_bool(d, "exclude_table", w),
+            free_margin=_nonneg(d, "free_margin", w),
+            max_free_share=_unit(d, "max_free_share", w),
         )
+
+
+def _unit(d: Mapping[str, Any], key: str, where: str) -> float:
+    value = _num(d, key, where)
+    if not 0.0 <= value <= 1.0:
+        raise InvalidInputError(f"{where}.{key} must be in [0, 1], got {value!r}")
+    return value
 
 
 def _nonneg(d: Mapping[str, Any], key: str, where: str) -> float:

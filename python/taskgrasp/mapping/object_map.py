@@ -96,3 +96,35 @@ class ObjectMap:
         if np.any(cell < 0) or np.any(cell >= dims):
             raise InvalidInputError(f"point {p_W} is outside the object box")
         return float(self._grid.probability(cell))
+
+    def cells_of(self, p_W: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 3) cell indices of the points p_W (N, 3) in W and the (N,) mask of those inside
+        the box."""
+        P = np.asarray(p_W, dtype=float).reshape(-1, 3)
+        T = self.T_W_O
+        rel = (P - T[:3, 3]) @ T[:3, :3] + self.size / 2
+        cells = np.floor(rel / self.config.resolution).astype(np.int64)
+        inside = np.all((cells >= 0) & (cells < np.asarray(self.dims)), axis=1)
+        return cells, inside
+
+    def free_share(self, p_W: ArrayLike, margin: float) -> float:
+        """Share of the points p_W (N, 3; W) that lie in cells the map holds free and farther
+        than ``margin`` (m) from every occupied cell: surface points where earlier rays passed
+        through. A scan registered at a wrong pose puts many of its points there; a right pose
+        only the few that range noise pushes past the margin (0 for no points)."""
+        from scipy import ndimage
+
+        P = np.asarray(p_W, dtype=float).reshape(-1, 3)
+        if len(P) == 0:
+            return 0.0
+        if not np.isfinite(margin) or margin < 0:
+            raise InvalidInputError(f"margin must be >= 0 (m), got {margin!r}")
+        states = self.states()
+        near = states == CELL_STATES["occupied"]
+        k = int(np.ceil(margin / self.config.resolution))
+        if k > 0:
+            near = ndimage.binary_dilation(near, structure=np.ones((3, 3, 3), bool), iterations=k)
+        deep_free = (states == CELL_STATES["free"]) & ~near
+        cells, inside = self.cells_of(P)
+        c = cells[inside]
+        return float(np.count_nonzero(deep_free[c[:, 0], c[:, 1], c[:, 2]])) / len(P)
