@@ -150,9 +150,9 @@ def _misaligned_second_scan(max_free_share: float):
 
 
 def test_a_scan_that_contradicts_the_map_is_not_merged():
-    first, second, n_model, counts, m = _misaligned_second_scan(0.02)
+    first, second, n_model, counts, m = _misaligned_second_scan(0.035)
     assert first.free_share is None and not first.rejected
-    assert second.free_share > 0.02 and second.rejected
+    assert second.free_share > 0.035 and second.rejected
     assert second.object_error_cm > 5.0   # the ground truth agrees: the alignment is wrong
     assert len(m.model) == n_model and m.map.counts() == counts
     # With the check off the same scan is merged.

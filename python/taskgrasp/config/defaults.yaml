@@ -65,6 +65,9 @@ registration:                 # GICP_3P / GICP_6P (3.5, appendix B); prepare_sca
                               # only: the table patch, cut by the box O at the believed pose, is
                               # the same square in every scan and holds GICP at the odometry
                               # guess (docs/registration.md)
+  free_margin: 0.02           # m: a registered scan point in a cell the object map M holds free,
+  max_free_share: 0.035       # this far from every occupied cell, contradicts M; a scan whose share
+                              # of such points is larger is not merged (docs/modelling.md)
 
 scene:                        # defaults of preset and YAML scenes
   room:
@@ -294,12 +297,12 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   registration: gicp3p        # the modelling loop's registration (docs/modelling.md)
   grasp:                      # overrides of grasp: for the mission (table 4.1 bottom, but every
     voxel: 0.015              # yaw: grasping bases are sampled all round the object; side
-    search:                   # approaches only: top-down grasps' open fingers reach the table on
-      roll_deg: [0.0, 360.0]  # small objects, docs/physics.md)
-      pitch_deg: {values: [0.0]}
+    search:                   # approaches tilted down by 0 - 30 deg, which lift the wrist discs
+      roll_deg: [0.0, 360.0]  # over the table; not top-down: the open fingers reach the table on
+      pitch_deg: {values: [0.0, -15.0, -30.0]}   # small objects, docs/physics.md, docs/mission.md)
       yaw_deg: [0.0, 360.0]
   max_grasps: 20              # best grasps (task order) given to the base-pose ranking
-  max_pick_attempts: 4        # Pick attempts before the mission ends
+  max_pick_attempts: 6        # Pick attempts before the mission ends
   base_candidates: 5          # ranked base poses tried per Pick attempt (figure 2.5, loop 1)
   rescan_max_offset: 0.45     # m: correction scan's planar search window (2 x 15 cm + margin)
   rescan_max_yaw_deg: 12.0
@@ -316,5 +319,12 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
                               # grasp has no arm plan from where the base stands (0: never, as
                               # 2.5.3 does; docs/mission.md compares both)
   correction_error: [0.04, 5.0]   # m, deg: error bound of that short move (3.7.1 grasping tolerance)
+  table_obstacle: true        # W's table-layer leaves (10 cm: up to 8 cm above the real top) are
+  table_reach: 0.5            # freed within this many m of O, and the arm planner avoids a box at the
+  table_thickness: 0.05       # segmented table plane instead (its top table_clearance above it, at most
+  table_clearance: 0.01       # down to planning.floor_clearance), grown by table_margin on every side;
+  table_margin: 0.0           # the line G_p -> G_f is checked too (mission/table.py, docs/mission.md)
+  fallback_selector: frontier # every CR zero and no usable grasp: model on with this selector until
+                              # max_views (frontier, random; none: terminate as 3.4.2 does)
   faults: []                  # injected once each: bad_registration, unreachable_after_correction,
                               # blocked_navigation, arm_abort

@@ -31,6 +31,20 @@ def _pair(d: Mapping[str, Any], key: str, where: str) -> tuple[float, float]:
     return a, b
 
 
+def _choice(d: Mapping[str, Any], key: str, where: str, known: tuple[str, ...]) -> str:
+    v = d.get(key)
+    if v not in known:
+        raise UnknownNameError(f"unknown {where}.{key} {v!r} (known: {', '.join(known)})")
+    return str(v)
+
+
+def _bool(d: Mapping[str, Any], key: str, where: str) -> bool:
+    v = d.get(key)
+    if not isinstance(v, bool):
+        raise InvalidInputError(f"{where}.{key} must be true or false, got {v!r}")
+    return v
+
+
 @dataclass(frozen=True)
 class MissionConfig:
     """The mission's parameters.
@@ -58,6 +72,13 @@ class MissionConfig:
     - ``correction_moves``: how often Pick may drive to the corrected base pose B_1 (3.6) when
       the corrected grasp has no arm plan from where the base stands; ``correction_error``
       (m, deg) bounds the error of that short move (the grasping tolerance of 3.7.1).
+    - ``table_obstacle``: W's table-layer leaves (those connected to O, within ``table_reach``
+      m of it) are freed and the arm planner avoids a box in their place instead, its top
+      ``table_clearance`` m above the table plane segmented from the first scan, ``table_thickness``
+      m deep (mission/table.py); the straight line G_p -> G_f is checked against it too.
+    - ``fallback_selector``: when every CR is zero but no grasp is usable, modelling goes on
+      with this NBV selector (frontier or random; none: modelling terminates, as in 3.4.2)
+      until ``max_views``.
     """
 
     task: str
@@ -83,6 +104,12 @@ class MissionConfig:
     faults: tuple[str, ...]
     correction_moves: int = 1
     correction_error: tuple[float, float] = (0.04, 5.0)
+    table_obstacle: bool = True
+    table_thickness: float = 0.05
+    table_clearance: float = 0.01
+    table_reach: float = 0.5
+    table_margin: float = 0.0
+    fallback_selector: str = "frontier"
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "MissionConfig":
@@ -135,4 +162,10 @@ class MissionConfig:
             faults=tuple(faults),
             correction_moves=_int(d, "correction_moves", w, 0),
             correction_error=_pair(d, "correction_error", w),
+            table_obstacle=_bool(d, "table_obstacle", w),
+            table_thickness=_pos(d, "table_thickness", w),
+            table_clearance=_num(d, "table_clearance", w, 0.0),
+            table_reach=_num(d, "table_reach", w, 0.0),
+            table_margin=_num(d, "table_margin", w, 0.0),
+            fallback_selector=_choice(d, "fallback_selector", w, ("none", "frontier", "random")),
         )

@@ -39,11 +39,11 @@ COLUMNS = ("total_run_s", "motion_execution_s", "base_planning_s", "nbv_planning
 
 
 def run_row(scene: str, types: tuple[str, ...] | None, seeds: int, base_error: tuple[float, float],
-            bar: Any = None, config: Any = None) -> list[dict[str, Any]]:
-    """``seeds`` missions; per mission the mission.json keys (without the events), the reason,
+            bar: Any = None, config: Any = None, first_seed: int = 0) -> list[dict[str, Any]]:
+    """``seeds`` missions (seeds first_seed ..); per mission the mission.json keys (without the events), the reason,
     the Pick attempts, the grasp-planning and other compute, and the wall time."""
     out = []
-    for seed in range(seeds):
+    for seed in range(first_seed, first_seed + seeds):
         t0 = time.perf_counter()
         res = Mission(scene, config, grasp_types=types, base_error=base_error, seed=seed).run()
         d = {k: v for k, v in res.to_dict().items() if k != "events"}
@@ -84,16 +84,18 @@ def _fmt(s: dict[str, float] | None, digits: int = 1) -> str:
 
 def markdown(result: dict[str, Any]) -> str:
     m, deg = result["base_error"]
+    first = result.get("first_seed", 0)
     lines = [
         "# Tables 4.4 and 4.5 in simulation: autonomous missions",
         "",
-        f"Every row: {result['seeds']} missions (seeds 0 - {result['seeds'] - 1}) of `taskgrasp mission` on the "
+        f"Every row: {result['seeds']} missions (seeds {first} - {first + result['seeds'] - 1}) of `taskgrasp mission` on the "
         f"simulated robot, base error up to {m * 100:.0f} cm / {deg:.0f} deg after every move, the defaults of "
         "the `mission:` section (docs/mission.md). Timing columns: mean (min - max) over the successful "
         "missions, in s; motion is simulated time (base, arm, wrist sweeps, MuJoCo's grasp and lift), planning "
         "is compute on this machine (2 shared cores). `planning (all)`: base + NBV + pick planning over every "
         "mission (target < 10 s). Thesis: the real robot, one mission per row. Regenerate with "
-        f"`python -m taskgrasp.experiments.missions --out docs/experiments --seeds {result['seeds']}` "
+        f"`python -m taskgrasp.experiments.missions --out docs/experiments --seeds {result['seeds']}"
+        + (f" --first-seed {first}" if first else "") + "` "
         f"({result['elapsed_s']:.0f} s)." + (f" Configuration overlay: `{result['config']}`." if result.get("config")
                                              else ""),
         "",
@@ -124,6 +126,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds first .. first + seeds - 1")
     parser.add_argument("--base-error", default=None, metavar="M,DEG",
                         help="default: mission.base_error")
     parser.add_argument("--only", default=None, help="comma-separated objects to run (default all rows)")
@@ -135,11 +138,11 @@ def main(argv: list[str] | None = None) -> None:
         float(v) for v in args.base_error.split(","))
     rows = [r for r in ROWS if args.only is None or r[1] in args.only.split(",")]
     t0 = time.perf_counter()
-    result: dict[str, Any] = {"seeds": args.seeds, "base_error": list(err), "rows": [],
+    result: dict[str, Any] = {"seeds": args.seeds, "first_seed": args.first_seed, "base_error": list(err), "rows": [],
                               "config": None if args.config is None else str(args.config)}
     with tqdm(total=len(rows) * args.seeds, desc="missions", unit="mission") as bar:
         for table, scene, types in rows:
-            runs = run_row(scene, types, args.seeds, err, bar, config)
+            runs = run_row(scene, types, args.seeds, err, bar, config, args.first_seed)
             result["rows"].append({"table": table, "scene": scene,
                                    "types": ", ".join(types) if types else "default",
                                    "summary": summarise(runs), "runs": runs})

@@ -49,6 +49,8 @@ class MissionContext:
     collisions: int = 0
     calls: int = 0                                      #: planner calls so far (seeds)
     report: dict = field(default_factory=lambda: {"scans": [], "grasp_plans": [], "picks": []})
+    _table: Any = None                                  #: the table top, once found (table())
+    arm_world: Any = None                               #: W as the arm planner sees it (notch())
 
     def next_seed(self) -> int:
         """A fresh, deterministic seed for the next randomised planner call."""
@@ -83,7 +85,54 @@ class MissionContext:
     def notch(self) -> None:
         """Re-applies the notch filters of 2.7 after W was updated: the object box O and the
         volume above the base's footprint (at its believed pose) stay free, so that the gripper
-        can reach into O and the robot's own body is no obstacle."""
+        can reach into O and the robot's own body is no obstacle; and refreshes ``arm_world``,
+        the arm planner's copy of W with the table layer freed (:meth:`table`)."""
         T_O, size = self.scene.object_region
         self.world.free_box(T_O, size)
         self.world.free_footprint(self.backend.base_pose())
+        self.arm_world = self.world
+        t = self.table()
+        if t is not None:
+            # The arm planner's W: the table layer's leaves freed, the table box stands in for
+            # them. Navigation and the base-pose tests keep them (the base must not drive under
+            # the table top).
+            self.arm_world = self.world.copy()
+            edge = np.full(3, 0.9 * self.world.resolution)
+            T = np.eye(4)
+            for c in t.leaves:
+                T[:3, 3] = c
+                self.arm_world.free_box(T, edge)
+
+    def table(self):
+        """The table top under O (:func:`taskgrasp.mission.table.table_top`) once the first
+        scan gave its plane, found in W once and kept; None before, without a table, or with
+        ``mission.table_obstacle`` off."""
+        mc = self.config.mission
+        if self._table is None and mc.table_obstacle and self.modeller is not None and self.world is not None:
+            plane = self.modeller.table_plane
+            if plane is not None:
+                from taskgrasp.mission.table import table_top
+
+                T_O, size = self.scene.object_region
+                # Solid down to the floor's clearance at most: what is under a table top is no
+                # place for the arm, and the base error moves the plan against the true edge.
+                z = -(plane[3] + plane[0] * T_O[0, 3] + plane[1] * T_O[1, 3]) / plane[2]
+                depth = min(mc.table_thickness, z + mc.table_clearance - self.config.planning.floor_clearance)
+                self._table = table_top(self.world, plane, T_O, size, mc.table_reach, max(depth, 0.01),
+                                        mc.table_clearance, mc.table_margin)
+                self.log.note("table top", height_m=round(self._table.height, 4), leaves=len(self._table.leaves),
+                              box_m=[round(float(v), 3) for v in self._table.size])
+        return self._table
+
+    def obstacle_boxes(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The boxes (T_W_box, size) the arm planner avoids besides W: the table top
+        (:meth:`table`), whose leaves :meth:`notch` frees in W. Empty before the first scan."""
+        t = self.table()
+        return [] if t is None else [(t.T_W_box, t.size)]
+
+    def arm_planner(self, T_W_B: np.ndarray):
+        """An ArmPlanner at base pose T_W_B against ``arm_world`` and :meth:`obstacle_boxes`."""
+        from taskgrasp.planning import ArmPlanner
+
+        return ArmPlanner(self.robot, self.arm_world if self.arm_world is not None else self.world, T_W_B,
+                          boxes=self.obstacle_boxes())

@@ -17,7 +17,7 @@ from taskgrasp.mapping import lidar_gate
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import fold_arm, move_arm, navigate
 from taskgrasp.mission.sim_robot import sweep_duration
-from taskgrasp.planning import ArmPlanner, modelling_base_poses
+from taskgrasp.planning import modelling_base_poses
 
 __all__ = ["model_step", "plan_grasps"]
 
@@ -80,6 +80,14 @@ def model_step(ctx: MissionContext) -> str:
     for _ in range(VIEWS_PER_STEP):
         with ctx.clock.measure("nbv_planning"):
             choice = m.next_view()
+            fallback = ctx.config.mission.fallback_selector
+            if choice is None and fallback != "none" and m.selector != fallback:
+                # Every CR is zero but there is no usable grasp (Model runs only then): the
+                # views that still see unknown surface come next, by their frontier count.
+                ctx.log.note("NBV selector changed", selector=fallback,
+                             reason="every CR is zero and no grasp is usable")
+                m.selector = fallback
+                choice = m.next_view()
         if choice is None:
             m.terminated = True
             return "terminated"
@@ -92,7 +100,7 @@ def model_step(ctx: MissionContext) -> str:
         for b in bases[:BASES_PER_VIEW]:
             q = ctx.robot.arm_values(b.q)
             with ctx.clock.measure("nbv_planning"):
-                arm = ArmPlanner(ctx.robot, ctx.world, b.T_W_B)
+                arm = ctx.arm_planner(b.T_W_B)
                 plan = arm.plan(np.asarray(ctx.config.robot.home, float), q, seed=ctx.next_seed())
             if not plan.success:
                 continue
@@ -137,5 +145,7 @@ def model_step(ctx: MissionContext) -> str:
                                 "model": None if m.model is None else m.model.points[::4].tolist()})
     ctx.log.note("scan", view=int(index), cr=round(float(rec.cr), 2), coverage=round(float(rec.coverage), 3),
                  lidar="eye_in_hand", gate=gate.comment, registration_failed=bool(rec.registration_failed),
+                 free_share=None if rec.free_share is None else round(float(rec.free_share), 4),
+                 rejected=bool(rec.rejected),
                  object_error_cm=None if rec.object_error_cm is None else round(float(rec.object_error_cm), 2))
     return "scanned"

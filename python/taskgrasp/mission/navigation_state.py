@@ -11,7 +11,7 @@ import numpy as np
 
 from taskgrasp.mapping import lidar_gate
 from taskgrasp.mission.context import MissionAbort, MissionContext
-from taskgrasp.planning import ArmPlanner, Navigator, base_pose_free
+from taskgrasp.planning import Navigator, base_pose_free
 
 __all__ = ["NavOutcome", "fold_arm", "navigate", "move_arm", "feed_world"]
 
@@ -61,7 +61,7 @@ def fold_arm(ctx: MissionContext, bucket: str) -> bool:
     if np.max(np.abs(q - home)) < 1e-6:
         return True
     with ctx.clock.measure(bucket):
-        plan = ArmPlanner(ctx.robot, ctx.world, ctx.backend.base_pose()).plan(q, home, seed=ctx.next_seed())
+        plan = ctx.arm_planner(ctx.backend.base_pose()).plan(q, home, seed=ctx.next_seed())
     if not plan.success:
         ctx.log.note("fold failed", status=plan.status, message=plan.message)
         return False

@@ -22,7 +22,7 @@ from scipy.spatial import cKDTree
 
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import feed_world, fold_arm, move_arm, navigate
-from taskgrasp.planning import (ArmPlanner, ReservoirSampler, cartesian_path, correct_base_pose, correct_grasp_pose,
+from taskgrasp.planning import (ReservoirSampler, cartesian_path, correct_base_pose, correct_grasp_pose,
                                 rank_grasp_base_poses, sample_grasp_base_poses)
 
 __all__ = ["PickOutcome", "pick"]
@@ -50,13 +50,19 @@ class PickOutcome:
 def _plan_grasp(ctx: MissionContext, T_W_B: np.ndarray, q_start: np.ndarray, Gp: np.ndarray, Gf: np.ndarray):
     """Arm plan from q_start to G_p and the straight line to G_f at base T_W_B, or (None, why)."""
     with ctx.clock.measure("pick_planning"):
-        arm = ArmPlanner(ctx.robot, ctx.world, T_W_B)
+        arm = ctx.arm_planner(T_W_B)
         to_pre = arm.plan_to_pose(Gp, q_start=q_start, seed=ctx.next_seed())
         if not to_pre.success:
-            return None, f"no arm plan to G_p ({to_pre.status})"
+            why = to_pre.status + (f": {to_pre.goal_check}" if to_pre.status == "goal_invalid" else "")
+            return None, f"no arm plan to G_p ({why})"
         line = cartesian_path(ctx.robot, to_pre.path[-1], np.linalg.inv(T_W_B) @ Gf, config=ctx.config)
         if not line.success:
             return None, f"no straight line G_p -> G_f ({line.message})"
+        # The line ends inside O, which W leaves free: what it can hit there is the table top.
+        fine = ctx.config.planning.arm_fine_resolution or arm.checker.smallest_extent / 2
+        state, _ = arm.check_path(np.asarray([ctx.robot.arm_values(q) for q in line.q]), fine)
+        if state != "valid":
+            return None, f"straight line G_p -> G_f in collision ({state})"
     return (to_pre, line), ""
 
 
@@ -67,7 +73,7 @@ def _rescan_view(ctx: MissionContext, T_W_B: np.ndarray):
     views = ctx.modeller.views
     order = np.argsort([np.hypot(*(V[:2, 3] - A[:2])) for V in views])
     with ctx.clock.measure("pick_planning"):
-        arm = ArmPlanner(ctx.robot, ctx.world, T_W_B)
+        arm = ctx.arm_planner(T_W_B)
         for i in order[:RESCAN_VIEWS]:
             plan = arm.plan_to_pose(views[i], q_start=ctx.backend.arm_configuration(), tip="E", seed=ctx.next_seed())
             if plan.success:
@@ -98,16 +104,21 @@ def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | N
         moved = src.points @ T[:3, :3].T + T[:3, 3]
         d, _ = cKDTree(tgt.points).query(moved, distance_upper_bound=mc.rescan_overlap_radius)
         overlap = float(np.mean(np.isfinite(d)))
+        reg = ctx.config.registration
+        free_share = ctx.modeller.map.free_share(moved, reg.free_margin)
     T_corr = np.linalg.inv(T)
     c = tgt.points.mean(axis=0)
     shift = float(np.linalg.norm(T_corr[:3, :3] @ c + T_corr[:3, 3] - c))
     ctx.log.note("laser servoing", converged=bool(res.converged), overlap=round(overlap, 3),
-                 object_shift_cm=round(100 * shift, 2), fitness=float(res.fitness))
+                 free_share=round(free_share, 4), object_shift_cm=round(100 * shift, 2), fitness=float(res.fitness))
     if not res.converged:
         return None, f"laser servoing failed: registration did not converge ({res.reason})"
     if overlap < mc.rescan_min_overlap:
         return None, (f"laser servoing failed: only {overlap:.0%} of the re-scan lies on the model "
                       f"(< {mc.rescan_min_overlap:.0%})")
+    if free_share > reg.max_free_share:
+        return None, (f"laser servoing failed: {free_share:.0%} of the re-scan lands in space the model saw free "
+                      f"(> {reg.max_free_share:.0%}): a wrong alignment")
     if shift > mc.rescan_max_offset:
         return None, f"laser servoing failed: correction {100 * shift:.1f} cm beyond the search window"
     return T_corr, ""
@@ -201,6 +212,10 @@ def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
             if planned is not None:
                 grasp = grasps[gi]
                 break
+            if "obstacle_collision" in why:
+                # The hand at G_p or on its line meets the table top: the same from every base,
+                # so the grasp makes room in the ranked list for the next ones.
+                ctx.disable(grasps[gi], None)
             first = False
         if grasp is None:
             ctx.log.note("base pose rejected", reason=why)
