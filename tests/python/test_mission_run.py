@@ -15,7 +15,7 @@ from taskgrasp.mission.report import write_report
 
 ERROR = (0.15, 5.0)
 #: (scene, seed, grasp types) of missions that succeed; see the module docstring.
-SUCCESSES = {"tin_can": 1, "box": 1, "cone": 0}
+SUCCESSES = {"tin_can": 1, "box": 2, "cone": 0}
 POWER_CONE_SEED = 2
 DRILL_SEED = 2
 

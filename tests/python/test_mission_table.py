@@ -47,6 +47,14 @@ def test_table_top_finds_the_table_layer_and_its_box():
     # The box: the table's rectangle, top 1 cm above the plane, 5 cm deep.
     assert np.allclose(t.size, [0.8, 1.2, 0.05])
     assert np.allclose(t.T_W_box[:3, 3], [1.3, 0.0, 0.73 - 0.025])
+    # A margin grows the rectangle on every side and keeps the leaves.
+    grown = table_top(w, plane, T_O, np.array([0.7, 0.7, 0.5]), reach=0.5, thickness=0.05, clearance=0.01,
+                      margin=0.1)
+    assert np.allclose(grown.size, [1.0, 1.4, 0.05]) and len(grown.leaves) == 96
+    # A thick box stops at the floor clearance.
+    solid = table_top(w, plane, T_O, np.array([0.7, 0.7, 0.5]), reach=0.5, thickness=2.0, clearance=0.01,
+                      floor=0.1)
+    assert solid.size[2] == pytest.approx(0.63) and solid.T_W_box[2, 3] == pytest.approx(0.73 - 0.315)
     # A tilted plane is refused.
     with pytest.raises(InvalidInputError):
         table_top(w, np.array([0.9, 0.0, 0.3, -0.5]), T_O, np.array([0.7, 0.7, 0.5]), 0.5, 0.05, 0.01)

@@ -114,12 +114,9 @@ class MissionContext:
                 from taskgrasp.mission.table import table_top
 
                 T_O, size = self.scene.object_region
-                # Solid down to the floor's clearance at most: what is under a table top is no
-                # place for the arm, and the base error moves the plan against the true edge.
-                z = -(plane[3] + plane[0] * T_O[0, 3] + plane[1] * T_O[1, 3]) / plane[2]
-                depth = min(mc.table_thickness, z + mc.table_clearance - self.config.planning.floor_clearance)
-                self._table = table_top(self.world, plane, T_O, size, mc.table_reach, max(depth, 0.01),
-                                        mc.table_clearance, mc.table_margin)
+                self._table = table_top(self.world, plane, T_O, size, mc.table_reach, mc.table_thickness,
+                                        mc.table_clearance, mc.table_margin,
+                                        floor=self.config.planning.floor_clearance)
                 self.log.note("table top", height_m=round(self._table.height, 4), leaves=len(self._table.leaves),
                               box_m=[round(float(v), 3) for v in self._table.size])
         return self._table

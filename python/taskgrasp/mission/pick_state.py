@@ -48,7 +48,8 @@ class PickOutcome:
 
 
 def _plan_grasp(ctx: MissionContext, T_W_B: np.ndarray, q_start: np.ndarray, Gp: np.ndarray, Gf: np.ndarray):
-    """Arm plan from q_start to G_p and the straight line to G_f at base T_W_B, or (None, why)."""
+    """Arm plan from q_start to G_p and the straight line to G_f at base T_W_B (both against the
+    arm planner's W and the table box), or (None, why)."""
     with ctx.clock.measure("pick_planning"):
         arm = ctx.arm_planner(T_W_B)
         to_pre = arm.plan_to_pose(Gp, q_start=q_start, seed=ctx.next_seed())
@@ -117,8 +118,8 @@ def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | N
         return None, (f"laser servoing failed: only {overlap:.0%} of the re-scan lies on the model "
                       f"(< {mc.rescan_min_overlap:.0%})")
     if free_share > reg.max_free_share:
-        return None, (f"laser servoing failed: {free_share:.0%} of the re-scan lands in space the model saw free "
-                      f"(> {reg.max_free_share:.0%}): a wrong alignment")
+        return None, (f"laser servoing failed: {free_share:.1%} of the re-scan lands in space the model saw free "
+                      f"(> {reg.max_free_share:.1%}): a wrong alignment")
     if shift > mc.rescan_max_offset:
         return None, f"laser servoing failed: correction {100 * shift:.1f} cm beyond the search window"
     return T_corr, ""

@@ -44,13 +44,13 @@ def _plane_height(plane: np.ndarray, xy: np.ndarray) -> float:
 
 
 def table_top(world, plane: np.ndarray, T_W_O: np.ndarray, size_O: np.ndarray, reach: float,
-              thickness: float, clearance: float, margin: float = 0.0) -> TableTop:
+              thickness: float, clearance: float, margin: float = 0.0, floor: float = -np.inf) -> TableTop:
     """The table under the object box O (``T_W_O``, edges ``size_O``) in W (a
     :class:`taskgrasp.mapping.WorldOctree`) given its ``plane`` (n, d; W) from perception.
     Leaves are searched within ``reach`` (m) of O's footprint; the box spans the found leaves
     and O's footprint grown by ``margin`` on every side, from ``thickness`` below the plane's
-    height at O's centre to ``clearance`` above it. Raises InvalidInputError for a tilted plane
-    or bad sizes."""
+    height at O's centre to ``clearance`` above it, but not below ``floor`` (W z, m: a thick
+    setting makes a solid table). Raises InvalidInputError for a tilted plane or bad sizes."""
     if not (thickness > 0 and clearance >= 0 and reach >= 0 and margin >= 0):
         raise InvalidInputError(f"table box: thickness > 0, clearance, reach, margin >= 0 (m), got "
                                 f"{thickness!r}, {clearance!r}, {reach!r}, {margin!r}")
@@ -91,5 +91,6 @@ def table_top(world, plane: np.ndarray, T_W_O: np.ndarray, size_O: np.ndarray, r
     c = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2])
     T = T_O.copy()
     T[:3, 3] = T_O[:3, 3] + T_O[:3, :2] @ c
-    T[2, 3] = top - thickness / 2
-    return TableTop(z, leaves, T, np.array([hi[0] - lo[0], hi[1] - lo[1], thickness]))
+    depth = max(min(thickness, top - floor), 1e-3)
+    T[2, 3] = top - depth / 2
+    return TableTop(z, leaves, T, np.array([hi[0] - lo[0], hi[1] - lo[1], depth]))
