@@ -16,7 +16,7 @@ from typing import Any, Mapping
 import yaml
 
 from taskgrasp.config.mission import MissionConfig
-from taskgrasp.config.physics import PhysicsConfig
+from taskgrasp.config.physics import PhysicsConfig, _bool
 from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
 
 __all__ = [
@@ -186,13 +186,6 @@ def _tolerance(d: Mapping[str, Any], bin_deg: float) -> float:
     if not 0 <= tol < bin_deg / 2:
         raise InvalidInputError(f"grasp.bin_tolerance_deg must be in [0, bin_deg / 2), got {tol!r}")
     return math.radians(tol)
-
-
-def _bool(d: Mapping[str, Any], key: str, where: str) -> bool:
-    value = d[key]
-    if not isinstance(value, bool):
-        raise InvalidInputError(f"{where}.{key} must be true or false, got {value!r}")
-    return value
 
 
 def _angles(value: Any, step: float, where: str) -> tuple[float, ...]:

@@ -11,7 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from taskgrasp.config.physics import _int, _num, _pos
+from taskgrasp.config.physics import _bool, _int, _num, _pos
 from taskgrasp.errors import InvalidInputError, UnknownNameError
 
 __all__ = ["FAULTS", "MissionConfig"]
@@ -36,13 +36,6 @@ def _choice(d: Mapping[str, Any], key: str, where: str, known: tuple[str, ...]) 
     if v not in known:
         raise UnknownNameError(f"unknown {where}.{key} {v!r} (known: {', '.join(known)})")
     return str(v)
-
-
-def _bool(d: Mapping[str, Any], key: str, where: str) -> bool:
-    v = d.get(key)
-    if not isinstance(v, bool):
-        raise InvalidInputError(f"{where}.{key} must be true or false, got {v!r}")
-    return v
 
 
 @dataclass(frozen=True)

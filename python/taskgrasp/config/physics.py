@@ -41,6 +41,13 @@ def _floats(d: Mapping[str, Any], key: str, n: int, where: str) -> tuple[float, 
     return tuple(_num({"v": v}, "v", f"{where}.{key}") for v in value)
 
 
+def _bool(d: Mapping[str, Any], key: str, where: str) -> bool:
+    value = d.get(key)
+    if not isinstance(value, bool):
+        raise InvalidInputError(f"{where}.{key} must be true or false, got {value!r}")
+    return value
+
+
 def _int(d: Mapping[str, Any], key: str, where: str, minimum: int) -> int:
     value = d.get(key)
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
