@@ -68,7 +68,8 @@ class MissionConfig:
     - ``table_obstacle``: W's table-layer leaves (those connected to O, within ``table_reach``
       m of it) are freed and the arm planner avoids a box in their place instead, its top
       ``table_clearance`` m above the table plane segmented from the first scan, ``table_thickness``
-      m deep (mission/table.py); the straight line G_p -> G_f is checked against it too.
+      m deep but not below ``planning.floor_clearance``, grown by ``table_margin`` m on every
+      side (mission/table.py); the straight line G_p -> G_f is checked against it too.
     - ``fallback_selector``: when every CR is zero but no grasp is usable, modelling goes on
       with this NBV selector (frontier or random; none: modelling terminates, as in 3.4.2)
       until ``max_views``.
