@@ -80,6 +80,27 @@ def test_cartesian_line(robot):
     np.testing.assert_allclose(robot.fk(line.q[-1], "G")[:3, 3], T1[:3, 3], atol=0.005)
 
 
+def test_line_to_pose_is_checked_against_the_obstacle_boxes(robot):
+    q = np.array([0.2, 0.6, 1.4, 0, 0.8, 0])
+    T_W_B = np.eye(4)
+    T_W_B[:3, 3] = (0.5, -0.3, 0.0)
+    T0 = T_W_B @ robot.fk(robot.configuration(q), "G")
+    T1 = T0.copy()
+    T1[:3, 3] += 0.1 * T0[:3, 2]
+    free = P.ArmPlanner(robot, T_W_B=T_W_B).line_to_pose(q, T1)
+    assert free.success and len(free.waypoints) == 11
+    np.testing.assert_allclose((T_W_B @ robot.fk(free.q[-1], "G"))[:3, 3], T1[:3, 3], atol=0.005)
+    # A 2 cm slab across the approach 5 - 7 cm past the line's end, where the open fingers
+    # (about 7 cm past G) end up: the start, 15 cm short of it, is free, the end is not.
+    box = T1.copy()
+    box[:3, 3] = T1[:3, 3] + 0.06 * T0[:3, 2]
+    blocked = P.ArmPlanner(robot, T_W_B=T_W_B, boxes=[(box, (0.4, 0.4, 0.02))])
+    assert blocked.check(q) == "valid"
+    hit = blocked.line_to_pose(q, T1)
+    assert not hit.success and "obstacle_collision" in hit.message
+    assert 1 <= hit.failed_waypoint <= 10
+
+
 def test_grasp_base_ranking_and_reservoir(robot):
     grasps = _side_grasps(6)
     bases, st = P.sample_grasp_base_poses([1.3, 0, 0.85], seed=2)

@@ -22,7 +22,7 @@ from scipy.spatial import cKDTree
 
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import feed_world, fold_arm, move_arm, navigate
-from taskgrasp.planning import (ReservoirSampler, cartesian_path, correct_base_pose, correct_grasp_pose,
+from taskgrasp.planning import (ReservoirSampler, correct_base_pose, correct_grasp_pose,
                                 rank_grasp_base_poses, sample_grasp_base_poses)
 
 __all__ = ["PickOutcome", "pick"]
@@ -56,14 +56,10 @@ def _plan_grasp(ctx: MissionContext, T_W_B: np.ndarray, q_start: np.ndarray, Gp:
         if not to_pre.success:
             why = to_pre.status + (f": {to_pre.goal_check}" if to_pre.status == "goal_invalid" else "")
             return None, f"no arm plan to G_p ({why})"
-        line = cartesian_path(ctx.robot, to_pre.path[-1], np.linalg.inv(T_W_B) @ Gf, config=ctx.config)
+        # The line ends inside O, which W leaves free: what it can hit there is the table top.
+        line = arm.line_to_pose(to_pre.path[-1], Gf)
         if not line.success:
             return None, f"no straight line G_p -> G_f ({line.message})"
-        # The line ends inside O, which W leaves free: what it can hit there is the table top.
-        fine = ctx.config.planning.arm_fine_resolution or arm.checker.smallest_extent / 2
-        state, _ = arm.check_path(np.asarray([ctx.robot.arm_values(q) for q in line.q]), fine)
-        if state != "valid":
-            return None, f"straight line G_p -> G_f in collision ({state})"
     return (to_pre, line), ""
 
 

@@ -9,7 +9,7 @@ Cartesian goals in B. Arm configurations are the arm joints' values (rad), in th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Sequence
 
 import numpy as np
@@ -89,9 +89,10 @@ class CartesianResult:
 
 
 def _box_size(size: ArrayLike) -> np.ndarray:
+    # The shape only: the C++ checker refuses lengths that are not finite and > 0 itself.
     s = np.asarray(size, dtype=float)
-    if s.shape != (3,) or not np.all(np.isfinite(s)) or np.any(s <= 0):
-        raise InvalidInputError(f"an obstacle box's size must be 3 edge lengths > 0 (m), got {size!r}")
+    if s.shape != (3,):
+        raise InvalidInputError(f"an obstacle box's size must be 3 edge lengths (m), got {size!r}")
     return s
 
 
@@ -133,6 +134,28 @@ class ArmPlanner:
             if state.name != "valid":
                 return state.name, total
         return "valid", total
+
+    def fine_resolution(self) -> float:
+        """m between re-checked states: ``planning.arm.fine_resolution``, or half the smallest
+        collision shape when it is 0 (the rule of the planner's own fine re-check)."""
+        return self.config.planning.arm_fine_resolution or self._checker.smallest_extent / 2
+
+    def line_to_pose(self, q_start: ArrayLike, T_W_tip: ArrayLike, tip: str = "G") -> CartesianResult:
+        """The straight line from the tip pose at q_start (arm values or full configuration)
+        to T_W_tip (W): :func:`cartesian_path`, then every segment re-checked against W and the
+        boxes at :meth:`fine_resolution`. A line that collides fails with ``failed_waypoint``
+        the end of its first invalid segment and the check in ``message``."""
+        T_B = np.linalg.inv(self.T_W_B) @ as_pose(T_W_tip, "T_W_tip")
+        line = cartesian_path(self.robot, q_start, T_B, tip, self.config)
+        if not line.success:
+            return line
+        arm = np.asarray([self.robot.arm_values(q) for q in line.q])
+        fine = self.fine_resolution()
+        for k in range(1, len(arm)):
+            state, _ = self._checker.check_segment(arm[k - 1], arm[k], fine)
+            if state.name != "valid":
+                return replace(line, success=False, failed_waypoint=k, message=f"in collision ({state.name})")
+        return line
 
     def plan(self, q_start: ArrayLike, q_goal: ArrayLike, seed: int = 0,
              time_limit: float | None = None) -> ArmPlanResult:
