@@ -228,14 +228,17 @@ void bind_bases(py::module_& m) {
     m.def("rank_grasp_base_poses",
           [](const robot::IkSolver& ik, const std::vector<Eigen::Matrix4d>& bases, const std::vector<Eigen::Matrix4d>& Gp,
              const std::vector<Eigen::Matrix4d>& Gf, const Eigen::VectorXd& q_seed, const ReachParams& p,
-             const std::optional<std::vector<Eigen::Vector3d>>& clones, std::uint64_t seed, int threads) {
+             const std::optional<std::vector<Eigen::Vector3d>>& clones, std::uint64_t seed, int threads,
+             const std::optional<std::vector<const ArmChecker*>>& checkers) {
               const auto B = to_poses(bases, "T_W_B");
               const auto G = to_grasps(Gp, Gf);
               py::gil_scoped_release nogil;
-              return rank_grasp_base_poses(ik, B, G, q_seed, p, clones ? &*clones : nullptr, seed, threads);
+              return rank_grasp_base_poses(ik, B, G, q_seed, p, clones ? &*clones : nullptr, seed, threads,
+                                           checkers ? &*checkers : nullptr);
           },
           py::arg("ik"), py::arg("bases_W"), py::arg("T_W_Gp"), py::arg("T_W_Gf"), py::arg("q_seed"), py::arg("params"),
-          py::arg("clone_offsets_W").none(true), py::arg("seed"), py::arg("threads") = 0);
+          py::arg("clone_offsets_W").none(true), py::arg("seed"), py::arg("threads") = 0,
+          py::arg("checkers").none(true) = py::none());
 
     py::class_<ReservoirParams>(m, "ReservoirParams", "Clone box (m), spacing (m), clones kept.")
         .def(py::init<>())

@@ -2,6 +2,7 @@
 // base-pose samplers and ranking, reservoir sampling, pose correction, typed errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "taskgrasp/core/error.hpp"
@@ -349,14 +350,25 @@ TEST(BasePoses, GraspBasePosesLieInTheAnnulusFacingTheObject) {
     }
 }
 
-TEST(BasePoses, RankCountsReachableGraspsAndSortsBestFirst) {
-    const robot::IkSolver ik(model(), "grasp_frame");
-    const Eigen::VectorXd seed = Eigen::VectorXd::Zero(model().dof());
-    const auto grasps = side_grasps(6);
-    GraspBaseParams gp;
-    gp.samples = 16;
-    const auto bases = sample_grasp_base_poses(Eigen::Vector3d(1.3, 0, 0.85), gp, 11);
-    const ReachParams rp;
+namespace {
+
+/// Six side grasps on an object at (1.3, 0, 0.85) and 16 grasping base poses around it.
+class BaseRanking : public ::testing::Test {
+   protected:
+    robot::IkSolver ik{model(), "grasp_frame"};
+    ReachParams rp;
+    Eigen::VectorXd seed = Eigen::VectorXd::Zero(model().dof());
+    std::vector<GraspPair> grasps = side_grasps(6);
+    std::vector<Pose> bases = [] {
+        GraspBaseParams gp;
+        gp.samples = 16;
+        return sample_grasp_base_poses(Eigen::Vector3d(1.3, 0, 0.85), gp, 11);
+    }();
+};
+
+}  // namespace
+
+TEST_F(BaseRanking, RankCountsReachableGraspsAndSortsBestFirst) {
     const auto ranked = rank_grasp_base_poses(ik, bases, grasps, seed, rp, nullptr, 4, 2);
     ASSERT_EQ(ranked.size(), bases.size());
     EXPECT_GT(ranked.front().rank, 0);
@@ -389,6 +401,53 @@ TEST(BasePoses, RankCountsReachableGraspsAndSortsBestFirst) {
         EXPECT_EQ(one[i].reachable, ranked[i].reachable);
     }
     EXPECT_THROW(rank_grasp_base_poses(ik, bases, {}, seed, rp, nullptr, 4), InvalidInput);
+}
+
+TEST_F(BaseRanking, CheckedRankCountsOnlyGraspsReachedAlongValidStates) {
+    const auto plain = rank_grasp_base_poses(ik, bases, grasps, seed, rp, nullptr, 4, 2);
+    // A small box where grasp 0 puts the palm at G_p: the palm is rigid to G, so no base and
+    // no IK solution reaches grasp 0 along valid states any more.
+    int b0 = -1;
+    for (const RankedBase& r : plain) {
+        if (b0 < 0 && std::find(r.reachable.begin(), r.reachable.end(), 0) != r.reachable.end()) b0 = r.sample;
+    }
+    ASSERT_GE(b0, 0);
+    Eigen::VectorXd q_pre;
+    ASSERT_TRUE(grasp_reachable(ik, bases[b0], grasps[0], seed, rp, derive_seed(derive_seed(4, b0), 0), &q_pre));
+    const Eigen::Vector3d palm = bases[b0] * model().fk(q_pre, "sdh_palm").translation();
+    std::vector<ArmChecker> owned;
+    for (const Pose& b : bases) {
+        owned.push_back(checker(nullptr, b));
+        owned.back().add_box(Pose(Eigen::Translation3d(palm)), Eigen::Vector3d(0.02, 0.02, 0.02));
+    }
+    std::vector<const ArmChecker*> checkers;
+    for (const auto& c : owned) checkers.push_back(&c);
+    const auto checked = rank_grasp_base_poses(ik, bases, grasps, seed, rp, nullptr, 4, 2, &checkers);
+    ASSERT_EQ(checked.size(), bases.size());
+    int counted = 0;
+    for (const RankedBase& r : checked) {
+        EXPECT_EQ(std::find(r.reachable.begin(), r.reachable.end(), 0), r.reachable.end());
+        // A grasp reached along valid states is reached by IK alone too (same seeds).
+        const auto same = std::find_if(plain.begin(), plain.end(), [&](const RankedBase& p) { return p.sample == r.sample; });
+        for (int g : r.reachable) {
+            EXPECT_NE(std::find(same->reachable.begin(), same->reachable.end(), g), same->reachable.end());
+            Eigen::VectorXd q;
+            const ArmChecker& c = *checkers[r.sample];
+            ASSERT_TRUE(grasp_reachable(ik, r.T_W_B, grasps[g], seed, rp, derive_seed(derive_seed(4, r.sample), g), &q, &c));
+            EXPECT_TRUE(c.valid(c.arm(q)));
+            ++counted;
+        }
+    }
+    EXPECT_GT(counted, 0);  // the box blocks grasp 0 only, not every grasp
+    // One checker per base pose, each at its base pose.
+    std::vector<const ArmChecker*> fewer(checkers.begin(), checkers.end() - 1);
+    EXPECT_THROW(rank_grasp_base_poses(ik, bases, grasps, seed, rp, nullptr, 4, 1, &fewer), InvalidInput);
+    std::vector<const ArmChecker*> swapped = checkers;
+    std::swap(swapped[0], swapped[1]);
+    EXPECT_THROW(rank_grasp_base_poses(ik, bases, grasps, seed, rp, nullptr, 4, 1, &swapped), InvalidInput);
+    std::vector<const ArmChecker*> missing = checkers;
+    missing[0] = nullptr;
+    EXPECT_THROW(rank_grasp_base_poses(ik, bases, grasps, seed, rp, nullptr, 4, 1, &missing), InvalidInput);
 }
 
 TEST(Reservoir, GridAndAlgorithmR) {

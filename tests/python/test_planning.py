@@ -120,6 +120,35 @@ def test_grasp_base_ranking_and_reservoir(robot):
         P.rank_grasp_base_poses(robot, bases, [], seed=1)
 
 
+def test_checked_ranking_drops_grasps_whose_states_meet_an_obstacle(robot):
+    grasps = _side_grasps(6)
+    bases, _ = P.sample_grasp_base_poses([1.3, 0, 0.85], seed=2)
+    plain = P.rank_grasp_base_poses(robot, bases, grasps, seed=1)
+    assert plain[0].rank > 0
+
+    def planners(boxes):
+        return [P.ArmPlanner(robot, T_W_B=b, boxes=boxes) for b in bases]
+
+    # Checked, a base reaches a subset of what IK alone reaches (self-collision now counts too);
+    # a box far from the arm changes nothing.
+    free = P.rank_grasp_base_poses(robot, bases, grasps, seed=1, planners=planners([]))
+    by_sample = {b.sample: set(b.reachable) for b in plain}
+    assert all(set(b.reachable) <= by_sample[b.sample] for b in free) and free[0].rank > 0
+    far = np.eye(4)
+    far[:3, 3] = (-1.0, 1.5, 0.3)
+    same = P.rank_grasp_base_poses(robot, bases, grasps, seed=1, planners=planners([(far, (0.1, 0.1, 0.1))]))
+    assert [(b.sample, b.reachable) for b in same] == [(b.sample, b.reachable) for b in free]
+    # A box where every grasp closes the hand: no grasp is reached along valid states.
+    at_object = np.eye(4)
+    at_object[:3, 3] = (1.3, 0.0, 0.85)
+    blocked = P.rank_grasp_base_poses(robot, bases, grasps, seed=1, planners=planners([(at_object, (0.1, 0.1, 0.1))]))
+    assert all(b.rank == 0 and b.reachable == () for b in blocked)
+    with pytest.raises(tg.InvalidInputError, match="one per base pose"):
+        P.rank_grasp_base_poses(robot, bases, grasps, seed=1, planners=planners([])[:-1])
+    with pytest.raises(tg.InvalidInputError, match="another base pose"):
+        P.rank_grasp_base_poses(robot, bases, grasps, seed=1, planners=planners([])[::-1])
+
+
 def test_modelling_base_poses_reach_their_views(robot):
     w = _room()
     box = np.array([1.3, 0.0, 0.8])

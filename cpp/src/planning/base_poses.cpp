@@ -8,6 +8,7 @@
 #include "taskgrasp/core/error.hpp"
 #include "taskgrasp/core/random.hpp"
 #include "taskgrasp/core/threads.hpp"
+#include "taskgrasp/planning/arm_checker.hpp"
 
 namespace taskgrasp::planning {
 
@@ -165,7 +166,7 @@ std::vector<Pose> sample_grasp_base_poses(const Eigen::Vector3d& object_W, const
 
 bool grasp_reachable(const robot::IkSolver& ik, const Pose& T_W_B, const GraspPair& grasp,
                      const Eigen::VectorXd& q_seed, const ReachParams& params, std::uint64_t seed,
-                     Eigen::VectorXd* q_pregrasp) {
+                     Eigen::VectorXd* q_pregrasp, const ArmChecker* checker) {
     const Pose T_B_W = T_W_B.inverse();
     const Pose Gp = T_B_W * grasp.T_W_Gp, Gf = T_B_W * grasp.T_W_Gf;
     // Cheap reject: both ends must be within the chain's reach.
@@ -179,8 +180,12 @@ bool grasp_reachable(const robot::IkSolver& ik, const Pose& T_W_B, const GraspPa
             if (r.status == robot::IkStatus::kOutOfReach) return false;
             continue;
         }
+        // Another G_p solution may put the elbow elsewhere: an invalid one is one try spent.
+        if (checker && !checker->valid(checker->arm(r.q))) continue;
         const CartesianPath line = cartesian_path(ik, r.q, Gf, params.line);
-        if (line.success) {
+        bool valid = line.success;
+        for (std::size_t k = 1; valid && checker && k < line.q.size(); ++k) valid = checker->valid(checker->arm(line.q[k]));
+        if (valid) {
             if (q_pregrasp) *q_pregrasp = r.q;
             return true;
         }
@@ -205,7 +210,8 @@ std::vector<RankedBase> rank_grasp_base_poses(const robot::IkSolver& ik, const s
                                               const std::vector<GraspPair>& grasps, const Eigen::VectorXd& q_seed,
                                               const ReachParams& params,
                                               const std::vector<Eigen::Vector3d>* clone_offsets_W,
-                                              std::uint64_t seed, int threads) {
+                                              std::uint64_t seed, int threads,
+                                              const std::vector<const ArmChecker*>* checkers) {
     if (grasps.empty()) throw InvalidInput("rank base poses: the grasp list is empty (at least one grasp expected)");
     if (bases_W.empty()) throw InvalidInput("rank base poses: no base poses to rank");
     check_seed(ik, q_seed);
@@ -217,6 +223,20 @@ std::vector<RankedBase> rank_grasp_base_poses(const robot::IkSolver& ik, const s
     if (clone_offsets_W) {
         for (const auto& o : *clone_offsets_W) {
             if (!o.allFinite()) throw InvalidInput("rank base poses: clone offsets must be finite");
+        }
+    }
+    if (checkers) {
+        if (checkers->size() != bases_W.size()) {
+            throw InvalidInput("rank base poses: " + std::to_string(checkers->size()) + " arm checkers for " +
+                               std::to_string(bases_W.size()) + " base poses (one per base pose expected)");
+        }
+        for (std::size_t i = 0; i < bases_W.size(); ++i) {
+            const ArmChecker* c = (*checkers)[i];
+            if (c == nullptr) throw InvalidInput("rank base poses: arm checker " + std::to_string(i) + " is missing");
+            if (!c->T_W_B().isApprox(bases_W[i], 1e-9)) {
+                throw InvalidInput("rank base poses: arm checker " + std::to_string(i) +
+                                   " is placed at another base pose than T_W_B[" + std::to_string(i) + "]");
+            }
         }
     }
     const int n = static_cast<int>(bases_W.size());
@@ -235,7 +255,7 @@ std::vector<RankedBase> rank_grasp_base_poses(const robot::IkSolver& ik, const s
         for (std::size_t g = 0; g < grasps.size(); ++g) {
             Eigen::VectorXd q_pre;
             const std::uint64_t sg = derive_seed(sb, g);
-            if (grasp_reachable(ik, r.T_W_B, grasps[g], q_seed, params, sg, &q_pre)) {
+            if (grasp_reachable(ik, r.T_W_B, grasps[g], q_seed, params, sg, &q_pre, checkers ? (*checkers)[b] : nullptr)) {
                 ++r.rank;
                 r.reachable.push_back(static_cast<int>(g));
             } else {

@@ -193,10 +193,14 @@ def grasp_reachable(robot: Robot, T_W_B: ArrayLike, T_W_Gp: ArrayLike, T_W_Gf: A
 
 def rank_grasp_base_poses(robot: Robot, bases_W: Sequence[ArrayLike], grasps: Sequence[Any],
                           reservoir: ReservoirSampler | None = None, seed: int = 0, threads: int | None = None,
-                          config: Config | None = None) -> list[RankedBase]:
+                          config: Config | None = None, planners: Sequence[Any] | None = None) -> list[RankedBase]:
     """Ranks base poses by the grasps they reach (2.9.2); with a reservoir sampler, also by the
     clones still reaching their grasp (3.6.1), which then orders the list. Best first; ties go
-    to the earlier base pose. Raises InvalidInputError for no grasps or no base poses."""
+    to the earlier base pose. With ``planners`` (one :class:`ArmPlanner` per base pose, at that
+    pose), a grasp counts as reached only when the G_p solution and every waypoint of the line to
+    G_f are valid states against the planner's W and obstacle boxes (an extension of 2.9.2, see
+    docs/mission.md). Raises InvalidInputError for no grasps or no base poses, or planners of
+    another count or base pose."""
     cfg = config or robot.config
     gp, gf = grasp_poses(grasps)
     if len(bases_W) == 0:
@@ -204,8 +208,9 @@ def rank_grasp_base_poses(robot: Robot, bases_W: Sequence[ArrayLike], grasps: Se
     bases = [as_pose(b, f"bases_W[{i}]") for i, b in enumerate(bases_W)]
     clones = None if reservoir is None else [c for c in reservoir.clones]
     nthreads = cfg.threads if threads is None else int(threads)
+    checkers = None if planners is None else [p.checker for p in planners]
     ranked = _core.rank_grasp_base_poses(robot.ik_solver("G"), bases, gp, gf, robot.configuration(),
-                                         reach_params(cfg), clones, int(seed), nthreads)
+                                         reach_params(cfg), clones, int(seed), nthreads, checkers)
     return [RankedBase(int(r.sample), np.asarray(r.T_W_B), int(r.rank), tuple(int(i) for i in r.reachable),
                        None if r.reservoir_rank < 0 else int(r.reservoir_rank),
                        tuple(int(c) for c in r.clones_reaching)) for r in ranked]

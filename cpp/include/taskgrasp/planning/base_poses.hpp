@@ -14,6 +14,8 @@
 
 namespace taskgrasp::planning {
 
+class ArmChecker;  // arm_checker.hpp
+
 /// The base's footprint polygon (x, y in B, m; appendix B) and the height (m) of the volume above
 /// it that must be observed free in W for a base pose to be accepted (2.5.4).
 struct BaseFootprint {
@@ -104,11 +106,14 @@ struct ReachParams {
 
 /// Whether the arm reaches a grasp from base pose T_W_B (3.6): IK reaches G_p (ik_attempts
 /// restarts, pregrasp_tries solutions), and the straight line from there to G_f is solved
-/// waypoint by waypoint with IK continuity. `q_pregrasp`, when given, receives the G_p solution
-/// of the successful try.
+/// waypoint by waypoint with IK continuity. With `checker` (an ArmChecker at the same T_W_B),
+/// the G_p solution and every waypoint of the line must also be valid states (free of W, the
+/// obstacle boxes and self-collision): an extension of 2.9.2, whose rank counts IK alone, so that
+/// a base is not ranked for grasps whose hand meets the table (docs/mission.md). `q_pregrasp`,
+/// when given, receives the G_p solution of the successful try.
 bool grasp_reachable(const robot::IkSolver& ik, const Pose& T_W_B, const GraspPair& grasp,
                      const Eigen::VectorXd& q_seed, const ReachParams& params, std::uint64_t seed,
-                     Eigen::VectorXd* q_pregrasp = nullptr);
+                     Eigen::VectorXd* q_pregrasp = nullptr, const ArmChecker* checker = nullptr);
 
 struct RankedBase {
     int sample = -1;                ///< index into the given base poses
@@ -125,13 +130,16 @@ struct RankedBase {
 /// solved locally from the grasp's own G_p solution (one IK attempt: a clone is at most half the
 /// box away). Sorted best
 /// first: by reservoir_rank when clones are given, then rank, ties to the earlier sample (2.9.2).
-/// Base poses are evaluated in parallel on `threads` threads (0: resolve_threads); the result
-/// does not depend on the thread count. Throws InvalidInput for an empty grasp list, non-rigid
-/// poses or no base poses.
+/// With `checkers` (one ArmChecker per base pose, at that pose), a grasp is reached only along
+/// valid states (grasp_reachable); clones are still tested by IK alone (they stand for where the
+/// object may be, not for a plan). Base poses are evaluated in parallel on `threads` threads (0:
+/// resolve_threads); the result does not depend on the thread count. Throws InvalidInput for an
+/// empty grasp list, non-rigid poses, no base poses, or checkers of another count or base pose.
 std::vector<RankedBase> rank_grasp_base_poses(const robot::IkSolver& ik, const std::vector<Pose>& bases_W,
                                               const std::vector<GraspPair>& grasps, const Eigen::VectorXd& q_seed,
                                               const ReachParams& params,
                                               const std::vector<Eigen::Vector3d>* clone_offsets_W,
-                                              std::uint64_t seed, int threads = 0);
+                                              std::uint64_t seed, int threads = 0,
+                                              const std::vector<const ArmChecker*>* checkers = nullptr);
 
 }  // namespace taskgrasp::planning
