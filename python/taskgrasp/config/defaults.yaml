@@ -201,7 +201,8 @@ planning:                     # base poses, arm and base motion (2.9, 3.6, 3.7.1
     samples_per_view: 20
     keep_per_view: 0          # 0: keep every accepted pose
   grasp_base:                 # 2.9.2
-    samples: 60                # drawn in the annulus; those not free in W are dropped (counted)
+    samples: 200              # drawn in the annulus; those not free in W are dropped (counted): in the
+                              # missions 3 of 4 are, and 60 left 2 - 7 free poses (docs/mission.md)
     inner_radius: 0.385       # m: the navigation inflation radius (appendix B)
     outer_radius: 1.10        # m: dexterous reach from the object (A 0.10 m ahead of B + 1.0 m)
   reservoir:                  # 3.6.1, 4.8.2
@@ -301,9 +302,16 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
       roll_deg: [0.0, 360.0]  # over the table; not top-down: the open fingers reach the table on
       pitch_deg: {values: [0.0, -15.0, -30.0]}   # small objects, docs/physics.md, docs/mission.md)
       yaw_deg: [0.0, 360.0]
-  max_grasps: 20              # best grasps (task order) given to the base-pose ranking
+    normal_threshold: 0.7794228634059948
+  max_grasps: 60              # best grasps (task order) given to the base-pose ranking
   max_pick_attempts: 6        # Pick attempts before the mission ends
   base_candidates: 5          # ranked base poses tried per Pick attempt (figure 2.5, loop 1)
+  rank_collision_free: true   # a base ranks only grasps reached along collision-free states (G_p
+                              # and the line's waypoints against the arm planner's W and the table
+                              # box; false: IK alone, as 2.9.2 does; docs/mission.md)
+  level_closing_deg: 15.0     # grasps whose closing axis leaves the horizontal by more than this go
+                              # last in Pick's order: on vertical faces 4 of 5 lifts with the axis
+                              # tilted 29 deg slipped in MuJoCo, 3 of 18 level ones (docs/mission.md)
   rescan_max_offset: 0.45     # m: correction scan's planar search window (2 x 15 cm + margin)
   rescan_max_yaw_deg: 12.0
   rescan_min_overlap: 0.5     # share of re-scan points within rescan_overlap_radius of the model

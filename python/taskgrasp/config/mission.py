@@ -31,6 +31,13 @@ def _pair(d: Mapping[str, Any], key: str, where: str) -> tuple[float, float]:
     return a, b
 
 
+def _level_closing_deg(d: Mapping[str, Any], where: str) -> float:
+    v = _num(d, "level_closing_deg", where, 0.0)
+    if v > 90.0:
+        raise InvalidInputError(f"{where}.level_closing_deg must be in [0, 90] deg, got {v}")
+    return v
+
+
 def _choice(d: Mapping[str, Any], key: str, where: str, known: tuple[str, ...]) -> str:
     v = d.get(key)
     if v not in known:
@@ -51,7 +58,12 @@ class MissionConfig:
       (table 4.1, bottom).
     - ``max_grasps``: best grasps (task order) given to the base-pose ranking;
       ``max_pick_attempts``: Pick attempts before the mission ends; ``base_candidates``: ranked
-      base poses tried per attempt (figure 2.5 loop 1).
+      base poses tried per attempt (figure 2.5 loop 1); ``rank_collision_free``: a base's rank
+      counts only the grasps it reaches along valid states (the G_p solution and every waypoint
+      of the line to G_f free of the arm planner's W, the table box and self-collision), not IK
+      alone as in 2.9.2; ``level_closing``: grasps whose closing axis (G's y) is tilted more
+      than this (rad) from the horizontal go after every other grasp in Pick's order (kept, not
+      dropped; pi/2 keeps the planner's order).
     - ``rescan_max_offset`` (m) / ``rescan_max_yaw`` (rad): window of the correction scan's
       planar search; ``rescan_min_overlap``: share of the re-scan's points that must lie within
       ``rescan_overlap_radius`` (m) of the model after registration, else the laser servoing
@@ -104,6 +116,8 @@ class MissionConfig:
     table_reach: float = 0.5
     table_margin: float = 0.0
     fallback_selector: str = "frontier"
+    rank_collision_free: bool = True
+    level_closing: float = math.radians(15.0)
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "MissionConfig":
@@ -162,4 +176,6 @@ class MissionConfig:
             table_reach=_num(d, "table_reach", w, 0.0),
             table_margin=_num(d, "table_margin", w, 0.0),
             fallback_selector=_choice(d, "fallback_selector", w, ("none", "frontier", "random")),
+            rank_collision_free=_bool(d, "rank_collision_free", w),
+            level_closing=math.radians(_level_closing_deg(d, w)),
         )

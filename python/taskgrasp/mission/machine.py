@@ -132,7 +132,9 @@ class Mission:
                     if bar is not None:
                         bar.update(1)
                         bar.set_postfix(state="model", coverage=f"{ctx.modeller.records[-1].coverage:.2f}")
-                    if plan_grasps(ctx) > 0:
+                    # A grasp pauses modelling (figure 2.3); while views remain, only one with a
+                    # level closing axis does (mission.level_closing_deg).
+                    if plan_grasps(ctx, level_only=True) > 0:
                         pick_enabled = True
                     continue
                 # Modelling cannot go on: Pick gets the remaining grasps, if any.

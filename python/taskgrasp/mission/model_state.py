@@ -49,22 +49,42 @@ def on_target(ctx: MissionContext, g) -> bool:
     return min(d, key=d.get) == ctx.target
 
 
-def plan_grasps(ctx: MissionContext) -> int:
+def closing_tilt(g) -> float:
+    """Angle (rad) between grasp ``g``'s closing axis (G's y in W) and the horizontal plane."""
+    return float(np.arcsin(min(1.0, abs(float(g.T_W_Gf[2, 1])))))
+
+
+def level_first(grasps: list, limit: float) -> list:
+    """``grasps`` with those whose closing axis is tilted more than ``limit`` (rad) from the
+    horizontal moved behind the others, each part in its given (task) order. Why: the pads
+    squeeze along the closing axis, and on the vertical faces of an object standing on the
+    table a tilted axis presses them at that angle to the surface normal, which leaves less of
+    the friction cone for the object's weight (mu 0.8: 39 deg; tilted 29 deg, lifts slipped)."""
+    return sorted(grasps, key=lambda g: closing_tilt(g) > limit + 1e-9)
+
+
+def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     """Grasp planning on the current model; keeps ``ctx.grasps`` (allowed types, not disabled,
-    task order) and returns how many there are."""
+    task order, level closing axes first: :func:`level_first`; with ``level_only`` the level
+    ones alone, for use while modelling can go on: the tilted ones wait for modelling to end)
+    and returns how many there are."""
     model = ctx.modeller.model
     if model is None or len(model) == 0:
         ctx.grasps = []
         return 0
     with ctx.clock.measure("grasp_planning"):
         plan = ctx.planner.plan(model, types=list(ctx.grasp_types), task=ctx.task)
-    ctx.grasps = [g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)]
+    ctx.grasps = level_first([g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)],
+                             ctx.config.mission.level_closing)
     ctx.report["grasp_plans"].append({"scan": len(ctx.modeller.records), "counts": dict(plan.counts),
                                       "usable": len(ctx.grasps),
                                       "positions": [g.position.tolist() for g in plan.grasps[:400]],
                                       "types": [g.type for g in plan.grasps[:400]]})
-    ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps),
+    level = sum(1 for g in ctx.grasps if closing_tilt(g) <= ctx.config.mission.level_closing + 1e-9)
+    ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps), level=level,
                  seconds=round(plan.stats["timing_s"]["total"], 3))
+    if level_only:
+        ctx.grasps = ctx.grasps[:level]
     return len(ctx.grasps)
 
 

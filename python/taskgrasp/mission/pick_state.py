@@ -1,16 +1,19 @@
 """Pick state (thesis 2.5.3, figure 2.5; 2.9.2, 3.6, 3.6.1).
 
 Loop 1: grasping base poses sampled around the grasps (free in W), ranked by the grasps they
-reach and, with reservoir sampling, by the pre-grasp clones still reached; the best base whose
+reach (with ``mission.rank_collision_free``, along states free of the arm planner's W and the
+table box) and, with reservoir sampling, by the pre-grasp clones still reached; the best base whose
 arm plan to its best grasp's G_p and straight line to G_f both exist is driven to (Navigation
 state). Loop 3: the eye-in-hand lidar scans the object again from that base (laser servoing),
 the scan is registered against the model, the transform corrects the grasp (T_W_G1 = T_corr
 T_W_G0; the base pose that would keep the planned arm configuration, B_1, is logged), the arm
 is re-planned to the corrected grasp from where the base stands (the thesis does not drive
-again: that would bring back the base error), executed, and the hand closes and lifts. A failure
-before the hand moves to the object (no plan, goal not free, blocked drive, laser servoing,
-unreachable after correction, an aborted trajectory) disables that grasp and base and returns
-to modelling (loop 2); a contact with the scene or a failed lift ends the mission.
+again: that would bring back the base error; when the corrected grasp has no plan there, the
+base's other reachable grasps, corrected too, are tried before a short move to B_1), executed,
+and the hand closes and lifts. A failure before the hand moves to the object (no plan, goal not
+free, blocked drive, laser servoing, unreachable after correction, an aborted trajectory)
+disables that grasp and base and returns to modelling (loop 2); a contact with the scene or a
+failed lift ends the mission.
 Poses in W (the model's frame); m, rad, s."""
 
 from __future__ import annotations
@@ -121,9 +124,26 @@ def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | N
     return T_corr, ""
 
 
-def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool) -> PickOutcome:
-    """Navigation to T_W_B0 and loop 3 for ``grasp``; a recoverable failure returns
-    success=False, a terminal one raises MissionAbort."""
+def _plan_corrected(ctx: MissionContext, T_B: np.ndarray, T_corr: np.ndarray, candidates: list):
+    """The first of ``candidates`` (the planned grasp, then the base's other reachable grasps in
+    task order) whose corrected G_p / G_f (T_corr applied) has an arm plan from where the base
+    stands: (grasp, G1p, G1f, (to_pre, line), "") or (None, None, None, None, why of the first)."""
+    first_why = ""
+    for g in candidates:
+        G1p = correct_grasp_pose(T_corr, g.T_W_Gp)
+        G1f = correct_grasp_pose(T_corr, g.T_W_Gf)
+        planned, why = _plan_grasp(ctx, T_B, ctx.backend.arm_configuration(), G1p, G1f)
+        if planned is not None:
+            return g, G1p, G1f, planned, ""
+        first_why = first_why or why
+    return None, None, None, None, first_why
+
+
+def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool, others: list = ()) -> PickOutcome:
+    """Navigation to T_W_B0 and loop 3 for ``grasp`` (``others``: the base's other reachable
+    grasps, task order, tried corrected when the corrected ``grasp`` has no plan from where the
+    base stands); a recoverable failure returns success=False, a terminal one raises
+    MissionAbort."""
     nav = navigate(ctx, T_W_B0, grasping=True, bucket="pick_planning", back_to="pick")
     if not nav.arrived:
         return PickOutcome(False, nav.reason, grasp)
@@ -134,17 +154,23 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool) -> Pic
         if T_corr is None:
             return PickOutcome(False, why, grasp)
         # The planned grasp G_0 (model frame) corrected onto the object as the re-scan sees it.
-        G1p = correct_grasp_pose(T_corr, grasp.T_W_Gp)
-        G1f = correct_grasp_pose(T_corr, grasp.T_W_Gf)
         B1 = correct_base_pose(T_corr, T_W_B0, grasp.T_W_Gf)
-        l2 = 100.0 * float(np.linalg.norm(G1f[:3, 3] - grasp.T_W_Gf[:3, 3]))
+        l2 = 100.0 * float(np.linalg.norm(correct_grasp_pose(T_corr, grasp.T_W_Gf)[:3, 3] - grasp.T_W_Gf[:3, 3]))
         ctx.log.note("pose corrected", l2_error_cm=round(l2, 2), B1=[round(float(v), 4) for v in B1[:2, 3]])
-        planned, why = _plan_grasp(ctx, T_B, ctx.backend.arm_configuration(), G1p, G1f)
         fault = "unreachable_after_correction" in ctx.config.mission.faults and not ctx.report.get("fault_unreachable")
         if fault:
             ctx.report["fault_unreachable"] = True
             planned, why = None, "IK of the corrected grasp made to fail (injected fault)"
+        else:
+            # Loop 3 re-plans from where the base stands; when the corrected grasp is out of
+            # reach there, the base's other grasps (corrected too) come before a drive to B_1.
+            chosen, G1p, G1f, planned, why = _plan_corrected(ctx, T_B, T_corr, [grasp, *others])
         if planned is not None:
+            if chosen is not grasp:
+                ctx.log.note("grasp reselected after correction",
+                             reason=f"the corrected planned grasp: {why}", grasp_type=chosen.type)
+                grasp, first = chosen, False
+                l2 = 100.0 * float(np.linalg.norm(G1f[:3, 3] - grasp.T_W_Gf[:3, 3]))
             break
         if fault or moves_left == 0:
             return PickOutcome(False, f"unreachable after correction: {why}", grasp, l2_cm=l2)
@@ -193,7 +219,11 @@ def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
         return PickOutcome(False, "no free grasping base pose")
     with ctx.clock.measure("pick_planning"):
         sampler = ReservoirSampler(seed=ctx.next_seed(), config=ctx.config)
-        ranked = rank_grasp_base_poses(ctx.robot, bases, grasps, sampler, seed=ctx.next_seed(), config=ctx.config)
+        # Checked ranking: a base is ranked for the grasps whose arm states along G_p -> G_f are
+        # free, so that the ones whose hand meets the table do not crowd out the rest.
+        planners = [ctx.arm_planner(b) for b in bases] if mc.rank_collision_free else None
+        ranked = rank_grasp_base_poses(ctx.robot, bases, grasps, sampler, seed=ctx.next_seed(), config=ctx.config,
+                                       planners=planners)
     ranked = [r for r in ranked if r.rank > 0]
     ctx.log.note("base poses ranked", reaching=len(ranked),
                  best_rank=ranked[0].rank if ranked else 0,
@@ -219,10 +249,11 @@ def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
             ctx.disable(None, cand.T_W_B)
             first = False
             continue
-        out = _attempt(ctx, cand.T_W_B, grasp, first)
+        others = [grasps[gi] for gi in sorted(cand.reachable)[:GRASPS_PER_BASE] if grasps[gi] is not grasp]
+        out = _attempt(ctx, cand.T_W_B, grasp, first, others)
         if out.success:
             return out
-        ctx.disable(grasp, cand.T_W_B)
+        ctx.disable(out.grasp if out.grasp is not None else grasp, cand.T_W_B)
         fold_arm(ctx, "pick_planning")
         return out
     return PickOutcome(False, "no ranked base pose has a collision-free plan to its grasp")
