@@ -94,7 +94,12 @@ def test_mission_json_and_report(tin_can_run, tmp_path):
     assert doc["success"] is True and doc["task"] == "handover"
     write_report(res, tmp_path / "report.html", m.config)
     page = (tmp_path / "report.html").read_text()
-    assert page.count("data:image/png;base64,") == 5
+    # Every stage has its section; the NBV ranks have a picture only when a view was ranked
+    # (a grasp found on the first scan needs none).
+    ranked = any(s.get("ranks") for s in res.report["scans"])
+    assert page.count("<h2>") == 7  # 5 stages, timing, event log
+    assert page.count("data:image/png;base64,") == 4 + ranked
+    assert page.count("Nothing to draw") == 1 - ranked
     assert "<script" not in page and "http" not in page  # self-contained
     assert "Event log" in page and "pick planning" in page
 
