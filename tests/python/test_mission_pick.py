@@ -77,3 +77,51 @@ def test_level_closing_axes_go_first_and_keep_their_order():
     assert [g.tag for g in level_first(grasps, np.radians(15))] == [1, 3, 4, 0, 2, 5]
     assert [g.tag for g in level_first(grasps, np.radians(90))] == [0, 1, 2, 3, 4, 5]
     assert [g.tag for g in level_first(grasps, 0.0)] == [1, 3, 0, 2, 4, 5]
+
+
+def _search_ctx(search: float) -> SimpleNamespace:
+    seeds = iter(range(100, 200))
+    return SimpleNamespace(
+        world=None, robot=None,
+        config=SimpleNamespace(mission=SimpleNamespace(correction_search=search, base_error=(0.15, 5.0))),
+        next_seed=lambda: next(seeds), log=SimpleNamespace(note=lambda *a, **k: None),
+        arm_planner=lambda T: T)
+
+
+def test_a_free_corrected_base_pose_is_kept(monkeypatch):
+    monkeypatch.setattr(ps, "base_pose_free", lambda world, T, cfg: True)
+    B1 = np.eye(4)
+    B1[:2, 3] = (1.0, -0.5)
+    assert ps._corrected_base(_search_ctx(0.25), B1, _t_corr(), [_grasp(1.0)]) is B1
+
+
+def test_a_blocked_corrected_base_pose_is_replaced_by_the_best_free_one_nearby(monkeypatch):
+    B1 = np.eye(4)
+    B1[:2, 3] = (1.0, -0.5)
+    # Free only on B_1's +x side; of the free poses, those with y > B_1's reach two corrected
+    # grasps, the rest one.
+    monkeypatch.setattr(ps, "base_pose_free", lambda world, T, cfg: T[0, 3] > 1.0 + 1e-9)
+    seen = {}
+
+    def rank(robot, poses, grasps, reservoir, seed, config, planners):
+        seen["poses"], seen["grasps"], seen["planners"] = poses, grasps, planners
+        return [SimpleNamespace(T_W_B=T, rank=2 if T[1, 3] > -0.5 else 1) for T in poses]
+
+    monkeypatch.setattr(ps, "rank_grasp_base_poses", rank)
+    T = _t_corr()
+    g = _grasp(1.2)
+    goal = ps._corrected_base(_search_ctx(0.25), B1, T, [g])
+    poses = seen["poses"]
+    assert poses and all(P[0, 3] > 1.0 for P in poses) and seen["planners"] == poses
+    for P in poses:  # within the search radius and the base error's yaw of B_1
+        assert np.hypot(*(P[:2, 3] - B1[:2, 3])) <= 0.25 + 1e-9
+        assert abs(np.degrees(np.arctan2(P[1, 0], P[0, 0]))) <= 5.0 + 1e-9
+    np.testing.assert_allclose(seen["grasps"][0].T_W_Gf, T @ g.T_W_Gf)
+    best = [P for P in poses if P[1, 3] > -0.5]
+    nearest = min(best, key=lambda P: np.hypot(*(P[:2, 3] - B1[:2, 3])))
+    assert goal is nearest
+    # Nothing reaches: no goal; no search radius: no goal.
+    monkeypatch.setattr(ps, "rank_grasp_base_poses",
+                        lambda *a, **k: [SimpleNamespace(T_W_B=P, rank=0) for P in a[1]])
+    assert ps._corrected_base(_search_ctx(0.25), B1, T, [g]) is None
+    assert ps._corrected_base(_search_ctx(0.0), B1, T, [g]) is None

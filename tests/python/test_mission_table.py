@@ -120,7 +120,7 @@ def test_registration_and_mission_table_options_are_checked(tmp_path):
     assert cfg.registration.max_free_share == pytest.approx(0.035)
     assert cfg.mission.table_obstacle is True and cfg.mission.rank_collision_free is True
     for text in ("mission:\n  rank_collision_free: yes-please\n", "mission:\n  level_closing_deg: 95.0\n",
-                 "mission:\n  level_closing_deg: -1.0\n",
+                 "mission:\n  level_closing_deg: -1.0\n", "mission:\n  correction_search: -0.1\n",
                  "registration:\n  max_free_share: 1.5\n", "registration:\n  free_margin: -0.01\n",
                  "mission:\n  table_obstacle: 1\n", "mission:\n  table_thickness: 0.0\n",
                  "mission:\n  table_reach: -1.0\n", "mission:\n  fallback_selector: best\n"):

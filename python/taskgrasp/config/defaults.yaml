@@ -302,7 +302,8 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
       roll_deg: [0.0, 360.0]  # over the table; not top-down: the open fingers reach the table on
       pitch_deg: {values: [0.0, -15.0, -30.0]}   # small objects, docs/physics.md, docs/mission.md)
       yaw_deg: [0.0, 360.0]
-    normal_threshold: 0.7794228634059948
+    normal_threshold: 0.7794228634059948   # n_th as in grasp: (cos 25 deg dropped grasps: box 3 of 6
+                              # missions ran out of grasps, docs/mission.md)
   max_grasps: 60              # best grasps (task order) given to the base-pose ranking
   max_pick_attempts: 6        # Pick attempts before the mission ends
   base_candidates: 5          # ranked base poses tried per Pick attempt (figure 2.5, loop 1)
@@ -327,6 +328,8 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
                               # grasp has no arm plan from where the base stands (0: never, as
                               # 2.5.3 does; docs/mission.md compares both)
   correction_error: [0.04, 5.0]   # m, deg: error bound of that short move (3.7.1 grasping tolerance)
+  correction_search: 0.25     # m: B_1 not free in W -> the free pose this close to it that reaches the
+                              # most corrected grasps (checked ranking; 0: B_1 or give up)
   table_obstacle: true        # W's table-layer leaves (10 cm: up to 8 cm above the real top) are
   table_reach: 0.5            # freed within this many m of O, and the arm planner avoids a box at the
   table_thickness: 0.05       # segmented table plane instead (its top table_clearance above it, at most

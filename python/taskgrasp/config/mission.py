@@ -76,7 +76,9 @@ class MissionConfig:
     - ``scan_turn_s``: one Velodyne turn (s); ``faults``: names of FAULTS injected once each.
     - ``correction_moves``: how often Pick may drive to the corrected base pose B_1 (3.6) when
       the corrected grasp has no arm plan from where the base stands; ``correction_error``
-      (m, deg) bounds the error of that short move (the grasping tolerance of 3.7.1).
+      (m, deg) bounds the error of that short move (the grasping tolerance of 3.7.1);
+      ``correction_search`` (m): when B_1's footprint is not free in W, the move goes to the
+      free pose within this distance of B_1 that reaches the most corrected grasps (0: B_1 only).
     - ``table_obstacle``: W's table-layer leaves (those connected to O, within ``table_reach``
       m of it) are freed and the arm planner avoids a box in their place instead, its top
       ``table_clearance`` m above the table plane segmented from the first scan, ``table_thickness``
@@ -110,6 +112,7 @@ class MissionConfig:
     faults: tuple[str, ...]
     correction_moves: int = 1
     correction_error: tuple[float, float] = (0.04, 5.0)
+    correction_search: float = 0.25
     table_obstacle: bool = True
     table_thickness: float = 0.05
     table_clearance: float = 0.01
@@ -170,6 +173,7 @@ class MissionConfig:
             faults=tuple(faults),
             correction_moves=_int(d, "correction_moves", w, 0),
             correction_error=_pair(d, "correction_error", w),
+            correction_search=_num(d, "correction_search", w, 0.0),
             table_obstacle=_bool(d, "table_obstacle", w),
             table_thickness=_pos(d, "table_thickness", w),
             table_clearance=_num(d, "table_clearance", w, 0.0),

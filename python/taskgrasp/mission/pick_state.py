@@ -25,7 +25,7 @@ from scipy.spatial import cKDTree
 
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import feed_world, fold_arm, move_arm, navigate
-from taskgrasp.planning import (ReservoirSampler, correct_base_pose, correct_grasp_pose,
+from taskgrasp.planning import (ReservoirSampler, base_pose_free, correct_base_pose, correct_grasp_pose,
                                 rank_grasp_base_poses, sample_grasp_base_poses)
 
 __all__ = ["PickOutcome", "pick"]
@@ -34,6 +34,8 @@ __all__ = ["PickOutcome", "pick"]
 #: (of those a base reaches) tried for a collision-free arm plan before the base is rejected.
 RESCAN_VIEWS = 12
 GRASPS_PER_BASE = 8
+#: base poses drawn around B_1 when B_1 itself is not free in W (mission.correction_search).
+CORRECTION_SAMPLES = 40
 
 
 @dataclass
@@ -139,6 +141,44 @@ def _plan_corrected(ctx: MissionContext, T_B: np.ndarray, T_corr: np.ndarray, ca
     return None, None, None, None, first_why
 
 
+def _corrected_base(ctx: MissionContext, B1: np.ndarray, T_corr: np.ndarray, candidates: list):
+    """Where the short move after the correction goes: B_1 when its footprint is free in W;
+    else, of CORRECTION_SAMPLES poses drawn within ``mission.correction_search`` m (and the
+    base error's yaw) of B_1 whose footprint is free, the one whose checked rank of the
+    corrected ``candidates`` is best (ties: nearest B_1); None when none reaches any. Why: B_1
+    is the pose from which the planned arm configuration reaches G_1, but after a correction of
+    10 - 25 cm it often lands on a footprint W does not hold free (the table's edge)."""
+    from types import SimpleNamespace
+
+    if base_pose_free(ctx.world, B1, ctx.config):
+        return B1
+    mc = ctx.config.mission
+    if mc.correction_search <= 0:
+        return None
+    rng = np.random.default_rng(ctx.next_seed())
+    r = mc.correction_search * np.sqrt(rng.uniform(size=CORRECTION_SAMPLES))
+    a = rng.uniform(0.0, 2.0 * np.pi, size=CORRECTION_SAMPLES)
+    dyaw = np.radians(mc.base_error[1]) * rng.uniform(-1.0, 1.0, size=CORRECTION_SAMPLES)
+    poses = []
+    for k in range(CORRECTION_SAMPLES):
+        c, sn = np.cos(dyaw[k]), np.sin(dyaw[k])
+        T = B1.copy()
+        T[:2, :2] = B1[:2, :2] @ np.array([[c, -sn], [sn, c]])
+        T[:2, 3] += r[k] * np.array([np.cos(a[k]), np.sin(a[k])])
+        if base_pose_free(ctx.world, T, ctx.config):
+            poses.append(T)
+    ctx.log.note("corrected base pose not free", searched=CORRECTION_SAMPLES, free=len(poses))
+    if not poses:
+        return None
+    corrected = [SimpleNamespace(T_W_Gp=correct_grasp_pose(T_corr, g.T_W_Gp), T_W_Gf=correct_grasp_pose(T_corr, g.T_W_Gf))
+                 for g in candidates]
+    ranked = rank_grasp_base_poses(ctx.robot, poses, corrected, None, seed=ctx.next_seed(), config=ctx.config,
+                                   planners=[ctx.arm_planner(T) for T in poses])
+    best = max((b for b in ranked if b.rank > 0), default=None,
+               key=lambda b: (b.rank, -float(np.hypot(*(b.T_W_B[:2, 3] - B1[:2, 3])))))
+    return None if best is None else best.T_W_B
+
+
 def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool, others: list = ()) -> PickOutcome:
     """Navigation to T_W_B0 and loop 3 for ``grasp`` (``others``: the base's other reachable
     grasps, task order, tried corrected when the corrected ``grasp`` has no plan from where the
@@ -177,8 +217,14 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool, others
         # 3.6: a short move to B_1, from which the planned configuration reaches G_1; then the
         # laser servoing again (the move brings back a small error).
         moves_left -= 1
-        ctx.log.note("to the corrected base pose", reason=f"corrected grasp not reachable here: {why}")
-        nav = navigate(ctx, B1, grasping=True, bucket="pick_planning", back_to="pick", short=True)
+        with ctx.clock.measure("pick_planning"):
+            goal = _corrected_base(ctx, B1, T_corr, [grasp, *others])
+        if goal is None:
+            return PickOutcome(False, "unreachable after correction: no free base pose near the corrected one reaches "
+                               "the corrected grasps", grasp, l2_cm=l2)
+        ctx.log.note("to the corrected base pose", reason=f"corrected grasp not reachable here: {why}",
+                     offset_from_B1_m=round(float(np.hypot(*(goal[:2, 3] - B1[:2, 3]))), 3))
+        nav = navigate(ctx, goal, grasping=True, bucket="pick_planning", back_to="pick", short=True)
         if not nav.arrived:
             return PickOutcome(False, f"unreachable after correction: corrected base pose not reached ({nav.reason})",
                                grasp, l2_cm=l2)
