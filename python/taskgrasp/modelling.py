@@ -36,7 +36,8 @@ REGISTRATIONS = ("none", "gicp6p", "gicp3p")
 @dataclass(frozen=True)
 class ViewRecord:
     """One scan of the loop. ``T_W_E`` is the commanded (believed) sensor pose, ``T_W_E_true``
-    where the sensor really was; ``cr``, ``occupied``, ``frontier`` the chosen view's rank and
+    where the sensor really was (None for a scan from a robot, which does not know it; the
+    truth-based ``ts_cm`` and ``object_error_cm`` are None then too); ``cr``, ``occupied``, ``frontier`` the chosen view's rank and
     counts (0 for the first, unranked view); ``coverage`` the model's coverage after this scan;
     ``ts_cm`` the transform similarity of the registration against the ideal (None without
     registration), taken at the origin of W as in the thesis; ``object_error_cm`` the same
@@ -49,7 +50,7 @@ class ViewRecord:
     index: int
     view: int
     T_W_E: np.ndarray
-    T_W_E_true: np.ndarray
+    T_W_E_true: np.ndarray | None
     cr: float
     occupied: int
     frontier: int
@@ -66,7 +67,7 @@ class ViewRecord:
     def to_dict(self) -> dict[str, Any]:
         return {
             "index": self.index, "view": self.view, "T_W_E": self.T_W_E.tolist(),
-            "T_W_E_true": self.T_W_E_true.tolist(), "cr": self.cr, "occupied": self.occupied,
+            "T_W_E_true": None if self.T_W_E_true is None else self.T_W_E_true.tolist(), "cr": self.cr, "occupied": self.occupied,
             "frontier": self.frontier, "points": self.points, "coverage": self.coverage,
             "ts_cm": self.ts_cm, "object_error_cm": self.object_error_cm,
             "registration_failed": self.registration_failed,
@@ -214,7 +215,6 @@ class ObjectModeller:
             T_true[:3, 3] = T_cmd[:3, 3] + E[:3, 3]
         else:
             T_true = np.asarray(T_W_E_true, dtype=float)
-        base_box = None if self.world is None else self.world.base_box(np.eye(4) if T_W_B is None else T_W_B)
         t1 = time.perf_counter()
         scan = self.scene.scan(T_W_E=T_true, seed=self.seed + 1000 + len(self.records))
         t_scan = time.perf_counter() - t1
@@ -222,11 +222,45 @@ class ObjectModeller:
             raise InvalidInputError(f"the scan from view {index} saw nothing")
         # What the robot measures: the returns as seen from where it believes the sensor was.
         believed = T_cmd @ np.linalg.inv(T_true)
-        if self._B0 is None:
-            # The model lives in the first scan's believed frame: truth maps into it by B0.
-            self._B0 = believed
         pts = scan.points_W @ believed[:3, :3].T + believed[:3, 3]
         origins = scan.origins_W @ believed[:3, :3].T + believed[:3, 3]
+        return self._integrate(index, rank, pts, origins, T_true, T_W_B, t_rank, t_scan)
+
+    def integrate_scan(self, choice: tuple[int, nbv.ViewRank | None], points_W: np.ndarray, origins_W: np.ndarray,
+                       T_W_B: np.ndarray | None = None, T_W_E_true: np.ndarray | None = None) -> ViewRecord:
+        """Registers and merges a scan the robot took from view ``choice`` (from
+        :meth:`next_view`): the returns ``points_W`` and their ray origins ``origins_W``,
+        (N, 3) m each, in W as the robot believes it (a :class:`RobotBackend` eye-in-hand
+        scan), ``T_W_B`` the believed base pose whose box the self filter ignores in W. The same
+        registration, free-space check, merge and map updates as :meth:`step`. ``T_W_E_true``
+        (simulation only: where the sensor really was) adds the truth-based errors to the
+        record. Raises InvalidInputError for an unknown view, mismatched or non-finite arrays,
+        or a scan without returns."""
+        index, rank = choice
+        if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.views):
+            raise InvalidInputError(f"integrate_scan: view index must be in 0 .. {len(self.views) - 1}, got {index!r}")
+        pts = np.asarray(points_W, dtype=float)
+        origins = np.asarray(origins_W, dtype=float)
+        if pts.ndim != 2 or pts.shape[1:] != (3,) or origins.shape != pts.shape:
+            raise InvalidInputError(f"integrate_scan: points_W and origins_W must both be (N, 3), got {pts.shape} "
+                                    f"and {origins.shape}")
+        if len(pts) == 0:
+            raise InvalidInputError(f"integrate_scan: the scan from view {index} has no returns")
+        if not (np.isfinite(pts).all() and np.isfinite(origins).all()):
+            raise InvalidInputError("integrate_scan: points_W and origins_W must be finite")
+        T_true = None if T_W_E_true is None else np.asarray(T_W_E_true, dtype=float)
+        return self._integrate(int(index), rank, pts, origins, T_true, T_W_B, 0.0, 0.0)
+
+    def _integrate(self, index: int, rank: nbv.ViewRank | None, pts: np.ndarray, origins: np.ndarray,
+                   T_true: np.ndarray | None, T_W_B: np.ndarray | None, t_rank: float, t_scan: float) -> ViewRecord:
+        """The registration, free-space check, merge and map updates of one scan (believed W);
+        with the true sensor pose also the truth-based errors."""
+        T_cmd = self.views[index]
+        base_box = None if self.world is None else self.world.base_box(np.eye(4) if T_W_B is None else T_W_B)
+        believed = None if T_true is None else T_cmd @ np.linalg.inv(T_true)
+        if not self.records and believed is not None:
+            # The model lives in the first scan's believed frame: truth maps into it by B0.
+            self._B0 = believed
         t3 = time.perf_counter()
         cloud = self._prepare(pts, origins)
         ts_cm, obj_cm, failed, t_reg, free_share, rejected = None, None, False, 0.0, None, False
@@ -244,12 +278,14 @@ class ObjectModeller:
                                  params=dataclasses.replace(reg, planar=reg.loop_planar),
                                  initial=self._initial_guess(source, target))
             t_reg = time.perf_counter() - t_r
-            T_ideal = self._B0 @ np.linalg.inv(believed)
-            ts = transform_similarity(res.T_target_source, T_ideal)
-            ts_cm = 100.0 * ts
-            truth_k = self._truth @ believed[:3, :3].T + believed[:3, 3]
-            obj_cm = 100.0 * transform_similarity(res.T_target_source, T_ideal, points=truth_k)
-            failed = (not res.converged) or registration_failed(ts, self.config.registration.failure_ts)
+            failed = not res.converged
+            if believed is not None and self._B0 is not None:
+                T_ideal = self._B0 @ np.linalg.inv(believed)
+                ts = transform_similarity(res.T_target_source, T_ideal)
+                ts_cm = 100.0 * ts
+                truth_k = self._truth @ believed[:3, :3].T + believed[:3, 3]
+                obj_cm = 100.0 * transform_similarity(res.T_target_source, T_ideal, points=truth_k)
+                failed = failed or registration_failed(ts, self.config.registration.failure_ts)
             moved = source.points @ res.T_target_source[:3, :3].T + res.T_target_source[:3, 3]
             # The robot's own check of the result (no ground truth): registered points where
             # earlier rays passed through free space mean a wrong alignment (a wrong peak of the

@@ -159,3 +159,47 @@ def test_a_scan_that_contradicts_the_map_is_not_merged():
     _, merged, n_model, _, m = _misaligned_second_scan(1.0)
     assert not merged.rejected and merged.free_share == pytest.approx(second.free_share)
     assert len(m.model) > n_model
+
+
+def _believed_scan(m: ObjectModeller, index: int, T_true: np.ndarray):
+    """The scan step() would take from view ``index`` with the sensor really at T_true, in W as
+    the robot believes it (what a RobotBackend returns)."""
+    scan = m.scene.scan(T_W_E=T_true, seed=m.seed + 1000 + len(m.records))
+    B = m.views[index] @ np.linalg.inv(T_true)
+    return scan.points_W @ B[:3, :3].T + B[:3, 3], scan.origins_W @ B[:3, :3].T + B[:3, 3]
+
+
+def test_a_scan_from_the_robot_is_merged_as_step_merges_its_own():
+    scene = tg.Scene.preset("tin_can")
+    own, given, blind = (ObjectModeller(scene, registration="gicp3p", seed=0) for _ in range(3))
+    for k in range(2):
+        index, rank = own.next_view()
+        assert given.next_view()[0] == index and blind.next_view()[0] == index
+        T = own.views[index].copy()
+        T[:3, 3] += (0.01 * k, -0.005 * k, 0.0)  # a small pose error on the second scan
+        pts, origins = _believed_scan(given, index, T)
+        a = own.step(choice=(index, rank), T_W_E_true=T)
+        b = given.integrate_scan((index, rank), pts, origins, T_W_E_true=T)
+        c = blind.integrate_scan((index, rank), pts, origins)
+        assert a.points == b.points == c.points and a.coverage == b.coverage == c.coverage
+        assert b.object_error_cm == a.object_error_cm
+        assert c.T_W_E_true is None and c.object_error_cm is None and c.ts_cm is None
+        assert c.to_dict()["T_W_E_true"] is None
+    np.testing.assert_allclose(given.model.points, own.model.points)
+    np.testing.assert_allclose(blind.model.points, own.model.points)
+    assert blind.map.counts() == own.map.counts()
+
+
+def test_a_bad_scan_from_the_robot_is_refused_and_changes_nothing():
+    m = ObjectModeller(tg.Scene.preset("tin_can"), seed=0)
+    index, rank = m.next_view()
+    pts, origins = _believed_scan(m, index, m.views[index])
+    counts = m.map.counts()
+    nan = pts.copy()
+    nan[0, 0] = np.nan
+    for bad in [((index, rank), pts, origins[:-1]), ((index, rank), pts[:, :2], origins[:, :2]),
+                ((index, rank), pts[:0], origins[:0]), ((index, rank), nan, origins),
+                ((len(m.views), rank), pts, origins), ((-1, rank), pts, origins), ((True, rank), pts, origins)]:
+        with pytest.raises(InvalidInputError):
+            m.integrate_scan(*bad)
+    assert m.records == [] and m.model is None and m.map.counts() == counts
