@@ -35,3 +35,27 @@ def test_fault_takes_the_recovery_path(fault):
         assert res.reason and tr[-1]["reason"].startswith("mission failed: ")
     if fault != "unreachable_after_correction":  # a planner-side fault; the others are the robot's
         assert m.backend.fired == [fault]
+
+
+def test_a_sweep_without_returns_excludes_its_view_and_the_mission_goes_on():
+    from taskgrasp.mission.backend import LidarScan
+
+    m = Mission("tin_can", base_error=(0.15, 5.0), seed=1)
+    real = m.backend.eye_in_hand_scan
+    calls = []
+
+    def first_empty(T_W_E):
+        calls.append(T_W_E)
+        scan = real(T_W_E)
+        if len(calls) == 1:
+            return LidarScan(scan.lidar, scan.points_W[:0], scan.origins_W[:0], scan.duration_s)
+        return scan
+
+    m.backend.eye_in_hand_scan = first_empty
+    res = m.run()
+    empty = [e for e in res.events if e.get("what") == "scan empty"]
+    assert len(empty) == 1 and "excluded" in empty[0]["reason"]
+    scans = [e for e in res.events if e.get("what") == "scan"]
+    assert scans and all(e["view"] != empty[0]["view"] for e in scans)
+    tr = [e for e in res.events if e["kind"] == "transition"]
+    assert tr[-1]["to"] == "end" and tr[-1]["reason"]

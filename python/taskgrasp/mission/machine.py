@@ -128,6 +128,8 @@ class Mission:
                     log.transition("model", f"Pick disabled: {outcome.reason}; modelling goes on (figure 2.5 loop 2)")
                     continue
                 step = model_step(ctx)
+                if step == "empty":
+                    continue
                 if step == "scanned":
                     if bar is not None:
                         bar.update(1)

@@ -3,9 +3,9 @@
 Loop 1: the next best view (:meth:`ObjectModeller.next_view`), base poses under it from which
 IK reaches it and whose footprint is free in W (:func:`modelling_base_poses`), a collision-free
 arm plan to the view at that base (RRT-Connect against W), and the drive there (Navigation
-state). Loop 2: the arm moves to the view, the wrist sweeps (table 2.1 "scanning": the
-eye-in-hand lidar feeds W), :meth:`ObjectModeller.step` registers and merges the scan. A view
-that no base pose or arm plan reaches is excluded and the next one is tried. After every scan
+state). Loop 2: the arm moves to the view, the backend's wrist sweeps (table 2.1 "scanning":
+the eye-in-hand lidar feeds W), :meth:`ObjectModeller.integrate_scan` registers and merges the
+scan. A view that no base pose or arm plan reaches is excluded and the next one is tried. After every scan
 the grasp planner runs on the model; grasps of the allowed types that Pick has not disabled
 pause modelling (the "final grasp pose MSG" of figure 2.3). Poses in W (the model's frame)."""
 
@@ -16,7 +16,6 @@ import numpy as np
 from taskgrasp.mapping import lidar_gate
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import fold_arm, move_arm, navigate
-from taskgrasp.mission.sim_robot import sweep_duration
 from taskgrasp.planning import modelling_base_poses
 
 __all__ = ["model_step", "plan_grasps"]
@@ -89,9 +88,9 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
 
 
 def model_step(ctx: MissionContext) -> str:
-    """One pass of the Model state. Returns ``scanned``, ``terminated`` (every CR zero, no view
-    left, or none of ``VIEWS_PER_STEP`` views reachable) or ``budget`` (``mission.max_views``
-    scans made)."""
+    """One pass of the Model state. Returns ``scanned``, ``empty`` (the sweep had no returns:
+    the view is excluded), ``terminated`` (every CR zero, no view left, or none of
+    ``VIEWS_PER_STEP`` views reachable) or ``budget`` (``mission.max_views`` scans made)."""
     m = ctx.modeller
     mc = ctx.config.mission
     if len(m.records) >= mc.max_views:
@@ -146,18 +145,20 @@ def model_step(ctx: MissionContext) -> str:
     if not gate.enabled("eye_in_hand"):
         raise MissionAbort(f"table 2.1 keeps the eye-in-hand lidar off while scanning ({gate.comment})")
     T_B = ctx.backend.base_pose()
+    # The backend's sweep, in W as the robot believes it (the arm reaches the view within IK's
+    # 0.5 cm / 1 deg); the simulated one also says where the sensor really was, which adds the
+    # truth-based registration errors to the record (None on a real robot).
+    with ctx.clock.measure("simulation"):
+        scan = ctx.backend.eye_in_hand_scan(T_W_E)
+    ctx.clock.add_motion(scan.duration_s)
     T_true = ctx.backend.true_sensor_pose(T_W_E)
-    if T_true is None:
-        raise MissionAbort("the backend cannot give the sensor pose the ObjectModeller's simulated scan needs")
-    # The modeller scans the scene itself (simulation): from the true sensor pose, the returns
-    # expressed from the believed view (the arm reaches the view within IK's 0.5 cm / 1 deg).
+    if len(scan.points_W) == 0:
+        m.excluded[index] = True
+        ctx.log.note("scan empty", view=int(index), reason="the sweep had no returns; the view is excluded")
+        return "empty"
     with ctx.clock.measure("other"):
-        rec = m.step(choice=(index, rank), T_W_E_true=T_true, T_W_B=T_B)
+        rec = m.integrate_scan((index, rank), scan.points_W, scan.origins_W, T_W_B=T_B, T_W_E_true=T_true)
         ctx.notch()
-    # The sweep's ray casting is the simulator's work, not the robot's.
-    ctx.clock.compute["other"] -= rec.timing_s["scan"]
-    ctx.clock.simulation_s += rec.timing_s["scan"]
-    ctx.clock.add_motion(sweep_duration(ctx.config.hokuyo))
     ctx.report["scans"].append({"view": int(index), "cr": float(rec.cr), "coverage": float(rec.coverage),
                                 "points": int(len(m.model) if m.model is not None else 0),
                                 "ranks": None if m.last_ranks is None else [float(r.cr) for r in m.last_ranks],

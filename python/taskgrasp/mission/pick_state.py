@@ -19,6 +19,7 @@ Poses in W (the model's frame); m, rad, s."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -148,8 +149,6 @@ def _corrected_base(ctx: MissionContext, B1: np.ndarray, T_corr: np.ndarray, can
     corrected ``candidates`` is best (ties: nearest B_1); None when none reaches any. Why: B_1
     is the pose from which the planned arm configuration reaches G_1, but after a correction of
     10 - 25 cm it often lands on a footprint W does not hold free (the table's edge)."""
-    from types import SimpleNamespace
-
     if base_pose_free(ctx.world, B1, ctx.config):
         return B1
     mc = ctx.config.mission

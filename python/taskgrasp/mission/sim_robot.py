@@ -124,8 +124,9 @@ class SimulatedRobot(RobotBackend):
         true[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ goal[:3, :3]
         true[:2, 3] = goal[:2, 3] + r * np.array([math.cos(a), math.sin(a)])
         self._true, self._believed = true, goal
-        if grasping:
-            self._after_grasp_nav = True
+        # Faults fire on the robot's first action after a grasping drive; a modelling drive in
+        # between (Pick gave up before scanning) moves them to the next grasping drive.
+        self._after_grasp_nav = bool(grasping)
         return BaseMove("arrived", goal.copy(), float(duration_s))
 
     # -- arm ----------------------------------------------------------------------------------
