@@ -37,15 +37,16 @@ REGISTRATIONS = ("none", "gicp6p", "gicp3p")
 class ViewRecord:
     """One scan of the loop. ``T_W_E`` is the commanded (believed) sensor pose, ``T_W_E_true``
     where the sensor really was (None for a scan from a robot, which does not know it; the
-    truth-based ``ts_cm`` and ``object_error_cm`` are None then too); ``cr``, ``occupied``, ``frontier`` the chosen view's rank and
-    counts (0 for the first, unranked view); ``coverage`` the model's coverage after this scan;
-    ``ts_cm`` the transform similarity of the registration against the ideal (None without
-    registration), taken at the origin of W as in the thesis; ``object_error_cm`` the same
-    difference averaged over the object's true surface, which a rotation about a distant W
-    origin does not inflate; ``timing_s`` the seconds of each step; ``free_share`` the share of
-    the registered points that land where the object map M held free space (the robot's own
-    check, :meth:`ObjectMap.free_share`), and ``rejected`` whether it exceeded
-    ``registration.max_free_share`` so the scan was not merged into the model or M."""
+    truth-based ``ts_cm`` and ``object_error_cm`` are None then too); ``cr``, ``occupied``,
+    ``frontier`` the chosen view's rank and counts (0 for the first, unranked view);
+    ``coverage`` the model's coverage after this scan; ``ts_cm`` the transform similarity of
+    the registration against the ideal (None without registration), taken at the origin of W
+    as in the thesis; ``object_error_cm`` the same difference averaged over the object's true
+    surface, which a rotation about a distant W origin does not inflate; ``timing_s`` the
+    seconds of each step; ``free_share`` the share of the registered points that land where the
+    object map M held free space (the robot's own check, :meth:`ObjectMap.free_share`), and
+    ``rejected`` whether it exceeded ``registration.max_free_share`` so the scan was not merged
+    into the model or M."""
 
     index: int
     view: int
@@ -67,7 +68,8 @@ class ViewRecord:
     def to_dict(self) -> dict[str, Any]:
         return {
             "index": self.index, "view": self.view, "T_W_E": self.T_W_E.tolist(),
-            "T_W_E_true": None if self.T_W_E_true is None else self.T_W_E_true.tolist(), "cr": self.cr, "occupied": self.occupied,
+            "T_W_E_true": None if self.T_W_E_true is None else self.T_W_E_true.tolist(),
+            "cr": self.cr, "occupied": self.occupied,
             "frontier": self.frontier, "points": self.points, "coverage": self.coverage,
             "ts_cm": self.ts_cm, "object_error_cm": self.object_error_cm,
             "registration_failed": self.registration_failed,

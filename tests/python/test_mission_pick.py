@@ -1,11 +1,13 @@
-"""Pick's re-plan after the correction scan (3.6, loop 3): the corrected grasp first, then the
-base's other reachable grasps in task order, each corrected by T_corr."""
+"""Pick's helpers (3.6, figure 2.5): the re-plan after the correction scan (the corrected grasp
+first, then the base's other reachable grasps in task order, each corrected by T_corr), the
+level-first grasp order, the search around a blocked B_1 and the correction scan's views."""
 
 from __future__ import annotations
 
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 import taskgrasp.mission.pick_state as ps
 
@@ -125,3 +127,30 @@ def test_a_blocked_corrected_base_pose_is_replaced_by_the_best_free_one_nearby(m
                         lambda *a, **k: [SimpleNamespace(T_W_B=P, rank=0) for P in a[1]])
     assert ps._corrected_base(_search_ctx(0.25), B1, T, [g]) is None
     assert ps._corrected_base(_search_ctx(0.0), B1, T, [g]) is None
+
+
+def test_the_correction_views_look_at_the_object_from_the_robots_side_first():
+    c = np.array([1.3, 0.0, 0.85])
+    views = [np.eye(4) for _ in range(20)]
+    for k, V in enumerate(views):
+        V[:3, 3] = (1.3 + 1.2 * np.cos(0.3 * k), 1.2 * np.sin(0.3 * k), 1.1)
+    modeller = SimpleNamespace(views=views, object_estimate=lambda: c)
+    T_W_B = np.eye(4)
+    T_W_B[:2, 3] = (0.5, 0.2)  # the base on the object's -x side
+    out = ps._rescan_views(SimpleNamespace(modeller=modeller), T_W_B)
+    n = len(ps.RESCAN_DISTANCES) * len(ps.RESCAN_ELEVATIONS)
+    assert len(out) == n + ps.RESCAN_VIEWS
+    A = T_W_B @ np.array([0.10, 0.0, 0.0, 1.0])
+    side = (A[:2] - c[:2]) / np.linalg.norm(A[:2] - c[:2])
+    for k, T in enumerate(out[:n]):
+        to_c = c - T[:3, 3]
+        d = np.linalg.norm(to_c)
+        assert d == pytest.approx(ps.RESCAN_DISTANCES[k // len(ps.RESCAN_ELEVATIONS)], abs=1e-9)
+        np.testing.assert_allclose(T[:3, 0], to_c / d, atol=1e-9)  # E's x: the look direction
+        assert np.dot(T[:2, 3] - c[:2], side) > 0.99 * np.linalg.norm(T[:2, 3] - c[:2])
+    # Then the NBV candidates, nearest to A first.
+    dist = [np.hypot(*(V[:2, 3] - A[:2])) for V in out[n:]]
+    assert dist == sorted(dist) and all(any(V is W for W in views) for V in out[n:])
+    # Without a model there is nothing to look at: the NBV candidates alone.
+    blind = SimpleNamespace(modeller=SimpleNamespace(views=views, object_estimate=lambda: None))
+    assert len(ps._rescan_views(blind, T_W_B)) == ps.RESCAN_VIEWS

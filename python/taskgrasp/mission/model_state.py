@@ -5,9 +5,10 @@ IK reaches it and whose footprint is free in W (:func:`modelling_base_poses`), a
 arm plan to the view at that base (RRT-Connect against W), and the drive there (Navigation
 state). Loop 2: the arm moves to the view, the backend's wrist sweeps (table 2.1 "scanning":
 the eye-in-hand lidar feeds W), :meth:`ObjectModeller.integrate_scan` registers and merges the
-scan. A view that no base pose or arm plan reaches is excluded and the next one is tried. After every scan
-the grasp planner runs on the model; grasps of the allowed types that Pick has not disabled
-pause modelling (the "final grasp pose MSG" of figure 2.3). Poses in W (the model's frame)."""
+scan. A view that no base pose or arm plan reaches is excluded and the next one is tried.
+After every scan the grasp planner runs on the model; grasps of the allowed types that Pick has
+not disabled pause modelling (the "final grasp pose MSG" of figure 2.3). Poses in W (the
+model's frame)."""
 
 from __future__ import annotations
 

@@ -25,6 +25,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from taskgrasp.mission.context import MissionAbort, MissionContext
+from taskgrasp.geometry import view_pose_around
 from taskgrasp.mission.navigation_state import feed_world, fold_arm, move_arm, navigate
 from taskgrasp.planning import (ReservoirSampler, base_pose_free, correct_base_pose, correct_grasp_pose,
                                 rank_grasp_base_poses, sample_grasp_base_poses)
@@ -37,6 +38,10 @@ RESCAN_VIEWS = 12
 GRASPS_PER_BASE = 8
 #: base poses drawn around B_1 when B_1 itself is not free in W (mission.correction_search).
 CORRECTION_SAMPLES = 40
+#: the correction scan's own views (_rescan_views): distance (m) from the model's centroid and
+#: elevation (deg) above it, nearest first.
+RESCAN_DISTANCES = (0.55, 0.7)
+RESCAN_ELEVATIONS = (40.0, 25.0)
 
 
 @dataclass
@@ -69,18 +74,33 @@ def _plan_grasp(ctx: MissionContext, T_W_B: np.ndarray, q_start: np.ndarray, Gp:
     return (to_pre, line), ""
 
 
-def _rescan_view(ctx: MissionContext, T_W_B: np.ndarray):
-    """(T_W_E, arm plan) of the correction scan: of the NBV candidates nearest the arm, the first
-    that IK reaches from T_W_B with a collision-free plan from the current configuration."""
+def _rescan_views(ctx: MissionContext, T_W_B: np.ndarray) -> list[np.ndarray]:
+    """Candidate poses T_W_E of the correction scan from base T_W_B, in the order tried: views
+    on the robot's side of the object, looking at the model's centroid from RESCAN_DISTANCES
+    (m) at RESCAN_ELEVATIONS (deg) (the thesis's "predefined final scan", 3.6), then the
+    RESCAN_VIEWS NBV candidates nearest the arm's base A. Why the first: the NBV candidates lie
+    1.0 - 1.5 m from the object, and from a grasping base 0.4 - 1.1 m away the nearest of them
+    are beside or behind the robot; in some missions none of 12 was reachable."""
     A = T_W_B @ np.array([0.10, 0.0, 0.0, 1.0])
     views = ctx.modeller.views
-    order = np.argsort([np.hypot(*(V[:2, 3] - A[:2])) for V in views])
+    nearest = [views[i] for i in np.argsort([np.hypot(*(V[:2, 3] - A[:2])) for V in views])[:RESCAN_VIEWS]]
+    c = ctx.modeller.object_estimate()
+    if c is None:
+        return nearest
+    az = np.degrees(np.arctan2(A[1] - c[1], A[0] - c[0]))
+    ahead = [view_pose_around(c, az, e, d) for d in RESCAN_DISTANCES for e in RESCAN_ELEVATIONS]
+    return ahead + nearest
+
+
+def _rescan_view(ctx: MissionContext, T_W_B: np.ndarray):
+    """(T_W_E, arm plan) of the correction scan: the first of :func:`_rescan_views` that IK
+    reaches from T_W_B with a collision-free plan from the current configuration."""
     with ctx.clock.measure("pick_planning"):
         arm = ctx.arm_planner(T_W_B)
-        for i in order[:RESCAN_VIEWS]:
-            plan = arm.plan_to_pose(views[i], q_start=ctx.backend.arm_configuration(), tip="E", seed=ctx.next_seed())
+        for T_W_E in _rescan_views(ctx, T_W_B):
+            plan = arm.plan_to_pose(T_W_E, q_start=ctx.backend.arm_configuration(), tip="E", seed=ctx.next_seed())
             if plan.success:
-                return views[i], plan
+                return T_W_E, plan
     return None, None
 
 
@@ -169,8 +189,8 @@ def _corrected_base(ctx: MissionContext, B1: np.ndarray, T_corr: np.ndarray, can
     ctx.log.note("corrected base pose not free", searched=CORRECTION_SAMPLES, free=len(poses))
     if not poses:
         return None
-    corrected = [SimpleNamespace(T_W_Gp=correct_grasp_pose(T_corr, g.T_W_Gp), T_W_Gf=correct_grasp_pose(T_corr, g.T_W_Gf))
-                 for g in candidates]
+    corrected = [SimpleNamespace(T_W_Gp=correct_grasp_pose(T_corr, g.T_W_Gp),
+                                 T_W_Gf=correct_grasp_pose(T_corr, g.T_W_Gf)) for g in candidates]
     ranked = rank_grasp_base_poses(ctx.robot, poses, corrected, None, seed=ctx.next_seed(), config=ctx.config,
                                    planners=[ctx.arm_planner(T) for T in poses])
     best = max((b for b in ranked if b.rank > 0), default=None,

@@ -190,7 +190,8 @@ def write_report(res: MissionResult, path: str | Path, config: Any) -> None:
         else:
             # A stage the mission did not reach (or, for the NBV ranks, a grasp found on the
             # first scan): say so rather than leave the section out.
-            body.append(f"<h2>{html.escape(title)}</h2><p>Nothing to draw: the mission has no record of this stage.</p>")
+            body.append(f"<h2>{html.escape(title)}</h2>"
+                        "<p>Nothing to draw: the mission has no record of this stage.</p>")
     body.append("<h2>Timing (s)</h2><table border=1 cellpadding=3>" + timing + "</table>")
     body.append("<h2>Event log</h2><table border=1 cellpadding=3><tr><th>t (s)</th><th>event</th></tr>"
                 + "".join(ev) + "</table>")
