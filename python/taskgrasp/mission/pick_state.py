@@ -58,11 +58,13 @@ class PickOutcome:
     lift_m: float = 0.0
 
 
-def _plan_grasp(ctx: MissionContext, T_W_B: np.ndarray, q_start: np.ndarray, Gp: np.ndarray, Gf: np.ndarray):
+def _plan_grasp(ctx: MissionContext, T_W_B: np.ndarray, q_start: np.ndarray, Gp: np.ndarray, Gf: np.ndarray,
+                arm=None):
     """Arm plan from q_start to G_p and the straight line to G_f at base T_W_B (both against the
-    arm planner's W and the table box), or (None, why)."""
+    arm planner's W and the table box; ``arm``: that base's ArmPlanner, if one is at hand), or
+    (None, why)."""
     with ctx.clock.measure("pick_planning"):
-        arm = ctx.arm_planner(T_W_B)
+        arm = arm if arm is not None else ctx.arm_planner(T_W_B)
         to_pre = arm.plan_to_pose(Gp, q_start=q_start, seed=ctx.next_seed())
         if not to_pre.success:
             why = to_pre.status + (f": {to_pre.goal_check}" if to_pre.status == "goal_invalid" else "")
@@ -300,7 +302,8 @@ def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
         # (RRT-Connect to G_p against W, then the straight line) is the one to execute.
         grasp, why = None, "no reachable grasp"
         for gi in sorted(cand.reachable)[:GRASPS_PER_BASE]:
-            planned, why = _plan_grasp(ctx, cand.T_W_B, home, grasps[gi].T_W_Gp, grasps[gi].T_W_Gf)
+            planned, why = _plan_grasp(ctx, cand.T_W_B, home, grasps[gi].T_W_Gp, grasps[gi].T_W_Gf,
+                                       arm=None if planners is None else planners[cand.sample])
             if planned is not None:
                 grasp = grasps[gi]
                 break
