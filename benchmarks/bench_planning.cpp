@@ -1,7 +1,8 @@
 // Robot and planning benchmarks: IK solves per second on random reachable goals, RRT-Connect in
 // a cluttered room (median planning time), and the grasp base-pose ranking of 3.6 / 3.6.1 with
 // 20 grasps and 50 reservoir clones over 30 base poses (the thesis' "pick planning": 43 - 192 s;
-// target here under 2 s). Reports, never asserts.
+// target here under 2 s), by IK alone and checked against W and a table box. Reports, never
+// asserts.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -120,42 +121,79 @@ void BM_RrtConnectCluttered(benchmark::State& state) {
 }
 BENCHMARK(BM_RrtConnectCluttered)->Unit(benchmark::kMillisecond)->Iterations(8);
 
-void BM_GraspBaseRanking(benchmark::State& state) {
-    const robot::IkSolver ik(model(), "grasp_frame");
-    const Eigen::Vector3d obj(1.3, 0.0, 0.85);
+/// The ranking's inputs: 20 side grasps on an object at (1.3, 0, 0.85) over +-0.6 rad and
+/// tilted down by 0 .. 0.5 rad, 30 base poses around it, 50 reservoir clones.
+struct RankingScene {
+    robot::IkSolver ik{model(), "grasp_frame"};
+    std::vector<Eigen::Vector3d> clones = planning::reservoir_clones(planning::ReservoirParams{}, 3);
+    Eigen::VectorXd seed = Eigen::VectorXd::Zero(model().dof());
+    planning::ReachParams rp;
+    Eigen::Vector3d obj{1.3, 0.0, 0.85};
     std::vector<planning::GraspPair> grasps;
-    for (int i = 0; i < 20; ++i) {
-        // Side grasps over +-0.6 rad and tilted down by 0 .. 0.5 rad.
-        const double az = M_PI + (i % 10 - 4.5) * 0.13, tilt = (i / 10) * 0.5;
-        const Eigen::Vector3d d(-std::cos(az) * std::cos(tilt), -std::sin(az) * std::cos(tilt), -std::sin(tilt));
-        Eigen::Matrix3d R;
-        R.col(2) = d;
-        R.col(1) = (Eigen::Vector3d::UnitZ() - d.z() * d).normalized();
-        R.col(0) = R.col(1).cross(R.col(2));
-        planning::GraspPair g;
-        g.T_W_Gf.linear() = R;
-        g.T_W_Gf.translation() = obj;
-        g.T_W_Gp = g.T_W_Gf;
-        g.T_W_Gp.translation() -= 0.10 * d;
-        grasps.push_back(g);
+    std::vector<Pose> bases;
+    RankingScene() {
+        for (int i = 0; i < 20; ++i) {
+            const double az = M_PI + (i % 10 - 4.5) * 0.13, tilt = (i / 10) * 0.5;
+            const Eigen::Vector3d d(-std::cos(az) * std::cos(tilt), -std::sin(az) * std::cos(tilt), -std::sin(tilt));
+            Eigen::Matrix3d R;
+            R.col(2) = d;
+            R.col(1) = (Eigen::Vector3d::UnitZ() - d.z() * d).normalized();
+            R.col(0) = R.col(1).cross(R.col(2));
+            planning::GraspPair g;
+            g.T_W_Gf.linear() = R;
+            g.T_W_Gf.translation() = obj;
+            g.T_W_Gp = g.T_W_Gf;
+            g.T_W_Gp.translation() -= 0.10 * d;
+            grasps.push_back(g);
+        }
+        planning::GraspBaseParams gp;
+        gp.samples = 30;
+        bases = planning::sample_grasp_base_poses(obj, gp, 7);
     }
-    planning::GraspBaseParams gp;
-    gp.samples = 30;
-    const auto bases = planning::sample_grasp_base_poses(obj, gp, 7);
-    const auto clones = planning::reservoir_clones(planning::ReservoirParams{}, 3);
-    const Eigen::VectorXd seed = Eigen::VectorXd::Zero(model().dof());
-    const planning::ReachParams rp;
+};
+
+void BM_GraspBaseRanking(benchmark::State& state) {
+    const RankingScene sc;
     int best = 0;
     for (auto _ : state) {
-        const auto ranked = planning::rank_grasp_base_poses(ik, bases, grasps, seed, rp, &clones, 1,
-                                                            static_cast<int>(state.range(0)));
+        const auto ranked = planning::rank_grasp_base_poses(sc.ik, sc.bases, sc.grasps, sc.seed, sc.rp, &sc.clones,
+                                                            1, static_cast<int>(state.range(0)));
         best = ranked.front().reservoir_rank;
         benchmark::DoNotOptimize(ranked.data());
     }
     state.counters["best_reservoir_rank"] = best;
-    state.counters["bases"] = static_cast<double>(bases.size());
+    state.counters["bases"] = static_cast<double>(sc.bases.size());
 }
 BENCHMARK(BM_GraspBaseRanking)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+// The same ranking checked (the mission's default): an ArmChecker per base against the
+// cluttered room's W and a table-top box, built once per ranking as the mission does.
+void BM_GraspBaseRankingChecked(benchmark::State& state) {
+    const RankingScene sc;
+    const mapping::WorldOctree w = cluttered_room();
+    const robot::RobotCollision collision(model(), 0.0);
+    int best = 0, reached = 0;
+    for (auto _ : state) {
+        std::vector<planning::ArmChecker> owned;
+        owned.reserve(sc.bases.size());
+        std::vector<const planning::ArmChecker*> checkers;
+        for (const Pose& b : sc.bases) {
+            owned.emplace_back(collision, arm_vars(), Eigen::VectorXd::Zero(model().dof()), b, &w);
+            owned.back().add_box(at(1.2, 0.0, 0.70), Eigen::Vector3d(0.8, 1.2, 0.05));
+            checkers.push_back(&owned.back());
+        }
+        const auto ranked = planning::rank_grasp_base_poses(sc.ik, sc.bases, sc.grasps, sc.seed, sc.rp, &sc.clones,
+                                                            1, static_cast<int>(state.range(0)), &checkers);
+        best = ranked.front().rank;
+        reached = 0;
+        for (const auto& r : ranked) reached += r.rank;
+        benchmark::DoNotOptimize(ranked.data());
+    }
+    state.counters["best_rank"] = best;
+    state.counters["grasps_reached"] = reached;
+    state.counters["bases"] = static_cast<double>(sc.bases.size());
+}
+BENCHMARK(BM_GraspBaseRankingChecked)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 }  // namespace
 
