@@ -59,7 +59,12 @@ void bind_arm(py::module_& m) {
                 c.add_box(to_pose(T, "obstacle box T_W_box"), size);
             },
             py::arg("T_W_box"), py::arg("size"))
+        .def(
+            "at_base",
+            [](const ArmChecker& c, const Eigen::Matrix4d& T) { return c.at_base(to_pose(T, "T_W_B")); },
+            py::arg("T_W_B"), py::keep_alive<0, 1>())
         .def_property_readonly("box_count", &ArmChecker::box_count)
+        .def_property_readonly("T_W_B", [](const ArmChecker& c) { return to_matrix(c.T_W_B()); })
         .def_property_readonly("arm_dof", &ArmChecker::arm_dof)
         .def_property_readonly("arm_variables", &ArmChecker::arm_variables)
         .def_property_readonly("smallest_extent", &ArmChecker::smallest_extent)

@@ -128,6 +128,32 @@ TEST(ArmChecker, ObstacleBoxesBlockWhatTheyCoverOnly) {
     EXPECT_EQ(c.box_count(), 2);
 }
 
+TEST(ArmChecker, AtAnotherBaseChecksAsACheckerBuiltThere) {
+    ArmChecker here = checker(&wall_world());
+    here.add_box(box_pose(0.3, 0.9, 0.8), Eigen::Vector3d(0.2, 0.2, 0.2));
+    const Pose T_W_B = Pose(Eigen::Translation3d(-0.3, 0.4, 0.0)) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ());
+    const ArmChecker moved = here.at_base(T_W_B);
+    ArmChecker built = checker(&wall_world(), T_W_B);
+    built.add_box(box_pose(0.3, 0.9, 0.8), Eigen::Vector3d(0.2, 0.2, 0.2));
+    EXPECT_TRUE(moved.T_W_B().isApprox(T_W_B));
+    EXPECT_TRUE(here.T_W_B().isApprox(Pose::Identity()));  // the original stays where it was
+    EXPECT_EQ(moved.box_count(), 1);
+    int differ = 0, invalid = 0;
+    for (int k = 0; k < 300; ++k) {
+        Eigen::VectorXd q(6);
+        for (int j = 0; j < 6; ++j) q[j] = -2.5 + 5.0 * uniform01(5, 6 * k + j);
+        const StateCheck m = moved.check(q);
+        EXPECT_EQ(m, built.check(q));
+        differ += m != here.check(q);
+        invalid += m != StateCheck::kValid;
+    }
+    EXPECT_GT(differ, 0);   // the base pose matters ...
+    EXPECT_GT(invalid, 0);  // ... and the sample meets W, the box or the arm itself
+    Pose skew = Pose::Identity();
+    skew.matrix()(0, 1) = 0.5;
+    EXPECT_THROW(here.at_base(skew), InvalidInput);
+}
+
 TEST(ArmPlanner, RrtConnectPlansAroundAnObstacleAndEveryStateIsFree) {
     const ArmChecker c = checker(&wall_world());
     // The straight joint-space motion sweeps the arm through the wall.

@@ -120,6 +120,25 @@ def test_grasp_base_ranking_and_reservoir(robot):
         P.rank_grasp_base_poses(robot, bases, [], seed=1)
 
 
+def test_a_planner_moved_to_another_base_checks_as_one_built_there(robot):
+    w = _room((0.55, 0.75))
+    box = np.eye(4)
+    box[:3, 3] = (0.2, 0.8, 0.9)
+    here = P.ArmPlanner(robot, w, boxes=[(box, (0.2, 0.2, 0.2))])
+    T = np.eye(4)
+    T[:3, 3] = (-0.4, 0.3, 0.0)
+    moved, built = here.at(T), P.ArmPlanner(robot, w, T, boxes=[(box, (0.2, 0.2, 0.2))])
+    np.testing.assert_allclose(moved.T_W_B, T)
+    np.testing.assert_allclose(here.T_W_B, np.eye(4))
+    rng = np.random.default_rng(3)
+    qs = rng.uniform(-2.5, 2.5, size=(200, 6))
+    got = [moved.check(q) for q in qs]
+    assert got == [built.check(q) for q in qs]
+    assert got != [here.check(q) for q in qs] and {"valid", "world_collision"} <= set(got)
+    with pytest.raises(tg.InvalidInputError):
+        here.at(np.ones((4, 4)))
+
+
 def test_checked_ranking_drops_grasps_whose_states_meet_an_obstacle(robot):
     grasps = _side_grasps(6)
     bases, _ = P.sample_grasp_base_poses([1.3, 0, 0.85], seed=2)

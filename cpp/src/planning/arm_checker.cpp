@@ -88,6 +88,13 @@ ArmChecker::ArmChecker(const robot::RobotCollision& collision, std::vector<int> 
 ArmChecker::~ArmChecker() = default;
 ArmChecker::ArmChecker(ArmChecker&&) noexcept = default;
 
+ArmChecker ArmChecker::at_base(const Pose& T_W_B) const {
+    robot::require_rigid(T_W_B, "arm checker T_W_B");
+    ArmChecker moved(*this);
+    moved.T_W_B_ = T_W_B;
+    return moved;
+}
+
 void ArmChecker::add_box(const Pose& T_W_box, const Eigen::Vector3d& size) {
     robot::require_rigid(T_W_box, "arm checker obstacle box T_W_box");
     if (!size.allFinite() || (size.array() <= 0.0).any()) {

@@ -51,6 +51,7 @@ class MissionContext:
     report: dict = field(default_factory=lambda: {"scans": [], "grasp_plans": [], "picks": []})
     _table: Any = None                                  #: the table top, once found (table())
     arm_world: Any = None                               #: W as the arm planner sees it (notch())
+    _arm: Any = None                                    #: ArmPlanner on arm_world, moved per base
 
     def next_seed(self) -> int:
         """A fresh, deterministic seed for the next randomised planner call."""
@@ -91,6 +92,7 @@ class MissionContext:
         self.world.free_box(T_O, size)
         self.world.free_footprint(self.backend.base_pose())
         self.arm_world = self.world
+        self._arm = None
         t = self.table()
         if t is not None:
             # The arm planner's W: the table layer's leaves freed, the table box stands in for
@@ -128,8 +130,12 @@ class MissionContext:
         return [] if t is None else [(t.T_W_box, t.size)]
 
     def arm_planner(self, T_W_B: np.ndarray):
-        """An ArmPlanner at base pose T_W_B against ``arm_world`` and :meth:`obstacle_boxes`."""
+        """An ArmPlanner at base pose T_W_B against ``arm_world`` and :meth:`obstacle_boxes`:
+        one planner built per notch (when W changes) and moved to each base
+        (:meth:`ArmPlanner.at`), so W is converted for collision checking once, not per base."""
         from taskgrasp.planning import ArmPlanner
 
-        return ArmPlanner(self.robot, self.arm_world if self.arm_world is not None else self.world, T_W_B,
-                          boxes=self.obstacle_boxes())
+        if self._arm is None:
+            self._arm = ArmPlanner(self.robot, self.arm_world if self.arm_world is not None else self.world,
+                                   boxes=self.obstacle_boxes())
+        return self._arm.at(T_W_B)

@@ -118,6 +118,17 @@ class ArmPlanner:
     def checker(self) -> _core.ArmChecker:
         return self._checker
 
+    def at(self, T_W_B: ArrayLike) -> "ArmPlanner":
+        """This planner (robot, W, obstacle boxes, configuration) at base pose ``T_W_B`` (W).
+        It shares W's collision tree instead of converting W again, which is what a new
+        ArmPlanner costs: about 1.7 ms on a mission's W. Raises InvalidInputError for a
+        non-rigid pose."""
+        other = object.__new__(ArmPlanner)
+        other.robot, other.config = self.robot, self.config
+        other.T_W_B = as_pose(T_W_B, "T_W_B")
+        other._checker = self._checker.at_base(other.T_W_B)
+        return other
+
     def check(self, q_arm: ArrayLike) -> str:
         """valid, joint_limits, self_collision, world_collision, outside_room or
         obstacle_collision."""

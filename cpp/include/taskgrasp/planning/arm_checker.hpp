@@ -41,6 +41,12 @@ class ArmChecker {
     ~ArmChecker();
     ArmChecker(ArmChecker&&) noexcept;
 
+    /// This checker (links, held variables, W's collision tree, obstacle boxes) with the robot at
+    /// another base pose. W's FCL tree and the boxes are shared, not built again: converting W
+    /// takes about 1.7 ms per checker on a mission's W, and the mission checks 26 - 128 bases.
+    /// Throws InvalidInput for a non-rigid T_W_B.
+    ArmChecker at_base(const Pose& T_W_B) const;
+
     /// Adds a box obstacle (centre frame T_W_box in W, edge lengths `size` m, each > 0) that
     /// every later check tests the checked links against. Not thread-safe: add boxes before
     /// planning. Throws InvalidInput for a non-rigid pose or a size that is not positive.
@@ -74,6 +80,8 @@ class ArmChecker {
                              int* states_checked = nullptr) const;
 
    private:
+    ArmChecker(const ArmChecker&) = default;  // at_base: the shared pieces are shared_ptrs
+
     const robot::RobotCollision* collision_;
     std::vector<int> vars_;
     Eigen::VectorXd q_fixed_;
