@@ -7,7 +7,8 @@ import math
 import pytest
 
 import taskgrasp as tg
-from taskgrasp.config import raw_defaults
+from taskgrasp.config import load_config, raw_defaults
+from taskgrasp.errors import InvalidInputError
 from taskgrasp.sim import hokuyo_params, velodyne_params
 
 
@@ -173,3 +174,21 @@ def test_wrong_type_in_file(tmp_path):
     with pytest.raises(tg.InvalidInputError) as info:
         tg.load_config(path)
     assert "range_sigma" in str(info.value)
+
+
+def test_the_missions_grasp_overrides_take_any_grasp_key_and_only_those(tmp_path):
+    from taskgrasp.grasp import GraspPlanner
+
+    p = tmp_path / "mission_grasp.yaml"
+    p.write_text("mission:\n  max_views: 5\n  grasp:\n    normal_threshold: 0.9\n"
+                 "    search:\n      pitch_deg: [-30.0, 0.0]\n")
+    cfg = load_config(p)
+    g = cfg.mission.grasp
+    assert cfg.mission.max_views == 5 and g["normal_threshold"] == 0.9
+    assert g["voxel"] == 0.015 and g["search"]["pitch_deg"] == [-30.0, 0.0]  # the rest kept
+    assert GraspPlanner(None, g, cfg).params.normal_threshold == 0.9
+    assert cfg.grasp.normal_threshold == pytest.approx(0.7794228634059948)  # grasp itself untouched
+    for bad in ({"mission": {"grasp": {"nonsense": 1}}}, {"mission": {"grasp": {"search": {"tilt_deg": [0, 1]}}}},
+                {"mission": {"grasp": 3}}):
+        with pytest.raises(InvalidInputError):
+            load_config(overrides=bad)

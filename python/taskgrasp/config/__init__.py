@@ -47,18 +47,39 @@ def raw_defaults() -> dict[str, Any]:
     return yaml.safe_load(text)
 
 
-def _merge(base: dict[str, Any], override: Mapping[str, Any], path: str = "") -> dict[str, Any]:
+def _merge(base: dict[str, Any], override: Mapping[str, Any], path: str = "", strict: bool = True) -> dict[str, Any]:
+    """``base`` overlaid by ``override``; ``strict``: a key ``base`` lacks is an error."""
     out = copy.deepcopy(base)
     for key, value in override.items():
         where = f"{path}{key}"
         if key not in out:
-            raise InvalidInputError(f"unknown configuration key '{where}'; known: {sorted(out)}")
-        if isinstance(out[key], dict):
+            if strict:
+                raise InvalidInputError(f"unknown configuration key '{where}'; known: {sorted(out)}")
+            out[key] = copy.deepcopy(value)
+        elif isinstance(out[key], dict) and (strict or isinstance(value, Mapping)):
             if not isinstance(value, Mapping):
                 raise InvalidInputError(f"configuration key '{where}' must be a mapping")
-            out[key] = _merge(out[key], value, where + ".")
+            out[key] = _merge(out[key], value, where + ".", strict)
         else:
-            out[key] = value
+            out[key] = value  # (not strict: a value replaces a mapping, as {values: [...]} a range)
+    return out
+
+
+def _merge_user(base: dict[str, Any], user: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`_merge` of a user's settings, except that ``mission.grasp`` (overrides of the
+    ``grasp`` section for the mission's planner) may set any key of the ``grasp`` section, not
+    only those defaults.yaml already overrides there; its keys are checked against ``grasp``."""
+    mission = user.get("mission")
+    if not (isinstance(mission, Mapping) and "grasp" in mission):
+        return _merge(base, user)
+    grasp = mission["grasp"]
+    if not isinstance(grasp, Mapping):
+        raise InvalidInputError("configuration key 'mission.grasp' must be a mapping")
+    rest = dict(user)
+    rest["mission"] = {k: v for k, v in mission.items() if k != "grasp"}
+    out = _merge(base, rest)
+    _merge(out["grasp"], grasp, "mission.grasp.")  # only the key check
+    out["mission"]["grasp"] = _merge(out["mission"]["grasp"], grasp, "mission.grasp.", strict=False)
     return out
 
 
@@ -756,9 +777,9 @@ def load_config(path: str | Path | None = None, overrides: Mapping[str, Any] | N
         if user is not None:
             if not isinstance(user, Mapping):
                 raise MalformedFileError(f"config '{path}' must be a YAML mapping")
-            merged = _merge(merged, user)
+            merged = _merge_user(merged, user)
     if overrides:
-        merged = _merge(merged, overrides)
+        merged = _merge_user(merged, overrides)
     try:
         return Config.from_dict(merged)
     except (KeyError, TypeError) as exc:

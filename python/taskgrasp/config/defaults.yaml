@@ -296,14 +296,12 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   base_error: [0.15, 5.0]     # m, deg: bound of the base's error after every move (3.7.1)
   max_views: 6                # NBV scans before modelling gives up
   registration: gicp3p        # the modelling loop's registration (docs/modelling.md)
-  grasp:                      # overrides of grasp: for the mission (table 4.1 bottom, but every
-    voxel: 0.015              # yaw: grasping bases are sampled all round the object; side
-    search:                   # approaches tilted down by 0 - 30 deg, which lift the wrist discs
-      roll_deg: [0.0, 360.0]  # over the table; not top-down: the open fingers reach the table on
-      pitch_deg: {values: [0.0, -15.0, -30.0]}   # small objects, docs/physics.md, docs/mission.md)
+  grasp:                      # overrides of grasp: for the mission (any of its keys; table 4.1
+    voxel: 0.015              # bottom, but every yaw: grasping bases are sampled all round the
+    search:                   # object; side approaches tilted down by 0 - 30 deg, which lift the
+      roll_deg: [0.0, 360.0]  # wrist discs over the table; not top-down: the open fingers reach the
+      pitch_deg: {values: [0.0, -15.0, -30.0]}   # table on small objects, docs/physics.md, docs/mission.md)
       yaw_deg: [0.0, 360.0]
-    normal_threshold: 0.7794228634059948   # n_th as in grasp: (cos 25 deg dropped grasps: box 3 of 6
-                              # missions ran out of grasps, docs/mission.md)
   max_grasps: 60              # best grasps (task order) given to the base-pose ranking
   max_pick_attempts: 6        # Pick attempts before the mission ends
   base_candidates: 5          # ranked base poses tried per Pick attempt (figure 2.5, loop 1)
