@@ -167,19 +167,21 @@ void BM_GraspBaseRanking(benchmark::State& state) {
 BENCHMARK(BM_GraspBaseRanking)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 // The same ranking checked (the mission's default): an ArmChecker per base against the
-// cluttered room's W and a table-top box, built once per ranking as the mission does.
+// cluttered room's W and a table-top box, built inside the timing as the mission builds them.
 void BM_GraspBaseRankingChecked(benchmark::State& state) {
     const RankingScene sc;
     const mapping::WorldOctree w = cluttered_room();
     const robot::RobotCollision collision(model(), 0.0);
     int best = 0, reached = 0;
     for (auto _ : state) {
+        // As the mission does: one checker on W and the box, moved to every base (at_base).
+        planning::ArmChecker here(collision, arm_vars(), Eigen::VectorXd::Zero(model().dof()), Pose::Identity(), &w);
+        here.add_box(at(1.2, 0.0, 0.70), Eigen::Vector3d(0.8, 1.2, 0.05));
         std::vector<planning::ArmChecker> owned;
         owned.reserve(sc.bases.size());
         std::vector<const planning::ArmChecker*> checkers;
         for (const Pose& b : sc.bases) {
-            owned.emplace_back(collision, arm_vars(), Eigen::VectorXd::Zero(model().dof()), b, &w);
-            owned.back().add_box(at(1.2, 0.0, 0.70), Eigen::Vector3d(0.8, 1.2, 0.05));
+            owned.push_back(here.at_base(b));
             checkers.push_back(&owned.back());
         }
         const auto ranked = planning::rank_grasp_base_poses(sc.ik, sc.bases, sc.grasps, sc.seed, sc.rp, &sc.clones,

@@ -80,7 +80,7 @@ def summarise(results: list[Path], doc: Path, chart: Path) -> None:
         "  cluttered room (table, shelf, cabinet, pillar; IK goal + RRT-Connect + shortcutting +",
         "  fine re-check; `rrt_connect_ms` is RRT-Connect alone), and the grasp base-pose ranking",
         "  of 30 base poses x 20 grasps x 50 reservoir clones, by IK alone and checked (an ArmChecker",
-        "  per base against that room's W and a table box, built inside the timing as the mission",
+        "  per base against that room's W and a table box, built inside the timing, one moved per base, as the mission",
         "  does; `grasps_reached` counts the base-grasp pairs left) (args: threads); docs/robot_planning.md.",
         "- `bench_registration` runs GICP_3P, GICP_6P and PCL's GICP on two ~10k-point box scans",
         "  (5 cm / 10 deg apart; arg: range noise in mm; target under 100 ms), and the modelling",
