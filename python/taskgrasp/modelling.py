@@ -22,6 +22,7 @@ from taskgrasp import nbv
 from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
+from taskgrasp.geometry import as_pose
 from taskgrasp.mapping import ObjectMap
 from taskgrasp.perception import segment_table_plane
 from taskgrasp.registration import (merge_into_model, planar_search, prepare_scan, register_scans,
@@ -39,7 +40,7 @@ class ViewRecord:
     where the sensor really was (None for a scan from a robot, which does not know it; the
     truth-based ``ts_cm`` and ``object_error_cm`` are None then too); ``cr``, ``occupied``,
     ``frontier`` the chosen view's rank and counts (0 for the first, unranked view);
-    ``coverage`` the model's coverage after this scan; ``ts_cm`` the transform similarity of
+    ``coverage`` the model's coverage after this scan (None without a simulated scene); ``ts_cm`` the transform similarity of
     the registration against the ideal (None without registration), taken at the origin of W
     as in the thesis; ``object_error_cm`` the same difference averaged over the object's true
     surface, which a rotation about a distant W origin does not inflate; ``timing_s`` the
@@ -56,7 +57,7 @@ class ViewRecord:
     occupied: int
     frontier: int
     points: int
-    coverage: float
+    coverage: float | None
     ts_cm: float | None
     object_error_cm: float | None
     registration_failed: bool
@@ -109,7 +110,12 @@ def _pose_error(rng: np.random.Generator, max_translation: float, max_yaw: float
 
 
 class ObjectModeller:
-    """Models the objects in a simulated scene's object region O, one view at a time.
+    """Models the objects in an object region O, one view at a time.
+
+    With a simulated ``scene``, O is the scene's, :meth:`step` scans it, and the truth gives
+    the coverage and the registration errors. Without one (``scene=None``, a real robot),
+    ``region`` = (T_W_O (4, 4), size (3,) m) gives O, the scans come from the caller through
+    :meth:`integrate_scan`, and the truth-based figures are None.
 
     ``omega`` and ``selector`` default to the ``nbv`` section; ``pose_error`` is (max offset m,
     max yaw deg) of the simulated base error; ``registration`` one of REGISTRATIONS.
@@ -122,9 +128,21 @@ class ObjectModeller:
 
     def __init__(self, scene: Any, config: Config | None = None, omega: float | None = None,
                  selector: str | None = None, registration: str = "none",
-                 pose_error: tuple[float, float] = (0.0, 0.0), seed: int = 0, use_world: bool = True):
+                 pose_error: tuple[float, float] = (0.0, 0.0), seed: int = 0, use_world: bool = True,
+                 region: tuple[np.ndarray, np.ndarray] | None = None):
         self.config = config or default_config()
         self.scene = scene
+        if scene is None and region is None:
+            raise InvalidInputError("ObjectModeller needs a simulated scene or region=(T_W_O, size)")
+        if scene is None and use_world:
+            raise InvalidInputError("use_world takes its first Velodyne turn from the simulated scene; "
+                                    "without one pass use_world=False and set .world")
+        T_O, size = scene.object_region if region is None else region
+        T_O = as_pose(T_O, "region T_W_O")
+        size = np.asarray(size, dtype=float).reshape(-1)
+        if size.shape != (3,) or not np.all(np.isfinite(size)) or np.any(size <= 0):
+            raise InvalidInputError(f"region size must be 3 lengths > 0 m, got {size.tolist()}")
+        self.region = (T_O, size)
         self.omega = self.config.nbv.omega if omega is None else float(omega)
         if not 0.0 <= self.omega <= 1.0:
             raise InvalidInputError(f"omega must be in [0, 1], got {self.omega!r}")
@@ -139,7 +157,6 @@ class ObjectModeller:
         self.pose_error = (float(pose_error[0]), math.radians(float(pose_error[1])))
         self.seed = int(seed)
         self._rng = np.random.default_rng(self.seed)
-        T_O, size = scene.object_region
         self.map = ObjectMap(T_O, size, self.config)
         self.views = nbv.sample_views(T_O[:3, 3], self.config, seed=self.seed)
         self.model: PointCloud | None = None
@@ -147,12 +164,14 @@ class ObjectModeller:
         self.terminated = False
         # Coverage is of the observable surface: samples on a face resting on the table (facing
         # down within a centimetre of it) can never be seen and are left out.
-        truth, _ = scene.sample_surface(5000, seed=self.seed + 1)
-        table_z = getattr(scene, "table_height", None)
-        keep = np.ones(len(truth.points), bool)
-        if table_z is not None:
-            keep = ~((truth.normals[:, 2] < -0.9) & (truth.points[:, 2] < table_z + 0.01))
-        self._truth = truth.points[keep]
+        self._truth: np.ndarray | None = None
+        if scene is not None:
+            truth, _ = scene.sample_surface(5000, seed=self.seed + 1)
+            table_z = getattr(scene, "table_height", None)
+            keep = np.ones(len(truth.points), bool)
+            if table_z is not None:
+                keep = ~((truth.normals[:, 2] < -0.9) & (truth.points[:, 2] < table_z + 0.01))
+            self._truth = truth.points[keep]
         self.last_ranks: list[nbv.ViewRank] | None = None
         #: (N,) views a caller has ruled out (the mission: no base pose or arm plan reaches them).
         self.excluded = np.zeros(len(self.views), bool)
@@ -209,6 +228,9 @@ class ObjectModeller:
             return None
         index, rank = choice
         T_cmd = self.views[index]
+        if self.scene is None:
+            raise InvalidInputError("step() scans the simulated scene; without one, scan with the robot and "
+                                    "pass the sweep to integrate_scan()")
         if T_W_E_true is None:
             E = _pose_error(self._rng, *self.pose_error)
             # The error moves the whole base: rotate about the vertical through the sensor.
@@ -285,8 +307,9 @@ class ObjectModeller:
                 T_ideal = self._B0 @ np.linalg.inv(believed)
                 ts = transform_similarity(res.T_target_source, T_ideal)
                 ts_cm = 100.0 * ts
-                truth_k = self._truth @ believed[:3, :3].T + believed[:3, 3]
-                obj_cm = 100.0 * transform_similarity(res.T_target_source, T_ideal, points=truth_k)
+                if self._truth is not None:
+                    truth_k = self._truth @ believed[:3, :3].T + believed[:3, 3]
+                    obj_cm = 100.0 * transform_similarity(res.T_target_source, T_ideal, points=truth_k)
                 failed = failed or registration_failed(ts, self.config.registration.failure_ts)
             moved = source.points @ res.T_target_source[:3, :3].T + res.T_target_source[:3, 3]
             # The robot's own check of the result (no ground truth): registered points where
@@ -360,7 +383,7 @@ class ObjectModeller:
         an occupied or unseen leaf of W before the object box; all False without W."""
         if self.world is None:
             return np.zeros(len(self.views), bool)
-        T_O, size = self.scene.object_region
+        T_O, size = self.region
         aim = T_O[:3, 3] if target is None else target
         return np.array([self.world.ray_blocked_before_box(T[:3, 3], aim, T_O, size) for T in self.views])
 
@@ -370,15 +393,15 @@ class ObjectModeller:
         if self.model is None or len(self.model) == 0:
             return None
         pts = self.model.points
-        table_z = getattr(self.scene, "table_height", None)
-        if table_z is not None:
-            pts = pts[pts[:, 2] > table_z + 0.015]
+        if self._model_table is not None:
+            # Above the table the first scan segmented (the robot's own estimate of it).
+            pts = pts[pts @ self._model_table[:3] + self._model_table[3] > 0.015]
         return pts.mean(axis=0) if len(pts) else None
 
     def _prepare(self, pts: np.ndarray, origins: np.ndarray) -> PointCloud:
         """The scan's points inside O through the appendix-B pipeline (voxel filter, outlier
         removal, normals oriented to the sensor): registration.prepare_scan."""
-        T_O, size = self.scene.object_region
+        T_O, size = self.region
         rel = (pts - T_O[:3, 3]) @ T_O[:3, :3]
         inside = np.all(np.abs(rel) <= np.asarray(size) / 2, axis=1)
         if not np.any(inside):
@@ -427,10 +450,13 @@ class ObjectModeller:
         if len(cloud) > 0:
             self.model = merge_into_model(self.model, cloud, config=self.config)
 
-    def coverage(self, tolerance: float = 0.01) -> float:
+    def coverage(self, tolerance: float = 0.01) -> float | None:
         """Fraction of true-surface samples of the objects (the faces resting on the table left
-        out) within ``tolerance`` (m) of a model point (0 before any scan). The model lives in the
-        frame the first scan was believed to be taken in, so the samples are mapped there."""
+        out) within ``tolerance`` (m) of a model point (0 before any scan; None without a
+        simulated scene). The model lives in the frame the first scan was believed to be taken
+        in, so the samples are mapped there."""
+        if self._truth is None:
+            return None
         if self.model is None or len(self.model) == 0:
             return 0.0
         from scipy.spatial import cKDTree

@@ -8,7 +8,7 @@ import pytest
 
 import taskgrasp as tg
 from taskgrasp.config import load_config, raw_defaults
-from taskgrasp.errors import InvalidInputError
+from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.sim import hokuyo_params, velodyne_params
 
 
@@ -192,3 +192,32 @@ def test_the_missions_grasp_overrides_take_any_grasp_key_and_only_those(tmp_path
                 {"mission": {"grasp": 3}}):
         with pytest.raises(InvalidInputError):
             load_config(overrides=bad)
+
+
+def test_clear_room_section_is_typed_and_checked():
+    import math
+
+    cr = load_config().mission.clear_room
+    assert cr.mode == "survey" and cr.stops == 3 and cr.clearance == (0.5, 0.3)
+    assert cr.stop_radius == (1.4, 2.2) and len(cr.views) >= 5 and len(cr.stop_views) >= 1
+    az, el, h = cr.views[0]
+    assert az == 0.0 and el == pytest.approx(math.radians(-45.0)) and h == 1.2
+    tour = load_config(overrides={"mission": {"clear_room": {"mode": "tour", "views": []}}}).mission.clear_room
+    assert tour.mode == "tour" and tour.views == ()
+    bad = [
+        ({"mode": "wander"}, UnknownNameError),
+        ({"clearance": [0.5]}, InvalidInputError),
+        ({"clearance": [-0.1, 0.3]}, InvalidInputError),
+        ({"views": []}, InvalidInputError),             # a survey without views
+        ({"views": [[0.0, -45.0]]}, InvalidInputError),
+        ({"views": [[0.0, 90.0, 1.2]]}, InvalidInputError),
+        ({"views": [[0.0, -45.0, 0.0]]}, InvalidInputError),
+        ({"stop_views": "up"}, InvalidInputError),
+        ({"stops": -1}, InvalidInputError),
+        ({"stop_radius": [2.2, 1.4]}, InvalidInputError),
+        ({"stop_radius": 2.0}, InvalidInputError),
+        ({"sight": 0.0}, InvalidInputError),
+    ]
+    for overrides, error in bad:
+        with pytest.raises(error):
+            load_config(overrides={"mission": {"clear_room": overrides}})

@@ -37,22 +37,34 @@ def test_fault_takes_the_recovery_path(fault):
         assert m.backend.fired == [fault]
 
 
-def test_a_sweep_without_returns_excludes_its_view_and_the_mission_goes_on():
+def test_a_sweep_without_returns_excludes_its_view_and_the_mission_goes_on(monkeypatch):
     from taskgrasp.mission.backend import LidarScan
+
+    import taskgrasp.mission.machine as machine
 
     m = Mission("tin_can", base_error=(0.15, 5.0), seed=1)
     real = m.backend.eye_in_hand_scan
-    calls = []
+    calls = {"survey": 0, "model": 0}
+    phase = ["survey"]
 
     def first_empty(T_W_E):
-        calls.append(T_W_E)
+        calls[phase[0]] += 1
         scan = real(T_W_E)
-        if len(calls) == 1:
+        if calls[phase[0]] == 1:  # the first sweep of the survey and the first of the Model state
             return LidarScan(scan.lidar, scan.points_W[:0], scan.origins_W[:0], scan.duration_s)
         return scan
 
+    def clear_room_then_model(ctx):
+        real_clear_room(ctx)
+        phase[0] = "model"
+
+    real_clear_room = machine.clear_room
     m.backend.eye_in_hand_scan = first_empty
+    monkeypatch.setattr(machine, "clear_room", clear_room_then_model)
     res = m.run()
+    skipped = [e for e in res.events if e.get("what") == "world update" and e.get("rays") == 0]
+    assert len(skipped) == 1 and skipped[0]["state"] == "clear_room" and not skipped[0]["inserted"]
+    assert calls["survey"] >= 5 and calls["model"] >= 2
     empty = [e for e in res.events if e.get("what") == "scan empty"]
     assert len(empty) == 1 and "excluded" in empty[0]["reason"]
     scans = [e for e in res.events if e.get("what") == "scan"]

@@ -16,8 +16,8 @@ from taskgrasp.mission.report import write_report
 ERROR = (0.15, 5.0)
 #: (scene, seed, grasp types) of missions that succeed; see the module docstring.
 SUCCESSES = {"tin_can": 1, "box": 2, "cone": 0}
-POWER_CONE_SEED = 2
-DRILL_SEED = 2
+POWER_CONE_SEED = 0
+DRILL_SEED = 0
 
 
 @pytest.fixture(scope="module")
@@ -67,7 +67,10 @@ def test_two_object_scene_grasps_the_tin_can_without_touching_the_drill():
 def test_state_log_follows_figure_2_3(tin_can_run):
     res = tin_can_run[1]
     tr = [e for e in res.events if e["kind"] == "transition"]
-    assert [t["to"] for t in tr[:2]] == ["clear_room", "model"]
+    assert tr[0]["to"] == "clear_room"
+    # Clear Room ends in Model; before that only its exploration drives (Navigation and back).
+    k = next(i for i, t in enumerate(tr) if t["to"] == "model")
+    assert tr[k]["from"] == "clear_room" and {t["to"] for t in tr[1:k]} <= {"navigation", "clear_room"}
     assert tr[-1]["to"] == "end" and tr[-1]["reason"] == "object lifted"
     assert all(t["reason"] for t in tr)
     assert all(a["to"] == b["from"] for a, b in zip(tr, tr[1:]))
@@ -82,8 +85,12 @@ def test_state_log_follows_figure_2_3(tin_can_run):
     times = [e["t_s"] for e in res.events]
     assert times == sorted(times)
     # Table 2.1: the eye-in-hand lidar fed W while scanning, the Velodyne when navigation ended.
-    gates = {(e["lidar"], e["gate"]) for e in res.events if e.get("what") in ("scan", "world update", "room mapped")}
+    gates = {(e["lidar"], e["gate"]) for e in res.events if e.get("what") in ("scan", "world update")}
     assert ("eye_in_hand", "scanning") in gates and ("velodyne", "navigation ended") in gates
+    # Clear Room's survey: wrist sweeps on a pre-defined motion fed W, as the table allows.
+    survey = [e for e in res.events if e.get("what") == "world update" and e["state"] == "clear_room"]
+    assert any(e["lidar"] == "eye_in_hand" and e["inserted"] for e in survey)
+    assert any(e["lidar"] == "velodyne" and e["inserted"] for e in survey)
 
 
 def test_mission_json_and_report(tin_can_run, tmp_path):

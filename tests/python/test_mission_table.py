@@ -128,3 +128,4 @@ def test_registration_and_mission_table_options_are_checked(tmp_path):
         p.write_text(text)
         with pytest.raises(InvalidInputError):
             load_config(p)
+

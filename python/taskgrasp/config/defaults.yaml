@@ -335,5 +335,30 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   table_margin: 0.0           # the line G_p -> G_f is checked too (mission/table.py, docs/mission.md)
   fallback_selector: frontier # every CR zero and no usable grasp: model on with this selector until
                               # max_views (frontier, random; none: terminate as 3.4.2 does)
+  clear_room:                 # Clear Room (2.5.1; mission/clear_room.py, docs/mission.md "Clear Room")
+    mode: survey              # survey: the robot's own lidars through the backend; tour: the
+                              # simulation-only stand-in (Velodyne turns over the room's free floor, read from the scene)
+    clearance: [0.5, 0.3]     # m ahead of / beside and behind the start footprint that the operator keeps
+                              # clear: freed once, so the arm can make its first survey motion
+    views:                    # wrist sweeps at the start: [azimuth deg (0 ahead, ccw), elevation deg, sensor height m]
+      - [0.0, -45.0, 1.2]     # the floor in front and to the sides, from above
+      - [45.0, -45.0, 1.2]
+      - [-45.0, -45.0, 1.2]
+      - [90.0, -40.0, 1.2]
+      - [-90.0, -40.0, 1.2]
+      - [90.0, 0.0, 1.2]      # level beside the robot: the band the Velodyne's lowest beam passes over
+      - [-90.0, 0.0, 1.2]
+      - [60.0, 0.0, 0.45]     # level and low: the fan passes under table tops (as far as the walls)
+      - [-60.0, 0.0, 0.45]
+    stop_views:               # at exploration stops: the high ones only (a low arm next to furniture,
+      - [0.0, -45.0, 1.2]     # with up to 15 cm of base error, touched a table in 1 of 6 trial missions)
+      - [45.0, -45.0, 1.2]
+      - [-45.0, -45.0, 1.2]
+      - [90.0, -40.0, 1.2]
+      - [-90.0, -40.0, 1.2]
+    stops: 3                  # exploration drives at most (survey at each)
+    stop_radius: [1.4, 2.2]   # m: stops are drawn facing O this far from its centre (outside Pick's annulus,
+                              # so that the arm's survey motions keep away from the table despite the base error)
+    sight: 1.5                # m: a stop is worth the poses of Pick's annulus not yet free this close to it
   faults: []                  # injected once each: bad_registration, unreachable_after_correction,
                               # blocked_navigation, arm_abort

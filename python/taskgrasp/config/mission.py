@@ -14,7 +14,7 @@ from typing import Any
 from taskgrasp.config.physics import _bool, _int, _num, _pos
 from taskgrasp.errors import InvalidInputError, UnknownNameError
 
-__all__ = ["FAULTS", "MissionConfig"]
+__all__ = ["FAULTS", "ClearRoomConfig", "MissionConfig"]
 
 #: Faults the simulated mission can inject (docs/mission.md, "Injected faults").
 FAULTS = ("bad_registration", "unreachable_after_correction", "blocked_navigation", "arm_abort")
@@ -43,6 +43,75 @@ def _choice(d: Mapping[str, Any], key: str, where: str, known: tuple[str, ...]) 
     if v not in known:
         raise UnknownNameError(f"unknown {where}.{key} {v!r} (known: {', '.join(known)})")
     return str(v)
+
+
+CLEAR_ROOM_MODES = ("survey", "tour")
+
+
+def _views(d: Mapping[str, Any], key: str, where: str, required: bool) -> tuple[tuple[float, float, float], ...]:
+    """A list of [azimuth deg, elevation deg, height m] as (rad, rad, m) tuples."""
+    views = d.get(key)
+    if not isinstance(views, (list, tuple)) or (required and len(views) == 0):
+        raise InvalidInputError(f"{where}.{key} must be a{' non-empty' if required else ''} list of "
+                                f"[azimuth deg, elevation deg, height m], got {views!r}")
+    out = []
+    for i, v in enumerate(views):
+        if not (isinstance(v, (list, tuple)) and len(v) == 3):
+            raise InvalidInputError(f"{where}.{key}[{i}] must be [azimuth deg, elevation deg, height m], got {v!r}")
+        az = _num({"v": v[0]}, "v", f"{where}.{key}[{i}][0]")
+        el = _num({"v": v[1]}, "v", f"{where}.{key}[{i}][1]")
+        if abs(el) >= 90.0:
+            raise InvalidInputError(f"{where}.{key}[{i}]: elevation must be in (-90, 90) deg, got {el}")
+        h = _pos({"v": v[2]}, "v", f"{where}.{key}[{i}][2]")
+        out.append((math.radians(az), math.radians(el), h))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class ClearRoomConfig:
+    """The Clear Room state (2.5.1; taskgrasp.mission.clear_room).
+
+    - ``mode``: ``survey`` (the robot's own lidars through the backend) or ``tour`` (the
+      simulation-only stand-in that reads the scene).
+    - ``clearance``: (ahead, sides and behind) m around the start footprint the operator keeps
+      clear, freed in W once before the first arm motion.
+    - ``views``: wrist sweeps at the start, each (azimuth rad, elevation rad, sensor height m)
+      in the base frame (azimuth from the base's heading, counter-clockwise; elevation up from
+      level); ``stop_views`` the same at exploration stops.
+    - ``stops``: exploration drives at most; ``stop_radius`` (min, max m): stops are drawn
+      facing O between these distances from its centre; ``sight`` (m): a stop counts the not
+      yet free poses of Pick's annulus this close to it.
+    """
+
+    mode: str = "survey"
+    clearance: tuple[float, float] = (0.5, 0.3)
+    views: tuple[tuple[float, float, float], ...] = ()
+    stop_views: tuple[tuple[float, float, float], ...] = ()
+    stops: int = 3
+    stop_radius: tuple[float, float] = (1.4, 2.2)
+    sight: float = 1.5
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "ClearRoomConfig":
+        w = "mission.clear_room"
+        if not isinstance(d, Mapping):
+            raise InvalidInputError(f"{w} must be a mapping")
+        mode = _choice(d, "mode", w, CLEAR_ROOM_MODES)
+        clearance = d.get("clearance")
+        if not (isinstance(clearance, (list, tuple)) and len(clearance) == 2):
+            raise InvalidInputError(f"{w}.clearance must be [ahead m, sides and behind m], got {clearance!r}")
+        c = (_num({"v": clearance[0]}, "v", f"{w}.clearance[0]", 0.0),
+             _num({"v": clearance[1]}, "v", f"{w}.clearance[1]", 0.0))
+        views = _views(d, "views", w, required=mode == "survey")
+        stop_views = _views(d, "stop_views", w, required=False)
+        radius = d.get("stop_radius")
+        if not (isinstance(radius, (list, tuple)) and len(radius) == 2):
+            raise InvalidInputError(f"{w}.stop_radius must be [min m, max m], got {radius!r}")
+        r = (_num({"v": radius[0]}, "v", f"{w}.stop_radius[0]", 0.0), _pos({"v": radius[1]}, "v", f"{w}.stop_radius[1]"))
+        if r[0] >= r[1]:
+            raise InvalidInputError(f"{w}.stop_radius: min must be below max, got {list(radius)}")
+        return cls(mode=mode, clearance=c, views=views, stop_views=stop_views, stops=_int(d, "stops", w, 0),
+                   stop_radius=r, sight=_pos(d, "sight", w))
 
 
 @dataclass(frozen=True)
@@ -87,6 +156,7 @@ class MissionConfig:
     - ``fallback_selector``: when every CR is zero but no grasp is usable, modelling goes on
       with this NBV selector (frontier or random; none: modelling terminates, as in 3.4.2)
       until ``max_views``.
+    - ``clear_room``: the Clear Room state's :class:`ClearRoomConfig`.
     """
 
     task: str
@@ -121,6 +191,7 @@ class MissionConfig:
     fallback_selector: str = "frontier"
     rank_collision_free: bool = True
     level_closing: float = math.radians(15.0)
+    clear_room: ClearRoomConfig = ClearRoomConfig()
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "MissionConfig":
@@ -182,4 +253,5 @@ class MissionConfig:
             fallback_selector=_choice(d, "fallback_selector", w, ("none", "frontier", "random")),
             rank_collision_free=_bool(d, "rank_collision_free", w),
             level_closing=math.radians(_level_closing_deg(d, w)),
+            clear_room=ClearRoomConfig.from_dict(d.get("clear_room")),
         )

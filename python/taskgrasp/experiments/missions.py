@@ -41,7 +41,7 @@ COLUMNS = ("total_run_s", "motion_execution_s", "base_planning_s", "nbv_planning
 def run_row(scene: str, types: tuple[str, ...] | None, seeds: int, base_error: tuple[float, float],
             bar: Any = None, config: Any = None, first_seed: int = 0) -> list[dict[str, Any]]:
     """``seeds`` missions (seeds first_seed ..); per mission the mission.json keys (without the events), the reason,
-    the Pick attempts, the grasp-planning and other compute, and the wall time."""
+    the Pick attempts, the grasp-planning, Clear Room planning and other compute, and the wall time."""
     out = []
     for seed in range(first_seed, first_seed + seeds):
         t0 = time.perf_counter()
@@ -49,7 +49,8 @@ def run_row(scene: str, types: tuple[str, ...] | None, seeds: int, base_error: t
         d = {k: v for k, v in res.to_dict().items() if k != "events"}
         d.update({"seed": seed, "reason": res.reason, "pick_attempts": res.pick_attempts,
                   "planning_s": res.planning_s, "grasp_planning_s": res.timing["grasp_planning"],
-                  "other_compute_s": res.timing["other"], "wall_s": time.perf_counter() - t0})
+                  "other_compute_s": res.timing["other"],
+                  "clear_room_planning_s": res.timing["clear_room_planning"], "wall_s": time.perf_counter() - t0})
         out.append(d)
         if bar is not None:
             bar.update(1)
@@ -69,6 +70,9 @@ def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
         "nbv_scans": stat("nbv_scans", ok), "reselected": sum(bool(r["final_pose_reselected"]) for r in ok),
         **{c: stat(c, ok) for c in COLUMNS},
         "planning_s_all": stat("planning_s", runs), "grasp_planning_s_all": stat("grasp_planning_s", runs),
+        # Older tables have no Clear Room column (the tour did no planning).
+        "clear_room_planning_s_all": (stat("clear_room_planning_s", runs)
+                                      if all("clear_room_planning_s" in r for r in runs) else None),
         "l2_error_compensated_cm": stat("l2_error_compensated_cm", ok),
         "grasp_types": dict(Counter(r["grasp_type"] for r in ok)),
         "failures": dict(Counter(r["reason"] for r in runs if not r["success"])),
@@ -93,15 +97,17 @@ def markdown(result: dict[str, Any]) -> str:
         "the `mission:` section (docs/mission.md). Timing columns: mean (min - max) over the successful "
         "missions, in s; motion is simulated time (base, arm, wrist sweeps, MuJoCo's grasp and lift), planning "
         "is compute on this machine (2 shared cores). `planning (all)`: base + NBV + pick planning over every "
-        "mission (target < 10 s). Thesis: the real robot, one mission per row. Regenerate with "
+        "mission (target < 10 s); `Clear Room planning (all)`: the survey's IK, arm plans and exploration stops, "
+        "over every mission. Thesis: the real robot, one mission per row. Regenerate with "
         f"`python -m taskgrasp.experiments.missions --out docs/experiments --seeds {result['seeds']}"
         + (f" --first-seed {first}" if first else "") + "` "
         f"({result['elapsed_s']:.0f} s)." + (f" Configuration overlay: `{result['config']}`." if result.get("config")
                                              else ""),
         "",
         "| table | object | grasp types | successes | NBV scans | reselected | total run | motion | base planning "
-        "| NBV planning | pick planning | planning (all) | L2 compensated (cm) | grasps used | failures |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| NBV planning | pick planning | planning (all) | Clear Room planning (all) | L2 compensated (cm) "
+        "| grasps used | failures |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for row in result["rows"]:
         s = row["summary"]
@@ -112,7 +118,7 @@ def markdown(result: dict[str, Any]) -> str:
             f"{_fmt(s['nbv_scans'])} | {s['reselected']} | {_fmt(s['total_run_s'], 0)} | "
             f"{_fmt(s['motion_execution_s'], 0)} | {_fmt(s['base_planning_s'], 3)} | {_fmt(s['nbv_planning_s'], 2)} | "
             f"{_fmt(s['pick_planning_s'], 2)} | {_fmt(s['planning_s_all'], 2)} | "
-            f"{_fmt(s['l2_error_compensated_cm'])} | {used} | {fails} |")
+            f"{_fmt(s.get('clear_room_planning_s_all'), 2)} | {_fmt(s['l2_error_compensated_cm'])} | {used} | {fails} |")
     lines += ["", "Thesis (real robot):", "",
               "| table | object | NBV scans | reselected | total run | motion | base planning | NBV planning | "
               "pick planning | L2 compensated (cm) |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]

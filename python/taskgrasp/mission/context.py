@@ -42,6 +42,7 @@ class MissionContext:
     log: EventLog
     world: Any = None
     target: str | None = None                           #: name of the object of interest (None: any)
+    object_region: Any = None                           #: (T_W_O (4, 4), size (3,) m): the box O the object is in
     modeller: Any = None
     grasps: list = field(default_factory=list)          #: current plan's usable grasps, task order
     disabled_grasps: list = field(default_factory=list)  #: (type, T_W_Gf) Pick gave up on
@@ -88,7 +89,7 @@ class MissionContext:
         volume above the base's footprint (at its believed pose) stay free, so that the gripper
         can reach into O and the robot's own body is no obstacle; and refreshes ``arm_world``,
         the arm planner's copy of W with the table layer freed (:meth:`table`)."""
-        T_O, size = self.scene.object_region
+        T_O, size = self.object_region
         self.world.free_box(T_O, size)
         self.world.free_footprint(self.backend.base_pose())
         self.arm_world = self.world
@@ -115,7 +116,7 @@ class MissionContext:
             if plane is not None:
                 from taskgrasp.mission.table import table_top
 
-                T_O, size = self.scene.object_region
+                T_O, size = self.object_region
                 self._table = table_top(self.world, plane, T_O, size, mc.table_reach, mc.table_thickness,
                                         mc.table_clearance, mc.table_margin,
                                         floor=self.config.planning.floor_clearance)

@@ -1,8 +1,8 @@
 """The mission's clock and event log (thesis 4.8.2, tables 4.4 / 4.5).
 
 The clock keeps the thesis's columns: compute time by bucket (wall seconds measured around the
-planners: ``base_planning``, ``nbv_planning``, ``pick_planning``, ``grasp_planning`` and
-``other`` for perception, registration and mapping) and motion time (the simulated seconds the
+planners: ``base_planning``, ``nbv_planning``, ``pick_planning``, ``grasp_planning``,
+``clear_room_planning`` (the survey's IK, arm plans and exploration stops) and ``other`` for perception, registration and mapping) and motion time (the simulated seconds the
 backend reports for base, arm, gripper and lidar motion). The simulator's own work (ray
 casting, MuJoCo) runs inside the backend and is not the robot's compute: it is kept apart as
 ``simulation`` and left out of the run time. ``total_run_s`` = compute + motion.
@@ -19,7 +19,7 @@ from typing import Any, Iterator
 
 __all__ = ["MissionClock", "EventLog", "COMPUTE_BUCKETS"]
 
-COMPUTE_BUCKETS = ("base_planning", "nbv_planning", "pick_planning", "grasp_planning", "other")
+COMPUTE_BUCKETS = ("base_planning", "nbv_planning", "pick_planning", "grasp_planning", "clear_room_planning", "other")
 
 
 @dataclass

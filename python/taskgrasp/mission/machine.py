@@ -11,8 +11,11 @@ from __future__ import annotations
 import math
 from typing import Any, Sequence
 
+import numpy as np
+
 from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, UnknownNameError
+from taskgrasp.geometry import as_pose
 from taskgrasp.grasp import GraspPlanner
 from taskgrasp.mission.backend import RobotBackend
 from taskgrasp.mission.clear_room import clear_room
@@ -30,19 +33,40 @@ __all__ = ["Mission", "TASKS"]
 TASKS = ("handover", "secure")
 
 
+def _region(region: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(T_W_O, size) checked: a rigid transform and three lengths > 0 (m)."""
+    try:
+        T, size = region
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"object_region must be (T_W_O (4, 4), size (3,) m), got {region!r}") from None
+    T = as_pose(T, "object_region T_W_O")
+    size = np.asarray(size, dtype=float).reshape(-1)
+    if size.shape != (3,) or not np.all(np.isfinite(size)) or np.any(size <= 0):
+        raise InvalidInputError(f"object_region size must be 3 lengths > 0 m, got {size.tolist()}")
+    return T, size
+
+
 class Mission:
     """One autonomous mission in ``scene`` (a :class:`taskgrasp.sim.Scene`, or a preset name or
     YAML path). ``task`` / ``grasp_types`` / ``base_error`` ((m, deg)) default to the
     ``mission`` section; ``backend`` defaults to a :class:`SimulatedRobot` in the scene;
     ``target`` names the object of interest (default: any object in O).
 
+    On a real robot (or any backend that is not the simulated one) pass ``scene=None``,
+    ``backend=`` the robot and ``object_region=(T_W_O, size)``: the box O (W, m; W is the
+    robot's start frame) where the object stands, which the operator gives (the thesis's
+    "known bounded region"). Nothing of the mission then reads a scene: the room is mapped by
+    the survey (``mission.clear_room.mode: survey``), the model is built from the backend's
+    sweeps, and the truth-based figures (coverage, registration errors) are None. ``target``
+    and ``faults`` need the simulated scene.
+
     Raises UnknownNameError for an unknown scene, task or grasp type, InvalidInputError for a
-    bad base error, seed or configuration, before anything moves."""
+    bad base error, seed, object region or configuration, before anything moves."""
 
     def __init__(self, scene: Any, config: Config | None = None, task: str | None = None,
                  grasp_types: Sequence[str] | None = None, base_error: tuple[float, float] | None = None,
                  seed: int = 0, backend: RobotBackend | None = None, faults: Sequence[str] | None = None,
-                 target: str | None = None) -> None:
+                 target: str | None = None, object_region: tuple[Any, Any] | None = None) -> None:
         from dataclasses import replace
 
         from taskgrasp.config.mission import FAULTS
@@ -64,10 +88,23 @@ class Mission:
         for f in faults:
             if f not in FAULTS:
                 raise UnknownNameError(f"unknown fault {f!r} (known: {', '.join(FAULTS)})")
-        self.scene = scene if isinstance(scene, Scene) else Scene.load(scene, cfg)
-        names = [o.name for o in self.scene.objects]
-        if target is not None and target not in names:
-            raise UnknownNameError(f"no object {target!r} in scene '{self.scene.name}' (objects: {', '.join(names)})")
+        if scene is None:
+            if backend is None or object_region is None:
+                raise InvalidInputError("a mission without a simulated scene needs backend= (the robot) and "
+                                        "object_region=(T_W_O, size)")
+            if target is not None or faults:
+                raise InvalidInputError("target and faults need the simulated scene (scene=None given)")
+            if cfg.mission.clear_room.mode == "tour":
+                raise InvalidInputError("mission.clear_room.mode 'tour' reads the simulated scene; use 'survey' "
+                                        "without one")
+            self.scene = None
+        else:
+            self.scene = scene if isinstance(scene, Scene) else Scene.load(scene, cfg)
+            names = [o.name for o in self.scene.objects]
+            if target is not None and target not in names:
+                raise UnknownNameError(f"no object {target!r} in scene '{self.scene.name}' "
+                                       f"(objects: {', '.join(names)})")
+        self.object_region = _region(self.scene.object_region if object_region is None else object_region)
         self.target = target
         planner = GraspPlanner(None, mc.grasp, cfg)
         types = tuple(mc.grasp_types if grasp_types is None else grasp_types) or tuple(planner.gripper.type_names)
@@ -91,12 +128,14 @@ class Mission:
         log = EventLog(clock)
         mc = self.config.mission
         ctx = MissionContext(self.scene, self.config, self.robot, self.backend, self.planner, mc.task,
-                             mc.grasp_types, self.seed, clock, log, target=self.target)
+                             mc.grasp_types, self.seed, clock, log, target=self.target,
+                             object_region=self.object_region)
         bar = None
         if progress:
             from tqdm import tqdm
 
             bar = tqdm(total=mc.max_views + mc.max_pick_attempts, desc="mission", unit="step")
+            bar.set_postfix(state="clear_room")
         outcome = None
         reason = ""
         attempts = 0
@@ -105,7 +144,8 @@ class Mission:
             log.transition("clear_room", "mission start: Clear Room and Model active (figure 2.3)")
             clear_room(ctx)
             ctx.modeller = ObjectModeller(self.scene, self.config, registration=mc.registration,
-                                          pose_error=mc.base_error, seed=self.seed, use_world=False)
+                                          pose_error=mc.base_error, seed=self.seed, use_world=False,
+                                          region=self.object_region)
             ctx.modeller.world = ctx.world
             ctx.report["views_xy"] = [v[:2, 3].tolist() for v in ctx.modeller.views]
             log.transition("model", "room cleared: W holds the free space around the robot")
@@ -133,7 +173,7 @@ class Mission:
                 if step == "scanned":
                     if bar is not None:
                         bar.update(1)
-                        bar.set_postfix(state="model", coverage=f"{ctx.modeller.records[-1].coverage:.2f}")
+                        bar.set_postfix(state="model", scans=len(ctx.modeller.records))
                     # A grasp pauses modelling (figure 2.3); while views remain, only one with a
                     # level closing axis does (mission.level_closing_deg).
                     if plan_grasps(ctx, level_only=True) > 0:

@@ -96,7 +96,7 @@ def model_step(ctx: MissionContext) -> str:
     mc = ctx.config.mission
     if len(m.records) >= mc.max_views:
         return "budget"
-    T_O, _ = ctx.scene.object_region
+    T_O, _ = ctx.object_region
     for _ in range(VIEWS_PER_STEP):
         with ctx.clock.measure("nbv_planning"):
             choice = m.next_view()
@@ -160,12 +160,12 @@ def model_step(ctx: MissionContext) -> str:
     with ctx.clock.measure("other"):
         rec = m.integrate_scan((index, rank), scan.points_W, scan.origins_W, T_W_B=T_B, T_W_E_true=T_true)
         ctx.notch()
-    ctx.report["scans"].append({"view": int(index), "cr": float(rec.cr), "coverage": float(rec.coverage),
+    ctx.report["scans"].append({"view": int(index), "cr": float(rec.cr), "coverage": None if rec.coverage is None else float(rec.coverage),
                                 "points": int(len(m.model) if m.model is not None else 0),
                                 "ranks": None if m.last_ranks is None else [float(r.cr) for r in m.last_ranks],
                                 "T_W_B": T_B.tolist(), "T_W_E": T_W_E.tolist(),
                                 "model": None if m.model is None else m.model.points[::4].tolist()})
-    ctx.log.note("scan", view=int(index), cr=round(float(rec.cr), 2), coverage=round(float(rec.coverage), 3),
+    ctx.log.note("scan", view=int(index), cr=round(float(rec.cr), 2), coverage=None if rec.coverage is None else round(float(rec.coverage), 3),
                  lidar="eye_in_hand", gate=gate.comment, registration_failed=bool(rec.registration_failed),
                  free_share=None if rec.free_share is None else round(float(rec.free_share), 4),
                  rejected=bool(rec.rejected),

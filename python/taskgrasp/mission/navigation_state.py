@@ -28,9 +28,14 @@ class NavOutcome:
 def feed_world(ctx: MissionContext, scan, base_stationary: bool, manipulator_moving: bool,
                predefined: bool = False) -> None:
     """Inserts a backend scan into W if table 2.1 lets its lidar update W in this motion state,
-    then re-applies the notch filters."""
+    then re-applies the notch filters; a scan without returns is logged and changes nothing."""
     gate = lidar_gate(base_stationary, manipulator_moving, predefined)
     T_B = ctx.backend.base_pose()
+    if len(scan.points_W) == 0:
+        # No returns (a lidar fault, or nothing in range): no ray to insert; W stays as it was.
+        ctx.log.note("world update", lidar=scan.lidar, gate=gate.comment, inserted=False, rays=0,
+                     reason="the scan had no returns")
+        return
     with ctx.clock.measure("other"):
         st = ctx.world.insert_scan(scan.origins_W, scan.points_W, ignore_boxes=[ctx.world.base_box(T_B)],
                                    lidar=scan.lidar, gate=gate)

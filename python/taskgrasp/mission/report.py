@@ -48,8 +48,11 @@ def _room(res: MissionResult, config: Any) -> str:
         _footprint(ax, np.asarray(s["T_W_B"]), poly, color="tab:blue", lw=1)
     for p in res.report.get("picks", []):
         _footprint(ax, np.asarray(p["T_W_B0"]), poly, color="tab:red", lw=1.5)
+    for T in res.report.get("survey_stops", []):
+        _footprint(ax, np.asarray(T), poly, color="tab:green", lw=1.5)
     _footprint(ax, np.eye(4), poly, color="k", lw=1.5)
-    ax.set_title(f"W after the mission (modelling bases blue, grasping red; {len(bases)} drives)")
+    ax.set_title(f"W after the mission (survey stops green, modelling bases blue, grasping red; "
+                 f"{len(bases)} drives)", fontsize=9)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -86,10 +89,14 @@ def _growth(res: MissionResult) -> str | None:
     n = len(scans)
     fig, axes = plt.subplots(1, n + 1, figsize=(3.0 * (n + 1), 3.0), squeeze=False)
     ax = axes[0][0]
-    ax.plot(range(1, n + 1), [s["coverage"] for s in scans], "o-")
-    ax.set_ylim(0, 1.05)
+    if all(s["coverage"] is not None for s in scans):
+        ax.plot(range(1, n + 1), [s["coverage"] for s in scans], "o-")
+        ax.set_ylim(0, 1.05)
+        ax.set_ylabel("coverage of the true surface")
+    else:  # a robot's mission: no truth to compare with; the model's size instead
+        ax.plot(range(1, n + 1), [s["points"] for s in scans], "o-")
+        ax.set_ylabel("model points")
     ax.set_xlabel("scans")
-    ax.set_ylabel("coverage of the true surface")
     for k, s in enumerate(scans):
         a = axes[0][k + 1]
         pts = np.asarray(s["model"] or np.zeros((0, 3)))

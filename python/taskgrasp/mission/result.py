@@ -68,7 +68,7 @@ class MissionResult:
             pick_attempts=attempts,
             timing=timing,
             report=ctx.report,
-            scene=ctx.scene.name,
+            scene=ctx.scene.name if ctx.scene is not None else "robot",
             seed=ctx.seed,
             world=ctx.world,
         )

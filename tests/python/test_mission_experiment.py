@@ -1,0 +1,34 @@
+"""The tables 4.4 / 4.5 experiment (taskgrasp.experiments.missions): its summary and Markdown."""
+
+from __future__ import annotations
+
+
+def test_mission_table_summary_and_markdown():
+    from taskgrasp.experiments.missions import markdown, summarise
+
+    def run(seed, ok, plan, cr=None):
+        r = {"success": ok, "lift_m": 0.1 if ok else 0.0, "grasp_type": "lateral" if ok else None,
+             "task": "handover", "nbv_scans": 2, "final_pose_reselected": False, "total_run_s": 600.0,
+             "motion_execution_s": 590.0, "base_planning_s": 0.1, "nbv_planning_s": 0.3, "pick_planning_s": 1.0,
+             "l2_error_compensated_cm": 10.0 if ok else None, "collisions": 0, "seed": seed,
+             "reason": "object lifted" if ok else "the lateral grasp did not lift the object (slipped)",
+             "pick_attempts": 1, "planning_s": plan, "grasp_planning_s": 0.1, "other_compute_s": 1.0, "wall_s": 9.0}
+        if cr is not None:
+            r["clear_room_planning_s"] = cr
+        return r
+
+    new = [run(0, True, 1.0, 2.0), run(1, True, 3.0, 4.0), run(2, False, 5.0, 6.0)]
+    s = summarise(new)
+    assert s["successes"] == 2 and s["missions"] == 3
+    assert s["planning_s_all"] == {"mean": 3.0, "min": 1.0, "max": 5.0}
+    assert s["clear_room_planning_s_all"] == {"mean": 4.0, "min": 2.0, "max": 6.0}
+    assert s["failures"] == {"the lateral grasp did not lift the object (slipped)": 1}
+    old = summarise([run(0, True, 1.0)])  # a table from before the survey: no Clear Room column
+    assert old["clear_room_planning_s_all"] is None
+    result = {"seeds": 3, "first_seed": 0, "base_error": [0.15, 5.0], "config": None, "elapsed_s": 30.0,
+              "rows": [{"table": "4.4", "scene": "tin_can", "types": "default", "summary": s, "runs": new},
+                       {"table": "4.4", "scene": "box", "types": "default", "summary": old, "runs": []}]}
+    md = markdown(result).splitlines()
+    row = next(line for line in md if line.startswith("| 4.4 | tin_can"))
+    assert "| 2/3 |" in row and "| 3.00 (1.00 - 5.00) | 4.00 (2.00 - 6.00) |" in row
+    assert "| 1.00 (1.00 - 1.00) | - |" in next(line for line in md if line.startswith("| 4.4 | box"))
