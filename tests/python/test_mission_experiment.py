@@ -31,4 +31,7 @@ def test_mission_table_summary_and_markdown():
     md = markdown(result).splitlines()
     row = next(line for line in md if line.startswith("| 4.4 | tin_can"))
     assert "| 2/3 |" in row and "| 3.00 (1.00 - 5.00) | 4.00 (2.00 - 6.00) |" in row
+    assert row.endswith("| - |")  # these runs have no drive-contact count
+    touched = summarise([dict(r, drive_contacts=k) for r, k in zip(new, (0, 2, 1))])
+    assert touched["drive_contact_missions"] == 2
     assert "| 1.00 (1.00 - 1.00) | - |" in next(line for line in md if line.startswith("| 4.4 | box"))

@@ -360,5 +360,7 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
     stop_radius: [1.4, 2.2]   # m: stops are drawn facing O this far from its centre (outside Pick's annulus,
                               # so that the arm's survey motions keep away from the table despite the base error)
     sight: 1.5                # m: a stop is worth the poses of Pick's annulus not yet free this close to it
+  drive_contacts: count       # a planned drive that touches the true scene (simulation): count (log it, drive on),
+                              # fail (a collision), off; docs/mission.md "The simulated robot"
   faults: []                  # injected once each: bad_registration, unreachable_after_correction,
                               # blocked_navigation, arm_abort

@@ -46,6 +46,7 @@ def _choice(d: Mapping[str, Any], key: str, where: str, known: tuple[str, ...]) 
 
 
 CLEAR_ROOM_MODES = ("survey", "tour")
+DRIVE_CONTACTS = ("count", "fail", "off")
 
 
 def _views(d: Mapping[str, Any], key: str, where: str, required: bool) -> tuple[tuple[float, float, float], ...]:
@@ -157,6 +158,11 @@ class MissionConfig:
       with this NBV selector (frontier or random; none: modelling terminates, as in 3.4.2)
       until ``max_views``.
     - ``clear_room``: the Clear Room state's :class:`ClearRoomConfig`.
+    - ``drive_contacts``: what the simulated robot does when a planned drive touches the true
+      scene: ``count`` (logged as ``drive contact`` and counted, the drive goes on: a real
+      base's local planner would steer round what its lidar sees, which this simulation does
+      not model), ``fail`` (the base stops there: a collision that fails the mission) or
+      ``off`` (not probed).
     """
 
     task: str
@@ -192,6 +198,7 @@ class MissionConfig:
     rank_collision_free: bool = True
     level_closing: float = math.radians(15.0)
     clear_room: ClearRoomConfig = ClearRoomConfig()
+    drive_contacts: str = "count"
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "MissionConfig":
@@ -254,4 +261,5 @@ class MissionConfig:
             rank_collision_free=_bool(d, "rank_collision_free", w),
             level_closing=math.radians(_level_closing_deg(d, w)),
             clear_room=ClearRoomConfig.from_dict(d.get("clear_room")),
+            drive_contacts=_choice(d, "drive_contacts", w, DRIVE_CONTACTS),
         )

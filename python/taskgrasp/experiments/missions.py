@@ -50,7 +50,8 @@ def run_row(scene: str, types: tuple[str, ...] | None, seeds: int, base_error: t
         d.update({"seed": seed, "reason": res.reason, "pick_attempts": res.pick_attempts,
                   "planning_s": res.planning_s, "grasp_planning_s": res.timing["grasp_planning"],
                   "other_compute_s": res.timing["other"],
-                  "clear_room_planning_s": res.timing["clear_room_planning"], "wall_s": time.perf_counter() - t0})
+                  "clear_room_planning_s": res.timing["clear_room_planning"], "drive_contacts": res.drive_contacts,
+                  "wall_s": time.perf_counter() - t0})
         out.append(d)
         if bar is not None:
             bar.update(1)
@@ -77,6 +78,9 @@ def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
         "grasp_types": dict(Counter(r["grasp_type"] for r in ok)),
         "failures": dict(Counter(r["reason"] for r in runs if not r["success"])),
         "collisions": int(sum(r["collisions"] for r in runs)),
+        # Missions with a planned drive that touched the true scene (older tables: not probed).
+        "drive_contact_missions": (int(sum(r["drive_contacts"] > 0 for r in runs))
+                                   if all("drive_contacts" in r for r in runs) else None),
     }
 
 
@@ -98,7 +102,8 @@ def markdown(result: dict[str, Any]) -> str:
         "missions, in s; motion is simulated time (base, arm, wrist sweeps, MuJoCo's grasp and lift), planning "
         "is compute on this machine (2 shared cores). `planning (all)`: base + NBV + pick planning over every "
         "mission (target < 10 s); `Clear Room planning (all)`: the survey's IK, arm plans and exploration stops, "
-        "over every mission. Thesis: the real robot, one mission per row. Regenerate with "
+        "over every mission; `drive contacts`: missions with a planned drive that touched the true scene (counted, "
+        "not failed: `mission.drive_contacts`). Thesis: the real robot, one mission per row. Regenerate with "
         f"`python -m taskgrasp.experiments.missions --out docs/experiments --seeds {result['seeds']}"
         + (f" --first-seed {first}" if first else "") + "` "
         f"({result['elapsed_s']:.0f} s)." + (f" Configuration overlay: `{result['config']}`." if result.get("config")
@@ -106,8 +111,8 @@ def markdown(result: dict[str, Any]) -> str:
         "",
         "| table | object | grasp types | successes | NBV scans | reselected | total run | motion | base planning "
         "| NBV planning | pick planning | planning (all) | Clear Room planning (all) | L2 compensated (cm) "
-        "| grasps used | failures |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| grasps used | failures | drive contacts |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for row in result["rows"]:
         s = row["summary"]
@@ -118,7 +123,8 @@ def markdown(result: dict[str, Any]) -> str:
             f"{_fmt(s['nbv_scans'])} | {s['reselected']} | {_fmt(s['total_run_s'], 0)} | "
             f"{_fmt(s['motion_execution_s'], 0)} | {_fmt(s['base_planning_s'], 3)} | {_fmt(s['nbv_planning_s'], 2)} | "
             f"{_fmt(s['pick_planning_s'], 2)} | {_fmt(s['planning_s_all'], 2)} | "
-            f"{_fmt(s.get('clear_room_planning_s_all'), 2)} | {_fmt(s['l2_error_compensated_cm'])} | {used} | {fails} |")
+            f"{_fmt(s.get('clear_room_planning_s_all'), 2)} | {_fmt(s['l2_error_compensated_cm'])} | {used} | {fails} | "
+            f"{'-' if s.get('drive_contact_missions') is None else s['drive_contact_missions']} |")
     lines += ["", "Thesis (real robot):", "",
               "| table | object | NBV scans | reselected | total run | motion | base planning | NBV planning | "
               "pick planning | L2 compensated (cm) |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]

@@ -20,13 +20,17 @@ __all__ = ["BaseMove", "ArmMove", "GripResult", "LidarScan", "RobotBackend"]
 
 @dataclass(frozen=True)
 class BaseMove:
-    """A base motion: ``status`` arrived or blocked (the base did not move: an obstacle the map
-    did not hold); ``T_W_B`` the believed pose at the end; ``duration_s`` the motion time."""
+    """A base motion: ``status`` arrived, blocked (the base did not move: an obstacle the map
+    did not hold) or collision (the base or the folded arm touched something on the way and
+    stopped there); ``contact`` what was touched, if anything (also on an arrival, when the
+    backend only reports it); ``T_W_B`` the believed pose at the end; ``duration_s`` the
+    motion time."""
 
     status: str
     T_W_B: np.ndarray
     duration_s: float
     message: str = ""
+    contact: str | None = None
 
     @property
     def arrived(self) -> bool:

@@ -1,4 +1,4 @@
-"""Contact of the simulated arm with the true scene (the collisions the mission counts).
+"""Contact of the simulated robot with the true scene (the collisions the mission counts).
 
 The arm is approximated by capsules around its kinematic chain (shoulder, elbow, wrist, flange,
 the SDH's knuckles), ``mission.link_radius`` thick; each capsule is probed by five rays along
@@ -17,7 +17,7 @@ import numpy as np
 
 from taskgrasp.robot import Robot
 
-__all__ = ["ArmContactChecker", "densify_path"]
+__all__ = ["ArmContactChecker", "BaseContactChecker", "densify_path"]
 
 #: Points of the chain, (link, offset in the link frame m): shoulder, elbow, wrist, flange,
 #: knuckles (the palm's face, 0.0745 m in front of the flange).
@@ -93,4 +93,72 @@ class ArmContactChecker:
             where = self.contact(T_W_B, q)
             if where is not None:
                 return k, where
+        return None
+
+
+#: Heights (m above the floor) of the lines probed around the base's footprint: the PowerBot's
+#: body, the URDF's base_link collision box (0.02 - 0.49 m).
+BODY_HEIGHTS = (0.05, 0.15, 0.25, 0.35, 0.45)
+#: The Velodyne mast (URDF mast_link): its axis in B (x, y), from and to heights (m), radius (m).
+MAST = ((-0.40, 0.0), 0.48, 1.80, 0.04)
+
+
+#: Spacing (m) of the lines across the footprint: thinner than a table leg (5 cm), so a leg
+#: inside the body is met too, not only one that crosses its edge.
+BODY_LINE_SPACING = 0.04
+
+
+def _chords(polygon: np.ndarray, y: float) -> list[tuple[float, float]]:
+    """The x intervals where the line at ``y`` lies inside the (simple) ``polygon``."""
+    xs = []
+    n = len(polygon)
+    for i in range(n):
+        (x0, y0), (x1, y1) = polygon[i], polygon[(i + 1) % n]
+        if (y0 > y) != (y1 > y):
+            xs.append(x0 + (y - y0) * (x1 - x0) / (y1 - y0))
+    xs.sort()
+    return list(zip(xs[0::2], xs[1::2]))
+
+
+class BaseContactChecker:
+    """Probes the base's body against ``scene``: at each of BODY_HEIGHTS, rays along every
+    edge of the footprint polygon (B frame, m) and along lines across it every
+    BODY_LINE_SPACING; and five lines along the mast. The floor is left out. The folded arm
+    is the ArmContactChecker's."""
+
+    def __init__(self, scene: Any, footprint: Any) -> None:
+        self.scene = scene
+        self.footprint = np.asarray(footprint, float).reshape(-1, 2)
+        self._names = {e.id: e.name for e in scene.elements}
+        self._floor = {e.id for e in scene.elements if e.kind == "floor"}
+        segs = []
+        n = len(self.footprint)
+        lo, hi = self.footprint[:, 1].min(), self.footprint[:, 1].max()
+        ys = np.arange(lo + BODY_LINE_SPACING / 2, hi, BODY_LINE_SPACING)
+        for z in BODY_HEIGHTS:
+            for i in range(n):
+                a, b = self.footprint[i], self.footprint[(i + 1) % n]
+                segs.append(((a[0], a[1], z), (b[0], b[1], z)))
+            for y in ys:
+                for x0, x1 in _chords(self.footprint, float(y)):
+                    segs.append(((x0, y, z), (x1, y, z)))
+        (mx, my), z0, z1, r = MAST
+        for dx, dy in ((0, 0), (r, 0), (-r, 0), (0, r), (0, -r)):
+            segs.append(((mx + dx, my + dy, z0), (mx + dx, my + dy, z1)))
+        self._a = np.array([s[0] for s in segs], float)
+        self._b = np.array([s[1] for s in segs], float)
+
+    def contact(self, T_W_B: np.ndarray) -> str | None:
+        """The scene element (not the floor) the body touches with the base at ``T_W_B`` (true,
+        W), or None."""
+        R, t = T_W_B[:3, :3], T_W_B[:3, 3]
+        a = self._a @ R.T + t
+        d = (self._b - self._a) @ R.T
+        lengths = np.linalg.norm(d, axis=1)
+        hits = self.scene.ray_caster.cast(a, d / lengths[:, None], 0.0, float(lengths.max()), 1)
+        dist = np.asarray(hits.distance)
+        ids = np.asarray(hits.element_id)
+        for k in np.flatnonzero(dist <= lengths):
+            if int(ids[k]) not in self._floor:
+                return self._names.get(int(ids[k]), f"element {int(ids[k])}")
         return None

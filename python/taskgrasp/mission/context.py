@@ -48,6 +48,7 @@ class MissionContext:
     disabled_grasps: list = field(default_factory=list)  #: (type, T_W_Gf) Pick gave up on
     disabled_bases: list = field(default_factory=list)   #: (x, y) of base poses Pick gave up on
     collisions: int = 0
+    drive_contacts: int = 0                             #: drives the backend reported touching something
     calls: int = 0                                      #: planner calls so far (seeds)
     report: dict = field(default_factory=lambda: {"scans": [], "grasp_plans": [], "picks": []})
     _table: Any = None                                  #: the table top, once found (table())

@@ -92,8 +92,16 @@ def navigate(ctx: MissionContext, goal: np.ndarray, grasping: bool, bucket: str,
     with ctx.clock.measure("simulation"):
         res = ctx.backend.move_base(path.waypoints, path.duration, grasping=grasping, short=short)
     ctx.clock.add_motion(res.duration_s)
+    if res.status == "collision":
+        ctx.collisions += 1
+        ctx.log.note("base collision", contact=res.contact, goal=[round(float(v), 3) for v in goal[:2, 3]])
+        raise MissionAbort(f"the base touched {res.contact} while driving", collision=True)
     if not res.arrived:
         return _done(ctx, back_to, NavOutcome(False, f"navigation blocked: {res.message}"))
+    if res.contact is not None:
+        ctx.drive_contacts += 1
+        ctx.log.note("drive contact", contact=res.contact, goal=[round(float(v), 3) for v in goal[:2, 3]],
+                     message=res.message)
     with ctx.clock.measure("simulation"):
         turn = ctx.backend.velodyne_scan()
     ctx.clock.add_motion(turn.duration_s)

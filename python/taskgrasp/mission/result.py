@@ -19,7 +19,9 @@ JSON_KEYS = ("success", "lift_m", "grasp_type", "task", "nbv_scans", "final_pose
 @dataclass
 class MissionResult:
     """``reason`` says how the mission ended; ``timing`` every clock bucket (s); ``report`` the
-    records of each stage (room map, scans, grasp plans, picks) for :mod:`report`."""
+    records of each stage (room map, scans, grasp plans, picks) for :mod:`report`;
+    ``drive_contacts`` how many drives the backend reported touching the scene (simulation,
+    ``mission.drive_contacts: count``)."""
 
     success: bool
     lift_m: float
@@ -41,6 +43,7 @@ class MissionResult:
     report: dict[str, Any] = field(default_factory=dict, repr=False)
     scene: str = ""
     seed: int = 0
+    drive_contacts: int = 0
     world: Any = field(default=None, repr=False)
 
     @classmethod
@@ -70,6 +73,7 @@ class MissionResult:
             report=ctx.report,
             scene=ctx.scene.name if ctx.scene is not None else "robot",
             seed=ctx.seed,
+            drive_contacts=int(ctx.drive_contacts),
             world=ctx.world,
         )
 

@@ -3,8 +3,16 @@
 - Base: every move ends at its goal off by an error drawn from the seed (a planar offset
   uniform in a disc of ``mission.base_error[0]`` m and a yaw uniform in +-``base_error[1]``
   deg; a short move to a corrected base pose within ``mission.correction_error``, the grasping
-  tolerance of 3.7.1); the robot believes it reached the goal exactly. The error does not accumulate: each
+  tolerance of 3.7.1), among the poses where the base's body is clear of the true scene; the
+  robot believes it reached the goal exactly. The error does not accumulate: each
   move's end is drawn about its goal in W (localisation against the map bounds it).
+- Drives: every 5 cm / 3 deg of the planned motion (turn, drive straight, turn) the base's body
+  and the folded arm are probed against the true scene (:class:`taskgrasp.mission.contact.
+  BaseContactChecker`). With ``mission.drive_contacts: fail`` a contact stops the base there
+  and is reported as a collision; with ``count`` (the default) the drive goes on and the
+  contact is reported (``BaseMove.contact``); ``off`` skips the probe. The localisation error
+  along the way is left to the real base's local planner (see ``_drive_contact``); the end
+  pose is drawn clear of the scene.
 - Arm: follows the planned joint path exactly; every state (densified to
   ``mission.path_step``) is probed against the true scene (:mod:`taskgrasp.mission.contact`);
   a contact stops the arm there and is reported as a collision.
@@ -30,7 +38,7 @@ import numpy as np
 
 from taskgrasp.config import Config
 from taskgrasp.mission.backend import ArmMove, BaseMove, GripResult, LidarScan, RobotBackend
-from taskgrasp.mission.contact import ArmContactChecker, densify_path
+from taskgrasp.mission.contact import ArmContactChecker, BaseContactChecker, densify_path
 from taskgrasp.robot import Robot
 
 __all__ = ["SimulatedRobot", "planar_pose", "sweep_duration", "BAD_SCAN_YAW", "BAD_SCAN_SHIFT"]
@@ -39,6 +47,56 @@ __all__ = ["SimulatedRobot", "planar_pose", "sweep_duration", "BAD_SCAN_YAW", "B
 BAD_SCAN_YAW = math.radians(30.0)
 #: ... and the scan is shifted this far (m, along the base's y axis).
 BAD_SCAN_SHIFT = 0.25
+#: A drive's true path is probed for contacts every this many m and rad.
+DRIVE_STEP, DRIVE_YAW_STEP = 0.05, math.radians(3.0)
+#: End-pose errors drawn before the error's bound is halved (SimulatedRobot._end_pose).
+END_DRAWS = 8
+
+
+def _yaw(T: np.ndarray) -> float:
+    return math.atan2(T[1, 0], T[0, 0])
+
+
+def drive_samples(start: np.ndarray, waypoints: np.ndarray) -> list[tuple[float, np.ndarray]]:
+    """Poses (4, 4) of the base along a planned drive, as it moves: from ``start``, through the
+    (K, 3) (x, y, yaw) waypoints, it turns in place to each segment's heading, drives the
+    segment straight, and at the end turns to the last waypoint's yaw (the motion the
+    navigation planner times). Samples are no more than DRIVE_STEP m / DRIVE_YAW_STEP rad
+    apart, each with its fraction of the way (a turn weighs DRIVE_STEP per DRIVE_YAW_STEP)."""
+    wp = np.asarray(waypoints, float).reshape(-1, 3)
+    x, y, a = start[0, 3], start[1, 3], _yaw(start)
+    pts = [(x, y, a)]
+
+    def turn(to: float) -> None:
+        nonlocal a
+        da = math.atan2(math.sin(to - a), math.cos(to - a))
+        n = int(math.ceil(abs(da) / DRIVE_YAW_STEP))
+        pts.extend((x, y, a + k / n * da) for k in range(1, n + 1))
+        a = a + da
+
+    for tx, ty, _ in wp:
+        d = math.hypot(tx - x, ty - y)
+        if d < 1e-9:
+            continue
+        turn(math.atan2(ty - y, tx - x))
+        n = int(math.ceil(d / DRIVE_STEP))
+        pts.extend((x + k / n * (tx - x), y + k / n * (ty - y), a) for k in range(1, n + 1))
+        x, y = tx, ty
+    if len(wp):
+        turn(wp[-1, 2])
+    way = [0.0]
+    for p, q in zip(pts[:-1], pts[1:]):
+        way.append(way[-1] + max(math.hypot(q[0] - p[0], q[1] - p[1]), abs(q[2] - p[2]) * DRIVE_STEP / DRIVE_YAW_STEP))
+    total = way[-1]
+    return [(w / total if total > 0 else 1.0, planar_pose(*p)) for w, p in zip(way, pts)]
+
+
+def _blend(E0: np.ndarray, E1: np.ndarray, f: float) -> np.ndarray:
+    """The planar error f of the way from E0 to E1 (translation and yaw interpolated)."""
+    a0, a1 = _yaw(E0), _yaw(E1)
+    da = math.atan2(math.sin(a1 - a0), math.cos(a1 - a0))
+    t = (1 - f) * E0[:2, 3] + f * E1[:2, 3]
+    return planar_pose(t[0], t[1], a0 + f * da)
 
 
 def sweep_duration(hokuyo: Any) -> float:
@@ -79,6 +137,7 @@ class SimulatedRobot(RobotBackend):
         self.fired: list[str] = []
         self._after_grasp_nav = False
         self._contact = ArmContactChecker(scene, robot, mc.link_radius)
+        self._base_contact = BaseContactChecker(scene, config.world_octree.footprint)
         self._trial = None
 
     # -- state --------------------------------------------------------------------------------
@@ -116,18 +175,58 @@ class SimulatedRobot(RobotBackend):
         if short:
             c_m, c_deg = self.config.mission.correction_error
             e_m, e_yaw = min(e_m, c_m), min(e_yaw, math.radians(c_deg))
-        r = e_m * math.sqrt(self._rng.uniform())
-        a = self._rng.uniform(0.0, 2.0 * math.pi)
-        dyaw = self._rng.uniform(-e_yaw, e_yaw) if e_yaw > 0 else 0.0
-        true = goal.copy()
-        c, s = math.cos(dyaw), math.sin(dyaw)
-        true[:3, :3] = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ goal[:3, :3]
-        true[:2, 3] = goal[:2, 3] + r * np.array([math.cos(a), math.sin(a)])
+        true = self._end_pose(goal, e_m, e_yaw)
+        mode = self.config.mission.drive_contacts
+        hit = None if mode == "off" else self._drive_contact(wp, true, goal)
+        if hit is not None and mode == "fail":
+            f, T_true, T_believed, where = hit
+            self._true, self._believed = T_true, T_believed
+            self._after_grasp_nav = bool(grasping)
+            return BaseMove("collision", T_believed.copy(), float(duration_s) * f,
+                            f"the base touched {where} on its way", contact=where)
         self._true, self._believed = true, goal
         # Faults fire on the robot's first action after a grasping drive; a modelling drive in
         # between (Pick gave up before scanning) moves them to the next grasping drive.
         self._after_grasp_nav = bool(grasping)
+        if hit is not None:  # mode "count": the drive went on
+            return BaseMove("arrived", goal.copy(), float(duration_s), f"the planned drive touched {hit[3]}",
+                            contact=hit[3])
         return BaseMove("arrived", goal.copy(), float(duration_s))
+
+    def _end_pose(self, goal: np.ndarray, e_m: float, e_yaw: float) -> np.ndarray:
+        """Where the base really stops when it believes it is at ``goal``: off by an error drawn
+        uniformly in a disc of ``e_m`` m and +-``e_yaw`` rad. A real base cannot end inside an
+        obstacle (its own lidar and bumpers stop it short), so a draw that puts the body into
+        the true scene is drawn again; after END_DRAWS such draws the error is halved until the
+        body fits (at worst the goal itself)."""
+        scale = 1.0
+        while True:
+            for _ in range(END_DRAWS):
+                r = scale * e_m * math.sqrt(self._rng.uniform())
+                a = self._rng.uniform(0.0, 2.0 * math.pi)
+                dyaw = scale * self._rng.uniform(-e_yaw, e_yaw) if e_yaw > 0 else 0.0
+                true = planar_pose(goal[0, 3] + r * math.cos(a), goal[1, 3] + r * math.sin(a), _yaw(goal) + dyaw)
+                if self._base_contact.contact(true) is None or scale < 1e-3:
+                    return true
+            scale *= 0.5
+
+    def _drive_contact(self, waypoints: np.ndarray, true_goal: np.ndarray, goal: np.ndarray):
+        """The first contact of the planned drive with the true scene: (fraction of the way,
+        true pose, believed pose, element) or None.
+
+        The plan is probed as planned, in the true scene: a drive whose own path touches the
+        table is the planner's failure. The localisation error along the way is not: the true
+        base is off the plan by an error that grows from the start's to the end's, and a real
+        base's local planner keeps its body off what its own lidar sees there (this simulation
+        has none), so the contact is looked for on the plan and the true pose at that point is
+        reported with the error."""
+        E0 = self._true_from_believed()
+        E1 = true_goal @ np.linalg.inv(goal)
+        for f, T_b in drive_samples(self._believed, waypoints):
+            where = self._base_contact.contact(T_b) or self._contact.contact(T_b, self._q)
+            if where is not None:
+                return f, _blend(E0, E1, f) @ T_b, T_b, where
+        return None
 
     # -- arm ----------------------------------------------------------------------------------
     def execute_arm(self, path: np.ndarray, duration_s: float) -> ArmMove:
