@@ -276,16 +276,26 @@ void bind_navigation(py::module_& m) {
         .def("at", py::overload_cast<const Eigen::Vector2d&>(&Costmap::at, py::const_), py::arg("p_W"))
         .def("centre_free", &Costmap::centre_free, py::arg("p_W"))
         .def("footprint_free", &Costmap::footprint_free, py::arg("polygon"), py::arg("x"), py::arg("y"), py::arg("yaw"))
+        .def("footprint_clear", &Costmap::footprint_clear, py::arg("polygon"), py::arg("x"), py::arg("y"), py::arg("yaw"))
+        .def("seen", [](const Costmap& c, const Eigen::Vector2d& p) {
+            const Eigen::Vector2i k = c.cell_of(p);
+            return c.seen(k.x(), k.y());
+        }, py::arg("p_W"))
         .def("count", &Costmap::count, py::arg("state"))
         .def("grid", [](const Costmap& c) {
             Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> g(c.height(), c.width());
             std::copy(c.cells().begin(), c.cells().end(), g.data());
             return g;
         });
-    py::class_<NavParams>(m, "NavParams", "Base speed limits (m/s, rad/s).")
+    py::class_<NavParams>(m, "NavParams",
+                          "Base speed limits (m/s, rad/s); the footprint (B frame, m; empty: the centre only), "
+                          "its clearance cost and the straight final approach (m).")
         .def(py::init<>())
         .def_readwrite("max_speed", &NavParams::max_speed)
-        .def_readwrite("max_turn_rate", &NavParams::max_turn_rate);
+        .def_readwrite("max_turn_rate", &NavParams::max_turn_rate)
+        .def_readwrite("footprint", &NavParams::footprint)
+        .def_readwrite("clearance_cost", &NavParams::clearance_cost)
+        .def_readwrite("approach", &NavParams::approach);
     py::enum_<NavStatus>(m, "NavStatus")
         .value("solved", NavStatus::kSolved)
         .value("start_blocked", NavStatus::kStartBlocked)

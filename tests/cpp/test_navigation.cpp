@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "taskgrasp/core/error.hpp"
 #include "taskgrasp/planning/navigation.hpp"
@@ -104,4 +105,123 @@ TEST(Navigator, BlockedAndUnreachableGoalsFailCleanly) {
     NavParams bad;
     bad.max_speed = 0;
     EXPECT_THROW(plan_base(cm, {0.5, -0.2, 0}, {2.8, -0.2, 0}, bad), InvalidInput);
+}
+
+namespace {
+
+// world_with_pillar() with the pillar's leaves hit (seen), from a sensor at (0.5, -0.2, 1.0).
+WorldOctree world_with_seen_pillar() {
+    WorldOctree w = world_with_pillar();
+    std::vector<Eigen::Vector3d> ends;
+    for (double x = 1.45; x < 1.8; x += 0.1) {
+        for (double y = -0.95; y < 0.6; y += 0.1) {
+            for (double z = 0.15; z < 2.0; z += 0.1) ends.emplace_back(x, y, z);
+        }
+    }
+    Points E(static_cast<Eigen::Index>(ends.size()), 3), O(1, 3);
+    for (std::size_t i = 0; i < ends.size(); ++i) E.row(static_cast<Eigen::Index>(i)) = ends[i].transpose();
+    O.row(0) = Eigen::RowVector3d(0.5, -0.2, 1.0);
+    w.insert_scan(O, E);
+    return w;
+}
+
+const std::vector<Eigen::Vector2d> kFootprint{{-0.385, -0.350}, {-0.545, -0.280}, {-0.545, 0.280}, {-0.385, 0.350},
+                                             {0.205, 0.350},   {0.370, 0.280},   {0.370, -0.280}, {0.205, -0.350}};
+
+// Poses along the path (turning in place at each waypoint to the next segment's heading,
+// driving it straight, turning to the goal's yaw at the end) whose footprint meets a seen
+// obstacle.
+int body_contacts(const Costmap& cm, const NavPath& path) {
+    int bad = 0;
+    double heading = path.waypoints.front().z();
+    const auto turn = [&](const Eigen::Vector2d& q, double to) {
+        const double d = std::atan2(std::sin(to - heading), std::cos(to - heading));
+        for (int k = 0; k <= 60; ++k) bad += cm.footprint_clear(kFootprint, q.x(), q.y(), heading + d * k / 60.0) ? 0 : 1;
+        heading = to;
+    };
+    for (std::size_t i = 1; i < path.waypoints.size(); ++i) {
+        const Eigen::Vector2d a = path.waypoints[i - 1].head<2>(), b = path.waypoints[i].head<2>();
+        if ((b - a).norm() < 1e-9) continue;
+        turn(a, std::atan2(b.y() - a.y(), b.x() - a.x()));
+        for (int k = 0; k <= 100; ++k) {
+            const Eigen::Vector2d q = a + (b - a) * (k / 100.0);
+            bad += cm.footprint_clear(kFootprint, q.x(), q.y(), heading) ? 0 : 1;
+        }
+    }
+    turn(path.waypoints.back().head<2>(), path.waypoints.back().z());
+    return bad;
+}
+
+// Smallest distance (m) from the path's centre line to a seen obstacle cell.
+double min_clearance(const Costmap& cm, const NavPath& path) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 1; i < path.waypoints.size(); ++i) {
+        const Eigen::Vector2d a = path.waypoints[i - 1].head<2>(), b = path.waypoints[i].head<2>();
+        for (int k = 0; k <= 100; ++k) {
+            const Eigen::Vector2d q = a + (b - a) * (k / 100.0);
+            for (int iy = 0; iy < cm.height(); ++iy) {
+                for (int ix = 0; ix < cm.width(); ++ix) {
+                    if (cm.seen(ix, iy)) best = std::min(best, (cm.center_of(ix, iy) - q).norm());
+                }
+            }
+        }
+    }
+    return best;
+}
+
+}  // namespace
+
+TEST(Costmap, SeenObstaclesAreTheHitOnes) {
+    const Costmap unseen = Costmap::from_world(world_with_pillar());
+    const Costmap seen = Costmap::from_world(world_with_seen_pillar());
+    // Both are obstacles for the centre and the footprint test ...
+    EXPECT_EQ(unseen.at(Eigen::Vector2d(1.6, -0.2)), CostCell::kObstacle);
+    EXPECT_EQ(seen.at(Eigen::Vector2d(1.6, -0.2)), CostCell::kObstacle);
+    EXPECT_FALSE(unseen.footprint_free(kFootprint, 1.1, -0.2, 0.0));
+    // ... but only the hit pillar counts for the body's clearance: unseen space is not asked of it.
+    EXPECT_TRUE(unseen.footprint_clear(kFootprint, 1.1, -0.2, 0.0));
+    EXPECT_FALSE(seen.footprint_clear(kFootprint, 1.1, -0.2, 0.0));
+    EXPECT_TRUE(seen.footprint_clear(kFootprint, 0.9, -0.2, 0.0));
+    const Eigen::Vector2i c = seen.cell_of(Eigen::Vector2d(1.6, -0.2));
+    EXPECT_TRUE(seen.seen(c.x(), c.y()));
+    EXPECT_FALSE(unseen.seen(c.x(), c.y()));
+    EXPECT_FALSE(seen.seen(-5, -5));
+}
+
+TEST(Navigator, FootprintPlanningKeepsTheBodyOffSeenObstaclesAndDrivesStraightIn) {
+    const Costmap cm = Costmap::from_world(world_with_seen_pillar());
+    // Round the seen pillar to a goal 0.55 m past its far side, facing it.
+    const Eigen::Vector3d start(0.5, -0.2, 0.0), goal(2.35, -0.2, M_PI);
+    NavParams centre;
+    NavParams body;
+    body.footprint = kFootprint;
+    const NavPath a = plan_base(cm, start, goal, centre);
+    const NavPath b = plan_base(cm, start, goal, body);
+    ASSERT_TRUE(a.success()) << a.message;
+    ASSERT_TRUE(b.success()) << b.message;
+    EXPECT_EQ(body_contacts(cm, b), 0);
+    // The clearance cost keeps the body's path further from the pillar than the centre's, which
+    // runs along the inflation's edge (0.385 m).
+    const double ca = min_clearance(cm, a), cb = min_clearance(cm, b);
+    EXPECT_LT(ca, 0.45);
+    EXPECT_GT(cb, ca + 0.05);
+    // The body's path ends straight along the goal's heading: its last segment starts
+    // `approach` m behind the goal, so no turn is left at the goal.
+    const Eigen::Vector3d& pre = b.waypoints[b.waypoints.size() - 2];
+    EXPECT_NEAR((goal.head<2>() - pre.head<2>()).norm(), body.approach, 1e-9);
+    EXPECT_NEAR(std::cos(pre.z() - goal.z()), 1.0, 1e-9);
+    for (std::size_t i = 1; i < b.waypoints.size(); ++i) {
+        const Eigen::Vector2d p = b.waypoints[i - 1].head<2>(), q = b.waypoints[i].head<2>();
+        for (int k = 0; k <= 200; ++k) EXPECT_TRUE(cm.centre_free(p + (q - p) * (k / 200.0)));
+    }
+    // Bad footprint parameters are refused.
+    NavParams bad = body;
+    bad.footprint.resize(2);
+    EXPECT_THROW(plan_base(cm, start, goal, bad), InvalidInput);
+    bad = body;
+    bad.approach = -0.1;
+    EXPECT_THROW(plan_base(cm, start, goal, bad), InvalidInput);
+    bad = body;
+    bad.clearance_cost = NAN;
+    EXPECT_THROW(plan_base(cm, start, goal, bad), InvalidInput);
 }

@@ -221,3 +221,13 @@ def test_clear_room_section_is_typed_and_checked():
     for overrides, error in bad:
         with pytest.raises(error):
             load_config(overrides={"mission": {"clear_room": overrides}})
+
+
+def test_footprint_navigation_settings_are_checked():
+    pm = load_config().planning
+    assert pm.footprint_planning is True and pm.clearance_cost == 4.0 and pm.approach == 0.5
+    off = load_config(overrides={"planning": {"navigation": {"footprint": False}}}).planning
+    assert off.footprint_planning is False
+    for bad in ({"footprint": "yes"}, {"footprint": 1}, {"approach": -0.1}, {"clearance_cost": -1.0}):
+        with pytest.raises(InvalidInputError):
+            load_config(overrides={"planning": {"navigation": bad}})

@@ -188,7 +188,12 @@ def test_navigator_and_pose_correction():
     assert blocked.status == "no_path"
     free = P.Navigator(_room())
     r = free.plan([0.0, 0.0, 0.0], [2.0, 1.0, np.pi / 2])
-    assert r.success and r.length == pytest.approx(np.hypot(2.0, 1.0), abs=1e-6)
+    # In free space: straight to the point 0.5 m behind the goal, then along its heading onto it.
+    assert r.success and r.length == pytest.approx(np.hypot(2.0, 0.5) + 0.5, abs=1e-6)
+    from taskgrasp.config import load_config
+
+    centre = P.Navigator(_room(), load_config(overrides={"planning": {"navigation": {"footprint": False}}}))
+    assert centre.plan([0.0, 0.0, 0.0], [2.0, 1.0, np.pi / 2]).length == pytest.approx(np.hypot(2.0, 1.0), abs=1e-6)
     slow = free.plan([0.0, 0.0, 0.0], [2.0, 1.0, np.pi / 2], grasping=True)
     assert slow.duration > 4 * r.duration
     # Pose correction undoes a planar base error.
@@ -219,3 +224,35 @@ def test_reach_cli(tmp_path):
     empty = tmp_path / "empty.json"
     empty.write_text(json.dumps({"grasps": []}))
     assert cli.main(["reach", "--scene", "tin_can", "--grasps", str(empty), "--out", str(out)]) == 2
+
+
+def test_navigator_plans_the_footprint_and_drives_straight_into_the_goal():
+    import math
+
+    from taskgrasp.config import load_config
+    from taskgrasp.mapping import WorldOctree
+    from taskgrasp.planning import Navigator
+
+    cfg = load_config()
+    w = WorldOctree.from_config(cfg)
+    lo, hi = w.room
+    T = np.eye(4)
+    T[:3, 3] = (lo + hi) / 2
+    w.free_box(T, hi - lo - 0.04)
+    # A pillar the lidar hit (x 1.4 - 1.8, y -1.0 - 0.6, up to 2 m): seen, not merely unknown.
+    ends = np.array([[x, y, z] for x in np.arange(1.45, 1.8, 0.1) for y in np.arange(-0.95, 0.6, 0.1)
+                     for z in np.arange(0.15, 2.0, 0.1)])
+    for _ in range(3):  # freed first, so it takes a few hits to be occupied again
+        w.insert_scan(np.tile([0.5, -0.2, 1.0], (len(ends), 1)), ends)
+    start, goal = (0.5, -0.2, 0.0), (2.35, -0.2, math.pi)
+    nav = Navigator(w, cfg)
+    body = nav.plan(start, goal)
+    centre = Navigator(w, load_config(overrides={"planning": {"navigation": {"footprint": False}}})).plan(start, goal)
+    assert body.success and centre.success
+    pre, end = body.waypoints[-2], body.waypoints[-1]
+    assert np.hypot(*(end[:2] - pre[:2])) == pytest.approx(cfg.planning.approach)
+    assert math.cos(pre[2] - math.pi) == pytest.approx(1.0)       # arrives along the goal's heading
+    assert not nav.footprint_clear((1.6, -0.2, 0.0)) and nav.footprint_clear((0.9, -0.2, 0.0))
+    # The centre-only plan has no such approach: it turns in place at the goal.
+    last = centre.waypoints[-1][:2] - centre.waypoints[-2][:2]
+    assert abs(math.cos(math.atan2(last[1], last[0]) - math.pi) - 1.0) > 1e-6

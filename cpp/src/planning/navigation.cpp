@@ -48,24 +48,35 @@ Costmap Costmap::from_world(const mapping::WorldOctree& world, const CostmapPara
     const int wx = static_cast<int>(std::ceil((hi.x() - lo.x()) / r - 1e-9));
     const int wy = static_cast<int>(std::ceil((hi.y() - lo.y()) / r - 1e-9));
     std::vector<std::uint8_t> column(static_cast<std::size_t>(wx) * wy, 0);
+    std::vector<std::uint8_t> seen_column(column.size(), 0);
+    // A leaf W has seen an obstacle in: not free, and no longer at the occupancy every leaf
+    // starts with (unseen space keeps exactly that value; misses alone would have freed it, so
+    // a changed occupied leaf was hit).
+    const double initial = world.params().initial_occupancy;
     for (int j = 0; j < wy; ++j) {
         for (int i = 0; i < wx; ++i) {
             const double x = lo.x() + (i + 0.5) * r, y = lo.y() + (j + 0.5) * r;
-            bool blocked = false;
+            bool blocked = false, seen = false;
             // Leaf centres between min_height and max_height (the first leaf whose centre is above min).
             const double z0 = lo.z() + (std::floor((p.min_height - lo.z()) / r) + 0.5) * r;
-            for (double z = z0 <= p.min_height ? z0 + r : z0; z < p.max_height && !blocked; z += r) {
-                blocked = world.cell_at(Eigen::Vector3d(x, y, z)) != mapping::WorldCell::kFree;
+            for (double z = z0 <= p.min_height ? z0 + r : z0; z < p.max_height && !seen; z += r) {
+                const Eigen::Vector3d q(x, y, z);
+                if (world.cell_at(q) == mapping::WorldCell::kFree) continue;
+                blocked = true;
+                seen = std::abs(world.probability_at(q) - initial) > 1e-6;
             }
             column[static_cast<std::size_t>(j) * wx + i] = blocked ? 1 : 0;
+            seen_column[static_cast<std::size_t>(j) * wx + i] = seen ? 1 : 0;
         }
     }
+    c.seen_.assign(c.cells_.size(), 0);
     for (int iy = 0; iy < c.height_; ++iy) {
         for (int ix = 0; ix < c.width_; ++ix) {
             const Eigen::Vector2d q = c.center_of(ix, iy);
             const int i = std::min(wx - 1, static_cast<int>((q.x() - lo.x()) / r));
             const int j = std::min(wy - 1, static_cast<int>((q.y() - lo.y()) / r));
             if (column[static_cast<std::size_t>(j) * wx + i]) c.cells_[static_cast<std::size_t>(iy) * c.width_ + ix] = 2;
+            if (seen_column[static_cast<std::size_t>(j) * wx + i]) c.seen_[static_cast<std::size_t>(iy) * c.width_ + ix] = 1;
         }
     }
     // Inflation: stamp a disc around every obstacle cell that borders a non-obstacle cell.
@@ -125,8 +136,10 @@ CostCell Costmap::at(const Eigen::Vector2d& p) const {
     return at(c.x(), c.y());
 }
 
-bool Costmap::footprint_free(const std::vector<Eigen::Vector2d>& polygon, double x, double y, double yaw) const {
-    if (polygon.size() < 3) throw InvalidInput("footprint_free: a polygon of at least 3 vertices expected");
+template <typename Blocked>
+bool Costmap::polygon_over(const std::vector<Eigen::Vector2d>& polygon, double x, double y, double yaw,
+                           Blocked blocked) const {
+    if (polygon.size() < 3) throw InvalidInput("footprint check: a polygon of at least 3 vertices expected");
     const Eigen::Rotation2Dd R(yaw);
     std::vector<Eigen::Vector2d> P;
     Eigen::Vector2d lo(std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()), hi = -lo;
@@ -147,10 +160,18 @@ bool Costmap::footprint_free(const std::vector<Eigen::Vector2d>& polygon, double
                     in = !in;
                 }
             }
-            if (in && at(ix, iy) == CostCell::kObstacle) return false;
+            if (in && blocked(ix, iy)) return false;
         }
     }
     return true;
+}
+
+bool Costmap::footprint_free(const std::vector<Eigen::Vector2d>& polygon, double x, double y, double yaw) const {
+    return polygon_over(polygon, x, y, yaw, [this](int ix, int iy) { return at(ix, iy) == CostCell::kObstacle; });
+}
+
+bool Costmap::footprint_clear(const std::vector<Eigen::Vector2d>& polygon, double x, double y, double yaw) const {
+    return polygon_over(polygon, x, y, yaw, [this](int ix, int iy) { return seen(ix, iy); });
 }
 
 std::int64_t Costmap::count(CostCell c) const {
@@ -177,10 +198,55 @@ void time_path(const std::vector<Eigen::Vector3d>& wp, const NavParams& p, doubl
     if (duration) *duration = L / p.max_speed + rot / p.max_turn_rate;
 }
 
+namespace {
+
+/// Distance (m) from every cell to the nearest seen obstacle, up to `radius` (beyond: infinity).
+std::vector<double> seen_distance(const Costmap& cm, double radius) {
+    const int W = cm.width(), H = cm.height();
+    std::vector<double> d(static_cast<std::size_t>(W) * H, std::numeric_limits<double>::infinity());
+    const double res = cm.params().resolution;
+    const int k = static_cast<int>(std::ceil(radius / res));
+    std::vector<std::pair<Eigen::Vector2i, double>> disc;
+    for (int dy = -k; dy <= k; ++dy) {
+        for (int dx = -k; dx <= k; ++dx) {
+            const double r = std::hypot(dx, dy) * res;
+            if (r <= radius) disc.emplace_back(Eigen::Vector2i(dx, dy), r);
+        }
+    }
+    for (int iy = 0; iy < H; ++iy) {
+        for (int ix = 0; ix < W; ++ix) {
+            if (!cm.seen(ix, iy)) continue;
+            bool border = false;  // interior cells are no nearer to anything than their border
+            for (int n = 0; n < 4 && !border; ++n) {
+                const int nx = ix + (n == 0) - (n == 1), ny = iy + (n == 2) - (n == 3);
+                border = cm.inside(nx, ny) && !cm.seen(nx, ny);
+            }
+            if (!border) {
+                d[static_cast<std::size_t>(iy) * W + ix] = 0.0;
+                continue;
+            }
+            for (const auto& [o, r] : disc) {
+                const int nx = ix + o.x(), ny = iy + o.y();
+                if (!cm.inside(nx, ny)) continue;
+                double& v = d[static_cast<std::size_t>(ny) * W + nx];
+                v = std::min(v, r);
+            }
+        }
+    }
+    return d;
+}
+
+}  // namespace
+
 NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::Vector3d& goal, const NavParams& p) {
     if (!start.allFinite() || !goal.allFinite()) throw InvalidInput("plan_base: start and goal (x, y, yaw) must be finite");
     if (!(p.max_speed > 0) || !(p.max_turn_rate > 0)) {
         throw InvalidInput("plan_base: max_speed and max_turn_rate must be > 0");
+    }
+    const bool body = !p.footprint.empty();
+    if (body && (p.footprint.size() < 3 || !(p.clearance_cost >= 0) || !(p.approach >= 0) ||
+                 !std::isfinite(p.clearance_cost) || !std::isfinite(p.approach))) {
+        throw InvalidInput("plan_base: a footprint of at least 3 vertices, clearance_cost >= 0 and approach >= 0 m expected");
     }
     NavPath out;
     if (!cm.centre_free(start.head<2>())) {
@@ -193,73 +259,127 @@ NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::
         out.message = "the goal lies on an obstacle or inflated cell";
         return out;
     }
-    const Eigen::Vector2i s = cm.cell_of(start.head<2>()), g = cm.cell_of(goal.head<2>());
-    const int W = cm.width(), H = cm.height();
-    const auto id = [W](int x, int y) { return static_cast<std::size_t>(y) * W + x; };
-    std::vector<double> cost(static_cast<std::size_t>(W) * H, std::numeric_limits<double>::infinity());
-    std::vector<int> parent(cost.size(), -1);
-    std::vector<std::uint8_t> closed(cost.size(), 0);
-    using Item = std::pair<double, int>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-    const auto h = [&](int x, int y) { return std::hypot(x - g.x(), y - g.y()); };
-    cost[id(s.x(), s.y())] = 0.0;
-    open.push({h(s.x(), s.y()), static_cast<int>(id(s.x(), s.y()))});
-    bool found = false;
-    while (!open.empty()) {
-        const int cur = open.top().second;
-        open.pop();
-        if (closed[cur]) continue;
-        closed[cur] = 1;
-        ++out.expanded;
-        const int cx = cur % W, cy = cur / W;
-        if (cx == g.x() && cy == g.y()) {
-            found = true;
-            break;
-        }
-        for (int dy = -1; dy <= 1; ++dy) {
-            for (int dx = -1; dx <= 1; ++dx) {
-                if (dx == 0 && dy == 0) continue;
-                const int nx = cx + dx, ny = cy + dy;
-                if (cm.at(nx, ny) != CostCell::kFree) continue;
-                // No corner cutting between two blocked cells.
-                if (dx != 0 && dy != 0 && (cm.at(cx + dx, cy) != CostCell::kFree || cm.at(cx, cy + dy) != CostCell::kFree)) continue;
-                const double c = cost[cur] + ((dx != 0 && dy != 0) ? M_SQRT2 : 1.0);
-                const std::size_t n = id(nx, ny);
-                if (c < cost[n]) {
-                    cost[n] = c;
-                    parent[n] = cur;
-                    open.push({c + h(nx, ny), static_cast<int>(n)});
-                }
-            }
-        }
-    }
-    if (!found) {
-        out.status = NavStatus::kNoPath;
-        out.message = "no collision-free path on the costmap (obstacles, unknown space and inflation)";
-        return out;
-    }
-    std::vector<Eigen::Vector2d> cells;
-    for (int c = static_cast<int>(id(g.x(), g.y())); c >= 0; c = parent[c]) cells.push_back(cm.center_of(c % W, c / W));
-    std::reverse(cells.begin(), cells.end());
-    cells.front() = start.head<2>();
-    cells.back() = goal.head<2>();
-    // Line-of-sight shortening: keep a corner only where the straight segment would cross a
-    // non-free cell (sampled at a quarter cell).
-    const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const double res = cm.params().resolution;
+    double circumscribed = 0.0;
+    for (const auto& v : p.footprint) circumscribed = std::max(circumscribed, v.norm());
+    const std::vector<double> near = body ? seen_distance(cm, circumscribed) : std::vector<double>{};
+    // The footprint at heading h along a -> b stays off seen obstacles (sampled every cell).
+    const auto body_clear = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+        if (!body) return true;
         const double len = (b - a).norm();
-        const int n = std::max(1, static_cast<int>(std::ceil(len / (0.25 * cm.params().resolution))));
+        const double h = len > 1e-9 ? std::atan2(b.y() - a.y(), b.x() - a.x()) : 0.0;
+        const int n = std::max(1, static_cast<int>(std::ceil(len / res)));
         for (int k = 0; k <= n; ++k) {
-            if (!cm.centre_free(a + (b - a) * (static_cast<double>(k) / n))) return false;
+            const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(k) / n);
+            if (!cm.footprint_clear(p.footprint, q.x(), q.y(), h)) return false;
         }
         return true;
     };
-    std::vector<Eigen::Vector2d> pts{cells.front()};
-    std::size_t i = 0;
-    while (i + 1 < cells.size()) {
-        std::size_t j = cells.size() - 1;
-        while (j > i + 1 && !visible(cells[i], cells[j])) --j;
-        pts.push_back(cells[j]);
-        i = j;
+    const auto near_at = [&](const Eigen::Vector2d& q) {
+        const Eigen::Vector2i c = cm.cell_of(q);
+        return cm.inside(c.x(), c.y()) ? near[static_cast<std::size_t>(c.y()) * cm.width() + c.x()] : 0.0;
+    };
+    // Line of sight for the centre (sampled at a quarter cell) and, with a footprint, the body;
+    // with a footprint the segment also keeps at least `keep` m from seen obstacles (the
+    // clearance the A* path had there), so that shortening does not undo the clearance cost.
+    const auto visible = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, double keep) {
+        const double len = (b - a).norm();
+        const int n = std::max(1, static_cast<int>(std::ceil(len / (0.25 * res))));
+        for (int k = 0; k <= n; ++k) {
+            const Eigen::Vector2d q = a + (b - a) * (static_cast<double>(k) / n);
+            if (!cm.centre_free(q)) return false;
+            if (body && near_at(q) < keep) return false;
+        }
+        return body_clear(a, b);
+    };
+    const int W = cm.width(), H = cm.height();
+    const auto id = [W](int x, int y) { return static_cast<std::size_t>(y) * W + x; };
+    // A* from the start to `target`; the shortened polyline (start ... target), empty if none.
+    const auto route = [&](const Eigen::Vector2d& target) -> std::vector<Eigen::Vector2d> {
+        const Eigen::Vector2i s = cm.cell_of(start.head<2>()), g = cm.cell_of(target);
+        std::vector<double> cost(static_cast<std::size_t>(W) * H, std::numeric_limits<double>::infinity());
+        std::vector<int> parent(cost.size(), -1);
+        std::vector<std::uint8_t> closed(cost.size(), 0);
+        using Item = std::pair<double, int>;
+        std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+        const auto h = [&](int x, int y) { return std::hypot(x - g.x(), y - g.y()); };
+        cost[id(s.x(), s.y())] = 0.0;
+        open.push({h(s.x(), s.y()), static_cast<int>(id(s.x(), s.y()))});
+        bool found = false;
+        while (!open.empty()) {
+            const int cur = open.top().second;
+            open.pop();
+            if (closed[cur]) continue;
+            closed[cur] = 1;
+            ++out.expanded;
+            const int cx = cur % W, cy = cur / W;
+            if (cx == g.x() && cy == g.y()) {
+                found = true;
+                break;
+            }
+            for (int dy = -1; dy <= 1; ++dy) {
+                for (int dx = -1; dx <= 1; ++dx) {
+                    if (dx == 0 && dy == 0) continue;
+                    const int nx = cx + dx, ny = cy + dy;
+                    if (cm.at(nx, ny) != CostCell::kFree) continue;
+                    // No corner cutting between two blocked cells.
+                    if (dx != 0 && dy != 0 && (cm.at(cx + dx, cy) != CostCell::kFree || cm.at(cx, cy + dy) != CostCell::kFree)) continue;
+                    const std::size_t n = id(nx, ny);
+                    double step = (dx != 0 && dy != 0) ? M_SQRT2 : 1.0;
+                    // Keep the body's distance from seen obstacles where there is room for it
+                    // (the heuristic stays admissible: every step costs at least its length).
+                    if (body && near[n] < circumscribed) step *= 1.0 + p.clearance_cost * (1.0 - near[n] / circumscribed);
+                    const double c = cost[cur] + step;
+                    if (c < cost[n]) {
+                        cost[n] = c;
+                        parent[n] = cur;
+                        open.push({c + h(nx, ny), static_cast<int>(n)});
+                    }
+                }
+            }
+        }
+        if (!found) return {};
+        std::vector<Eigen::Vector2d> cells;
+        for (int c = static_cast<int>(id(g.x(), g.y())); c >= 0; c = parent[c]) cells.push_back(cm.center_of(c % W, c / W));
+        std::reverse(cells.begin(), cells.end());
+        cells.front() = start.head<2>();
+        cells.back() = target;
+        // Line-of-sight shortening: keep a corner only where the straight segment would cross a
+        // non-free cell, take the body over a seen obstacle, or come nearer one than the A* path
+        // between the two did (less a cell).
+        std::vector<double> clear(cells.size(), 0.0);
+        if (body) {
+            for (std::size_t k = 0; k < cells.size(); ++k) clear[k] = std::min(near_at(cells[k]), circumscribed);
+        }
+        std::vector<Eigen::Vector2d> pts{cells.front()};
+        std::size_t i = 0;
+        while (i + 1 < cells.size()) {
+            std::size_t j = cells.size() - 1;
+            const auto keep = [&](std::size_t to) {
+                return body ? *std::min_element(clear.begin() + i, clear.begin() + to + 1) - res : 0.0;
+            };
+            while (j > i + 1 && !visible(cells[i], cells[j], keep(j))) --j;
+            pts.push_back(cells[j]);
+            i = j;
+        }
+        return pts;
+    };
+    // The straight final approach: reach the point `approach` m behind the goal along its
+    // heading, then drive forward onto it, when the centre and the body can.
+    const Eigen::Vector2d dir(std::cos(goal.z()), std::sin(goal.z()));
+    const Eigen::Vector2d pre = goal.head<2>() - p.approach * dir;
+    const bool straight_in = body && p.approach > 0 && (start.head<2>() - goal.head<2>()).norm() > p.approach &&
+                             cm.centre_free(pre) && visible(pre, goal.head<2>(), 0.0);
+    std::vector<Eigen::Vector2d> pts = straight_in ? route(pre) : std::vector<Eigen::Vector2d>{};
+    if (!pts.empty()) {
+        pts.push_back(goal.head<2>());
+    } else {
+        pts = route(goal.head<2>());
+    }
+    if (pts.empty()) {
+        out.status = NavStatus::kNoPath;
+        out.message = "no collision-free path on the costmap (obstacles, unknown space and inflation)";
+        return out;
     }
     out.waypoints.push_back(start);
     for (std::size_t k = 1; k + 1 < pts.size(); ++k) {

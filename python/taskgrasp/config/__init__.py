@@ -563,6 +563,13 @@ def _unit(d: Mapping[str, Any], key: str, where: str) -> float:
     return value
 
 
+def _flag(d: Mapping[str, Any], key: str, where: str) -> bool:
+    value = d.get(key)
+    if not isinstance(value, bool):
+        raise InvalidInputError(f"{where}.{key} must be true or false, got {value!r}")
+    return value
+
+
 def _nonneg(d: Mapping[str, Any], key: str, where: str) -> float:
     value = _num(d, key, where)
     if value < 0:
@@ -667,6 +674,9 @@ class PlanningConfig:
     grasp_max_speed: float
     grasp_max_turn_rate: float
     floor_clearance: float
+    footprint_planning: bool = True
+    clearance_cost: float = 4.0
+    approach: float = 0.5
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "PlanningConfig":
@@ -707,6 +717,9 @@ class PlanningConfig:
             grasp_max_speed=_num(nv, "grasp_max_speed", "planning.navigation", positive=True),
             grasp_max_turn_rate=math.radians(_num(nv, "grasp_max_turn_rate_deg", "planning.navigation", positive=True)),
             floor_clearance=_nonneg(d, "floor_clearance", "planning"),
+            footprint_planning=_flag(nv, "footprint", "planning.navigation"),
+            clearance_cost=_nonneg(nv, "clearance_cost", "planning.navigation"),
+            approach=_nonneg(nv, "approach", "planning.navigation"),
         )
 
 

@@ -218,6 +218,12 @@ planning:                     # base poses, arm and base motion (2.9, 3.6, 3.7.1
     max_turn_rate_deg: 57.3   # deg/s
     grasp_max_speed: 0.15     # m/s while grasping
     grasp_max_turn_rate_deg: 14.3
+    footprint: true           # plan the footprint too, not only the centre: clear of the obstacles W has
+                              # seen along shortcuts, kept away from them by clearance_cost (extra cost a
+                              # step, at a seen obstacle, 0 at the footprint's 0.61 m radius), and a
+                              # straight final approach of `approach` m along the goal's heading
+    clearance_cost: 4.0
+    approach: 0.5             # m
 physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A); docs/physics.md
   timestep: 0.002             # s; 5x below the finger's 40 ms natural period (kp, link inertia)
   solver: newton

@@ -1,7 +1,8 @@
 """Base navigation (thesis 2.5.4, 3.7.1, appendix B): a 2D costmap of the world octree W
 (obstacles from the floor to 2.0 m, unknown space lethal, 0.385 m inflation) and an A* planner
 for the differential-drive base, timed by the speed limits of 3.7.1 (the slower grasping limits
-with ``grasping=True``). Poses are planar (x, y, yaw) in W, or (4, 4) T_W_B; m, rad, s."""
+with ``grasping=True``). With ``planning.navigation.footprint`` the planner keeps the whole
+footprint off the obstacles W has seen (navigation.hpp). Poses are planar (x, y, yaw) in W, or (4, 4) T_W_B; m, rad, s."""
 
 from __future__ import annotations
 
@@ -65,10 +66,17 @@ class Navigator:
         return np.asarray(self.costmap.grid())
 
     def footprint_free(self, pose: ArrayLike) -> bool:
-        """No obstacle cell under the footprint polygon at the pose."""
+        """No obstacle cell (seen or unknown) under the footprint polygon at the pose."""
         x, y, yaw = _planar(pose, "pose")
         poly = [np.asarray(v, float) for v in self.config.world_octree.footprint]
         return bool(self.costmap.footprint_free(poly, float(x), float(y), float(yaw)))
+
+    def footprint_clear(self, pose: ArrayLike) -> bool:
+        """No cell with a seen obstacle (a W leaf hit at least once) under the footprint polygon
+        at the pose; unknown cells do not count (what the footprint-aware planner keeps)."""
+        x, y, yaw = _planar(pose, "pose")
+        poly = [np.asarray(v, float) for v in self.config.world_octree.footprint]
+        return bool(self.costmap.footprint_clear(poly, float(x), float(y), float(yaw)))
 
     def plan(self, start: ArrayLike, goal: ArrayLike, grasping: bool = False) -> NavResult:
         """Path from start to goal ((x, y, yaw) or T_W_B); ``grasping`` uses the slower limits."""
@@ -76,6 +84,10 @@ class Navigator:
         p = _core.NavParams()
         p.max_speed = pm.grasp_max_speed if grasping else pm.max_speed
         p.max_turn_rate = pm.grasp_max_turn_rate if grasping else pm.max_turn_rate
+        if pm.footprint_planning:
+            p.footprint = [np.asarray(v, float) for v in self.config.world_octree.footprint]
+            p.clearance_cost = pm.clearance_cost
+            p.approach = pm.approach
         r = _core.plan_base(self.costmap, _planar(start, "start"), _planar(goal, "goal"), p)
         wp = np.asarray(r.waypoints, dtype=float).reshape(-1, 3) if len(r.waypoints) else np.zeros((0, 3))
         return NavResult(r.status.name, wp, float(r.length), float(r.rotation), float(r.duration), int(r.expanded),

@@ -6,6 +6,16 @@
 // centre. The planner runs A* on the 8-connected grid of non-lethal cells, shortens the path by
 // line of sight, and times it as turn-in-place plus straight drives at the speed limits of
 // 3.7.1. Frame W; (x, y) on the floor, yaw about +z_W; m, rad, s.
+//
+// With a footprint (NavParams::footprint) the planner also keeps the base's whole body, not
+// only its centre, off the obstacles W has *seen* (a leaf that is not free and no longer at the
+// initial occupancy: it was hit). Unseen space stays lethal for the centre, but cannot be asked of the body:
+// W does not see the low space next to the robot, so every turn in place would be refused. It
+// (1) adds a cost to cells nearer a seen obstacle than the footprint's circumscribed radius, so
+// that paths keep their distance where they can; (2) accepts a line-of-sight shortcut only if
+// the footprint along it, at its heading, stays off seen obstacles; and (3) when it can, ends
+// with a straight approach along the goal's heading, so that the base need not turn in place
+// at the goal (next to the table, where grasping bases are).
 #pragma once
 
 #include <cstdint>
@@ -46,6 +56,13 @@ class Costmap {
     bool centre_free(const Eigen::Vector2d& p_W) const { return at(p_W) == CostCell::kFree; }
     /// True when no obstacle cell lies under the footprint polygon (x, y in B) at (x, y, yaw).
     bool footprint_free(const std::vector<Eigen::Vector2d>& polygon, double x, double y, double yaw) const;
+    /// True when no cell with a *seen* obstacle (a W leaf hit at least once) lies under the
+    /// footprint polygon at (x, y, yaw); unseen cells do not count.
+    bool footprint_clear(const std::vector<Eigen::Vector2d>& polygon, double x, double y, double yaw) const;
+    /// Whether cell (ix, iy) holds a seen obstacle (outside the grid: false).
+    bool seen(int ix, int iy) const {
+        return inside(ix, iy) && seen_[static_cast<std::size_t>(iy) * width_ + ix] != 0;
+    }
     /// Cells by state.
     std::int64_t count(CostCell c) const;
     /// Row-major (iy, ix) cell states, for pictures.
@@ -56,11 +73,22 @@ class Costmap {
     int width_ = 0, height_ = 0;
     Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
     std::vector<std::uint8_t> cells_;
+    std::vector<std::uint8_t> seen_;
+    template <typename Blocked>
+    bool polygon_over(const std::vector<Eigen::Vector2d>& polygon, double x, double y, double yaw,
+                      Blocked blocked) const;
 };
 
 struct NavParams {
     double max_speed = 0.7;            ///< m/s (3.7.1; 0.15 when grasping)
     double max_turn_rate = 1.0000736;  ///< rad/s (57.3 deg/s; 14.3 deg/s when grasping)
+    /// The base's footprint polygon (B frame, m); empty: the centre alone is planned.
+    std::vector<Eigen::Vector2d> footprint;
+    /// With a footprint: extra A* cost per cell step at a seen obstacle, falling linearly to 0
+    /// at the footprint's circumscribed radius (in cell steps).
+    double clearance_cost = 4.0;
+    /// With a footprint: length (m) of the straight final approach along the goal's heading.
+    double approach = 0.5;
 };
 
 enum class NavStatus { kSolved, kStartBlocked, kGoalBlocked, kNoPath };
