@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 
 from taskgrasp import _core
 
-__all__ = ["as_pose", "view_frame", "view_pose_around", "pose_from_xyz_rpy"]
+__all__ = ["as_pose", "as_box", "perturb_planar", "view_frame", "view_pose_around", "pose_from_xyz_rpy"]
 
 
 def as_pose(T: ArrayLike, what: str = "pose") -> np.ndarray:
@@ -26,6 +26,38 @@ def as_pose(T: ArrayLike, what: str = "pose") -> np.ndarray:
     if arr.shape != (4, 4):
         raise _core.InvalidInputError(f"{what}: expected a (4, 4) array, got shape {arr.shape}")
     return np.asarray(_core.pose_from_matrix(arr, what))
+
+
+def as_box(box, what: str = "box") -> tuple[np.ndarray, np.ndarray]:
+    """``box`` = (T_W_B (4, 4) at its centre, size (3,) m) checked: a rigid transform and three
+    finite lengths > 0. Raises InvalidInputError otherwise."""
+    try:
+        T, size = box
+    except (TypeError, ValueError):
+        raise _core.InvalidInputError(f"{what} must be (T_W_B (4, 4), size (3,) m), got {box!r}") from None
+    T = as_pose(T, f"{what} pose")
+    try:
+        size = np.asarray(size, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise _core.InvalidInputError(f"{what} size must be 3 lengths in m: {exc}") from exc
+    if size.shape != (3,) or not np.all(np.isfinite(size)) or np.any(size <= 0):
+        raise _core.InvalidInputError(f"{what} size must be 3 lengths > 0 m, got {size.tolist()}")
+    return T, size
+
+
+def perturb_planar(T: ArrayLike, rng: np.random.Generator, radius: float, max_yaw: float) -> np.ndarray:
+    """``T`` (4, 4, W) moved by an offset uniform in a disc of ``radius`` m in W's x-y plane and
+    turned by a yaw uniform in +-``max_yaw`` rad about the vertical through its origin: the
+    base-pose error model of 3.7.1. Draws, in this order, the offset's radius, its direction
+    and the yaw from ``rng``."""
+    out = np.array(T, dtype=float)
+    r = radius * math.sqrt(rng.uniform())
+    a = rng.uniform(0.0, 2.0 * math.pi)
+    yaw = rng.uniform(-max_yaw, max_yaw) if max_yaw > 0 else 0.0
+    c, s = math.cos(yaw), math.sin(yaw)
+    out[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ out[:3, :3]
+    out[:2, 3] += r * np.array([math.cos(a), math.sin(a)])
+    return out
 
 
 def pose_from_xyz_rpy(xyz: ArrayLike, rpy: ArrayLike) -> np.ndarray:

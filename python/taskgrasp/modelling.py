@@ -22,7 +22,7 @@ from taskgrasp import nbv
 from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
-from taskgrasp.geometry import as_pose
+from taskgrasp.geometry import as_box, perturb_planar
 from taskgrasp.mapping import ObjectMap
 from taskgrasp.perception import segment_table_plane
 from taskgrasp.registration import (merge_into_model, planar_search, prepare_scan, register_scans,
@@ -97,18 +97,6 @@ class ModellingResult:
                 "views_to_95": self.views_to_95}
 
 
-def _pose_error(rng: np.random.Generator, max_translation: float, max_yaw: float) -> np.ndarray:
-    """A base-like pose error: a planar offset uniform in a disc of radius max_translation (m)
-    and a yaw uniform in [-max_yaw, max_yaw] (rad) about the vertical."""
-    r = max_translation * math.sqrt(rng.uniform())
-    a = rng.uniform(0, 2 * math.pi)
-    yaw = rng.uniform(-max_yaw, max_yaw) if max_yaw > 0 else 0.0
-    E = np.eye(4)
-    E[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
-    E[:2, 3] = [r * math.cos(a), r * math.sin(a)]
-    return E
-
-
 class ObjectModeller:
     """Models the objects in an object region O, one view at a time.
 
@@ -137,12 +125,7 @@ class ObjectModeller:
         if scene is None and use_world:
             raise InvalidInputError("use_world takes its first Velodyne turn from the simulated scene; "
                                     "without one pass use_world=False and set .world")
-        T_O, size = scene.object_region if region is None else region
-        T_O = as_pose(T_O, "region T_W_O")
-        size = np.asarray(size, dtype=float).reshape(-1)
-        if size.shape != (3,) or not np.all(np.isfinite(size)) or np.any(size <= 0):
-            raise InvalidInputError(f"region size must be 3 lengths > 0 m, got {size.tolist()}")
-        self.region = (T_O, size)
+        T_O, size = self.region = as_box(scene.object_region if region is None else region, "region")
         self.omega = self.config.nbv.omega if omega is None else float(omega)
         if not 0.0 <= self.omega <= 1.0:
             raise InvalidInputError(f"omega must be in [0, 1], got {self.omega!r}")
@@ -232,11 +215,8 @@ class ObjectModeller:
             raise InvalidInputError("step() scans the simulated scene; without one, scan with the robot and "
                                     "pass the sweep to integrate_scan()")
         if T_W_E_true is None:
-            E = _pose_error(self._rng, *self.pose_error)
             # The error moves the whole base: rotate about the vertical through the sensor.
-            T_true = T_cmd.copy()
-            T_true[:3, :3] = E[:3, :3] @ T_cmd[:3, :3]
-            T_true[:3, 3] = T_cmd[:3, 3] + E[:3, 3]
+            T_true = perturb_planar(T_cmd, self._rng, *self.pose_error)
         else:
             T_true = np.asarray(T_W_E_true, dtype=float)
         t1 = time.perf_counter()

@@ -142,3 +142,40 @@ def test_as_pose_rejects(T):
 def test_as_pose_rejects_non_numeric_with_typed_error():
     with pytest.raises(tg.InvalidInputError):
         as_pose([["a", "b", "c", "d"]] * 4)
+
+
+def test_as_box_checks_pose_and_size():
+    from taskgrasp.geometry import as_box
+
+    T, size = as_box((np.eye(4), [0.5, 0.6, 0.3]), "O")
+    np.testing.assert_allclose(T, np.eye(4))
+    np.testing.assert_allclose(size, [0.5, 0.6, 0.3])
+    bad_rot = np.eye(4)
+    bad_rot[0, 0] = 2.0
+    for box, match in ((np.eye(4), "O must be"), ((np.eye(4), [0.5, 0.5]), "O size"),
+                       ((np.eye(4), [0.5, 0.0, 0.3]), "O size"), ((np.eye(4), [0.5, np.nan, 0.3]), "O size"),
+                       ((np.eye(4), "big"), "O size"), ((bad_rot, [0.5, 0.5, 0.5]), "O pose")):
+        with pytest.raises(tg.InvalidInputError, match=match):
+            as_box(box, "O")
+
+
+def test_perturb_planar_stays_in_its_bounds_and_turns_about_the_origin():
+    import math
+
+    from taskgrasp.geometry import perturb_planar
+
+    T = tg.geometry.pose_from_xyz_rpy([1.0, -0.5, 0.8], [0.2, -0.1, 0.7])
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        P = perturb_planar(T, rng, 0.15, math.radians(5.0))
+        assert np.hypot(*(P[:2, 3] - T[:2, 3])) <= 0.15 + 1e-12 and P[2, 3] == T[2, 3]
+        R = P[:3, :3] @ T[:3, :3].T          # a pure turn about the vertical
+        np.testing.assert_allclose(R[2], [0, 0, 1], atol=1e-12)
+        assert abs(math.atan2(R[1, 0], R[0, 0])) <= math.radians(5.0) + 1e-12
+    # The draws, in order: the offset's radius (sqrt of a uniform), its direction, the yaw.
+    u = np.random.default_rng(7).uniform(size=3)
+    P = perturb_planar(np.eye(4), np.random.default_rng(7), 0.2, 0.1)
+    r, a, yaw = 0.2 * math.sqrt(u[0]), 2 * math.pi * u[1], -0.1 + 0.2 * u[2]
+    np.testing.assert_allclose(P[:2, 3], [r * math.cos(a), r * math.sin(a)], atol=1e-12)
+    assert math.atan2(P[1, 0], P[0, 0]) == pytest.approx(yaw)
+    np.testing.assert_allclose(perturb_planar(T, np.random.default_rng(0), 0.0, 0.0), T)

@@ -95,3 +95,20 @@ def test_a_missions_survey_maps_the_room_with_its_own_sensors():
     assert survey_sweeps == mapped["views"]
     assert calls["eye_in_hand"] >= mapped["views"] and calls["velodyne"] >= 1 + mapped["stops"]
     assert res.timing["clear_room_planning"] > 0
+
+
+def test_stop_candidates_come_from_the_given_annulus_and_the_open_mask_is_reused():
+    from taskgrasp.mission.clear_room import ring_open
+    from taskgrasp.planning import sample_grasp_base_poses
+
+    cfg = tg.default_config()
+    centre = np.array([1.3, 0.0, 0.97])
+    cands, _ = sample_grasp_base_poses(centre, world=None, seed=5, config=cfg, samples=50, radii=(1.4, 2.2))
+    d = [np.hypot(*(T[:2, 3] - centre[:2])) for T in cands]
+    assert len(cands) == 50 and min(d) >= 1.4 - 1e-9 and max(d) <= 2.2 + 1e-9
+    world = _world_free_at(cfg, cands[:10])
+    ring, _ = sample_grasp_base_poses(centre, world=None, seed=6, config=cfg, samples=40)
+    mask = ring_open(world, ring, cfg)
+    assert mask.all()   # nothing near the table was freed
+    assert exploration_stop(world, ring, cands, [], 1.5, cfg, open_=mask) == \
+        exploration_stop(world, ring, cands, [], 1.5, cfg)

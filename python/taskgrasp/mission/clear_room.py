@@ -27,7 +27,6 @@ footprint and the object box O. Two ways to fill it (``mission.clear_room.mode``
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
@@ -38,7 +37,7 @@ from taskgrasp.mission.navigation_state import feed_world, fold_arm, move_arm, n
 from taskgrasp.planning import base_pose_free, sample_grasp_base_poses
 from taskgrasp.planning.room_map import map_room, scan_positions
 
-__all__ = ["clear_room", "tour_length", "survey_views", "exploration_stop"]
+__all__ = ["clear_room", "tour_length", "survey_views", "ring_open", "exploration_stop"]
 
 #: ``tour``: map_room's grid spacing and clearance (m), and how many turns it takes per position.
 SPACING, CLEARANCE, TURNS_PER_POSITION = 1.0, 0.5, 2
@@ -149,14 +148,20 @@ def _ring(ctx: MissionContext) -> list[np.ndarray]:
     return ring
 
 
+def ring_open(world: WorldOctree, ring: list[np.ndarray], config) -> np.ndarray:
+    """(N,) bool: which ``ring`` poses are not yet free in ``world``."""
+    return np.array([not base_pose_free(world, b, config) for b in ring], bool)
+
+
 def exploration_stop(world: WorldOctree, ring: list[np.ndarray], candidates: list[np.ndarray],
-                     visited: list[np.ndarray], sight: float, config) -> list[tuple[int, int]]:
+                     visited: list[np.ndarray], sight: float, config,
+                     open_: np.ndarray | None = None) -> list[tuple[int, int]]:
     """Candidate stops (T_W_B poses) ranked for exploration: those free in ``world`` and at
     least STOP_SPACING m from every ``visited`` (x, y), by the number of ``ring`` poses not yet
-    free within ``sight`` m (best first; ties: the earlier candidate). Returns [(count, index)]
-    with count > 0 only."""
+    free within ``sight`` m (best first; ties: the earlier candidate). ``open_``: those ring
+    poses, if already known (:func:`ring_open`). Returns [(count, index)] with count > 0 only."""
     ring_xy = np.array([b[:2, 3] for b in ring]).reshape(-1, 2)
-    open_ = np.array([not base_pose_free(world, b, config) for b in ring], bool)
+    open_ = ring_open(world, ring, config) if open_ is None else np.asarray(open_, bool)
     if not open_.any():
         return []
     todo = ring_xy[open_]
@@ -172,8 +177,13 @@ def exploration_stop(world: WorldOctree, ring: list[np.ndarray], candidates: lis
     return out
 
 
-def _free_share(ctx: MissionContext, ring: list[np.ndarray]) -> float:
-    return float(np.mean([base_pose_free(ctx.world, b, ctx.config) for b in ring])) if ring else 0.0
+def _velodyne_gate():
+    """Table 2.1 for a Velodyne turn with the base still and the arm homed; MissionAbort if it
+    keeps the Velodyne off (the room could not be mapped)."""
+    gate = lidar_gate(base_stationary=True, manipulator_moving=False)
+    if not gate.enabled("velodyne"):
+        raise MissionAbort(f"table 2.1 keeps the Velodyne off ({gate.comment}): the room cannot be mapped")
+    return gate
 
 
 def _survey(ctx: MissionContext) -> None:
@@ -192,27 +202,23 @@ def _survey(ctx: MissionContext) -> None:
     world.free_box(T_B @ T, [hi[0] - lo[0], hi[1] - lo[1], sz])
     ctx.world = world
     ctx.notch()
-    gate = lidar_gate(base_stationary=True, manipulator_moving=False)
-    if not gate.enabled("velodyne"):
-        raise MissionAbort(f"table 2.1 keeps the Velodyne off ({gate.comment}): the room cannot be mapped")
+    _velodyne_gate()
     with ctx.clock.measure("simulation"):
         turn = ctx.backend.velodyne_scan()
     ctx.clock.add_motion(turn.duration_s)
     feed_world(ctx, turn, base_stationary=True, manipulator_moving=False)
     scanned = survey_views(ctx, cr.views)
     ring = _ring(ctx)
-    shares = [_free_share(ctx, ring)]
+    open_ = ring_open(ctx.world, ring, ctx.config)
+    shares = [1.0 - float(open_.mean())]
     visited = [T_B[:2, 3].copy()]
     stops = 0
     T_O, _ = ctx.object_region
     for _ in range(cr.stops):
         with ctx.clock.measure("clear_room_planning"):
-            cfg = ctx.config
-            wide = replace(cfg, planning=replace(cfg.planning, grasp_inner_radius=cr.stop_radius[0],
-                                                 grasp_outer_radius=cr.stop_radius[1]))
-            cands, _ = sample_grasp_base_poses(T_O[:3, 3], world=None, seed=ctx.next_seed(), config=wide,
-                                               samples=STOP_SAMPLES)
-            ranked = exploration_stop(ctx.world, ring, cands, visited, cr.sight, cfg)
+            cands, _ = sample_grasp_base_poses(T_O[:3, 3], world=None, seed=ctx.next_seed(), config=ctx.config,
+                                               samples=STOP_SAMPLES, radii=cr.stop_radius)
+            ranked = exploration_stop(ctx.world, ring, cands, visited, cr.sight, ctx.config, open_=open_)
         if not ranked:
             break
         arrived = None
@@ -229,7 +235,8 @@ def _survey(ctx: MissionContext) -> None:
         ctx.report.setdefault("survey_stops", []).append(ctx.backend.base_pose().tolist())
         ctx.log.note("exploration stop", xy=[round(float(v), 2) for v in visited[-1]], open_poses=arrived[0])
         scanned += survey_views(ctx, cr.stop_views)
-        shares.append(_free_share(ctx, ring))
+        open_ = ring_open(ctx.world, ring, ctx.config)
+        shares.append(1.0 - float(open_.mean()))
     counts = ctx.world.counts()
     ctx.log.note("room mapped", mode="survey", lidar="velodyne + eye_in_hand", views=scanned, stops=stops,
                  ring_free=[round(s, 3) for s in shares], occupied_leaves=int(counts.occupied),
@@ -240,9 +247,7 @@ def _tour(ctx: MissionContext) -> None:
     if ctx.scene is None:
         raise MissionAbort("mission.clear_room.mode 'tour' reads the simulated scene; this mission has none "
                            "(use 'survey')")
-    gate = lidar_gate(base_stationary=True, manipulator_moving=False)
-    if not gate.enabled("velodyne"):
-        raise MissionAbort(f"table 2.1 keeps the Velodyne off ({gate.comment}): the room cannot be mapped")
+    gate = _velodyne_gate()
     with ctx.clock.measure("simulation"):
         world = map_room(ctx.scene, ctx.config, seed=ctx.seed, spacing=SPACING, clearance=CLEARANCE)
     ctx.world = world

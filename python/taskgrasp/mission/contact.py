@@ -39,6 +39,19 @@ def densify_path(path: np.ndarray, step: float) -> np.ndarray:
     return np.asarray(out)
 
 
+def first_contact(scene: Any, names: dict[int, str], origins: np.ndarray, dirs: np.ndarray, lengths: np.ndarray,
+                  skip: frozenset[int] = frozenset()) -> str | None:
+    """The name of the first scene element (in ray order, ``skip`` ids left out) that one of the
+    segments ``origins`` + t ``dirs`` (unit), 0 <= t <= ``lengths``, meets; None when none does."""
+    hits = scene.ray_caster.cast(origins, dirs, 0.0, float(lengths.max()), 1)
+    dist = np.asarray(hits.distance)
+    ids = np.asarray(hits.element_id)
+    for k in np.flatnonzero(dist <= lengths):
+        if int(ids[k]) not in skip:
+            return names.get(int(ids[k]), f"element {int(ids[k])}")
+    return None
+
+
 class ArmContactChecker:
     """Probes the arm's capsules against ``scene`` (a :class:`taskgrasp.sim.Scene`)."""
 
@@ -77,13 +90,7 @@ class ArmContactChecker:
                 lengths.append(n)
         if not origins:
             return None
-        hits = self.scene.ray_caster.cast(np.asarray(origins), np.asarray(dirs), 0.0, float(max(lengths)), 1)
-        dist = np.asarray(hits.distance)
-        ids = np.asarray(hits.element_id)
-        inside = np.flatnonzero(dist <= np.asarray(lengths))
-        if len(inside) == 0:
-            return None
-        return self._names.get(int(ids[inside[0]]), f"element {int(ids[inside[0]])}")
+        return first_contact(self.scene, self._names, np.asarray(origins), np.asarray(dirs), np.asarray(lengths))
 
     def path_contact(self, T_W_B: np.ndarray, path: np.ndarray, step: float) -> tuple[int, str] | None:
         """The first state (index into the densified path) and element of a contact along the
@@ -130,7 +137,7 @@ class BaseContactChecker:
         self.scene = scene
         self.footprint = np.asarray(footprint, float).reshape(-1, 2)
         self._names = {e.id: e.name for e in scene.elements}
-        self._floor = {e.id for e in scene.elements if e.kind == "floor"}
+        self._floor = frozenset(e.id for e in scene.elements if e.kind == "floor")
         segs = []
         n = len(self.footprint)
         lo, hi = self.footprint[:, 1].min(), self.footprint[:, 1].max()
@@ -155,10 +162,4 @@ class BaseContactChecker:
         a = self._a @ R.T + t
         d = (self._b - self._a) @ R.T
         lengths = np.linalg.norm(d, axis=1)
-        hits = self.scene.ray_caster.cast(a, d / lengths[:, None], 0.0, float(lengths.max()), 1)
-        dist = np.asarray(hits.distance)
-        ids = np.asarray(hits.element_id)
-        for k in np.flatnonzero(dist <= lengths):
-            if int(ids[k]) not in self._floor:
-                return self._names.get(int(ids[k]), f"element {int(ids[k])}")
-        return None
+        return first_contact(self.scene, self._names, a, d / lengths[:, None], lengths, self._floor)

@@ -11,11 +11,9 @@ from __future__ import annotations
 import math
 from typing import Any, Sequence
 
-import numpy as np
-
 from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, UnknownNameError
-from taskgrasp.geometry import as_pose
+from taskgrasp.geometry import as_box
 from taskgrasp.grasp import GraspPlanner
 from taskgrasp.mission.backend import RobotBackend
 from taskgrasp.mission.clear_room import clear_room
@@ -31,19 +29,6 @@ from taskgrasp.robot import Robot
 __all__ = ["Mission", "TASKS"]
 
 TASKS = ("handover", "secure")
-
-
-def _region(region: Any) -> tuple[np.ndarray, np.ndarray]:
-    """(T_W_O, size) checked: a rigid transform and three lengths > 0 (m)."""
-    try:
-        T, size = region
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"object_region must be (T_W_O (4, 4), size (3,) m), got {region!r}") from None
-    T = as_pose(T, "object_region T_W_O")
-    size = np.asarray(size, dtype=float).reshape(-1)
-    if size.shape != (3,) or not np.all(np.isfinite(size)) or np.any(size <= 0):
-        raise InvalidInputError(f"object_region size must be 3 lengths > 0 m, got {size.tolist()}")
-    return T, size
 
 
 class Mission:
@@ -104,7 +89,8 @@ class Mission:
             if target is not None and target not in names:
                 raise UnknownNameError(f"no object {target!r} in scene '{self.scene.name}' "
                                        f"(objects: {', '.join(names)})")
-        self.object_region = _region(self.scene.object_region if object_region is None else object_region)
+        self.object_region = as_box(self.scene.object_region if object_region is None else object_region,
+                                    "object_region")
         self.target = target
         planner = GraspPlanner(None, mc.grasp, cfg)
         types = tuple(mc.grasp_types if grasp_types is None else grasp_types) or tuple(planner.gripper.type_names)

@@ -24,8 +24,8 @@ from types import SimpleNamespace
 import numpy as np
 from scipy.spatial import cKDTree
 
+from taskgrasp.geometry import perturb_planar, view_pose_around
 from taskgrasp.mission.context import MissionAbort, MissionContext
-from taskgrasp.geometry import view_pose_around
 from taskgrasp.mission.navigation_state import feed_world, fold_arm, move_arm, navigate
 from taskgrasp.planning import (ReservoirSampler, base_pose_free, correct_base_pose, correct_grasp_pose,
                                 rank_grasp_base_poses, sample_grasp_base_poses)
@@ -177,17 +177,9 @@ def _corrected_base(ctx: MissionContext, B1: np.ndarray, T_corr: np.ndarray, can
     if mc.correction_search <= 0:
         return None
     rng = np.random.default_rng(ctx.next_seed())
-    r = mc.correction_search * np.sqrt(rng.uniform(size=CORRECTION_SAMPLES))
-    a = rng.uniform(0.0, 2.0 * np.pi, size=CORRECTION_SAMPLES)
-    dyaw = np.radians(mc.base_error[1]) * rng.uniform(-1.0, 1.0, size=CORRECTION_SAMPLES)
-    poses = []
-    for k in range(CORRECTION_SAMPLES):
-        c, sn = np.cos(dyaw[k]), np.sin(dyaw[k])
-        T = B1.copy()
-        T[:2, :2] = B1[:2, :2] @ np.array([[c, -sn], [sn, c]])
-        T[:2, 3] += r[k] * np.array([np.cos(a[k]), np.sin(a[k])])
-        if base_pose_free(ctx.world, T, ctx.config):
-            poses.append(T)
+    draws = (perturb_planar(B1, rng, mc.correction_search, np.radians(mc.base_error[1]))
+             for _ in range(CORRECTION_SAMPLES))
+    poses = [T for T in draws if base_pose_free(ctx.world, T, ctx.config)]
     ctx.log.note("corrected base pose not free", searched=CORRECTION_SAMPLES, free=len(poses))
     if not poses:
         return None

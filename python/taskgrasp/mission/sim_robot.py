@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from taskgrasp.config import Config
+from taskgrasp.geometry import perturb_planar
 from taskgrasp.mission.backend import ArmMove, BaseMove, GripResult, LidarScan, RobotBackend
 from taskgrasp.mission.contact import ArmContactChecker, BaseContactChecker, densify_path
 from taskgrasp.robot import Robot
@@ -202,10 +203,7 @@ class SimulatedRobot(RobotBackend):
         scale = 1.0
         while True:
             for _ in range(END_DRAWS):
-                r = scale * e_m * math.sqrt(self._rng.uniform())
-                a = self._rng.uniform(0.0, 2.0 * math.pi)
-                dyaw = scale * self._rng.uniform(-e_yaw, e_yaw) if e_yaw > 0 else 0.0
-                true = planar_pose(goal[0, 3] + r * math.cos(a), goal[1, 3] + r * math.sin(a), _yaw(goal) + dyaw)
+                true = perturb_planar(goal, self._rng, scale * e_m, scale * e_yaw)
                 if self._base_contact.contact(true) is None or scale < 1e-3:
                     return true
             scale *= 0.5

@@ -114,19 +114,21 @@ def modelling_base_poses(robot: Robot, views_W: Sequence[ArrayLike], box_center_
 
 
 def sample_grasp_base_poses(object_W: ArrayLike, world: Any | None = None, seed: int = 0,
-                            config: Config | None = None, samples: int | None = None
-                            ) -> tuple[list[np.ndarray], SampleStats]:
+                            config: Config | None = None, samples: int | None = None,
+                            radii: tuple[float, float] | None = None) -> tuple[list[np.ndarray], SampleStats]:
     """2.9.2: base poses uniform in the annulus ``planning.grasp_base`` (inner: the inflation
-    radius, outer: the dexterous reach) around the object's (x, y), facing it; with a world,
-    poses whose footprint or the volume above it is not free are dropped (counted)."""
+    radius, outer: the dexterous reach; ``radii`` = (inner, outer) m instead) around the
+    object's (x, y), facing it; with a world, poses whose footprint or the volume above it is
+    not free are dropped (counted)."""
     from taskgrasp.config import default_config
 
     cfg = config or default_config()
     pm = cfg.planning
     poly, h, fc = _footprint(cfg)
     n = pm.grasp_samples if samples is None else int(samples)
-    bases, st = _core.sample_grasp_base_poses(np.asarray(object_W, float), n, pm.grasp_inner_radius,
-                                              pm.grasp_outer_radius, int(seed), _core_world(world), poly, h, fc)
+    inner, outer = (pm.grasp_inner_radius, pm.grasp_outer_radius) if radii is None else radii
+    bases, st = _core.sample_grasp_base_poses(np.asarray(object_W, float), n, float(inner), float(outer),
+                                              int(seed), _core_world(world), poly, h, fc)
     return [np.asarray(b) for b in bases], SampleStats._from_core(st)
 
 
