@@ -300,7 +300,8 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   grasp_types: [lateral, power]  # types the mission may use (empty: every type of the gripper); tripodal
                               # grasps from the side knock objects over in MuJoCo (docs/physics.md)
   base_error: [0.15, 5.0]     # m, deg: bound of the base's error after every move (3.7.1)
-  max_views: 6                # NBV scans before modelling gives up
+  max_views: 10               # NBV scans before modelling gives up (the thesis's simulated tin can and
+                              # drill: every side seen after 11 views, chapter 3; 6 left 6 of 20 power-only cone missions without a grasp)
   registration: gicp3p        # the modelling loop's registration (docs/modelling.md)
   grasp:                      # overrides of grasp: for the mission (any of its keys; table 4.1
     voxel: 0.015              # bottom, but every yaw: grasping bases are sampled all round the
@@ -339,8 +340,9 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   table_thickness: 0.05       # segmented table plane instead (its top table_clearance above it, at most
   table_clearance: 0.01       # down to planning.floor_clearance), grown by table_margin on every side;
   table_margin: 0.0           # the line G_p -> G_f is checked too (mission/table.py, docs/mission.md)
-  fallback_selector: frontier # every CR zero and no usable grasp: model on with this selector until
-                              # max_views (frontier, random; none: terminate as 3.4.2 does)
+  fallback_selector: [frontier, random]  # every CR zero and no usable grasp: model on with these
+                              # selectors in turn, each until it has no view left, until max_views
+                              # (one name or a list of frontier, random; none: terminate as 3.4.2 does)
   clear_room:                 # Clear Room (2.5.1; mission/clear_room.py, docs/mission.md "Clear Room")
     mode: survey              # survey: the robot's own lidars through the backend; tour: the
                               # simulation-only stand-in (Velodyne turns over the room's free floor, read from the scene)

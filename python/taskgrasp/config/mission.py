@@ -45,6 +45,28 @@ def _choice(d: Mapping[str, Any], key: str, where: str, known: tuple[str, ...]) 
     return str(v)
 
 
+#: NBV selectors Model may fall back to when every CR is zero and no grasp is usable.
+FALLBACK_SELECTORS = ("frontier", "random")
+
+
+def _fallback_selectors(d: Mapping[str, Any], where: str) -> tuple[str, ...]:
+    """``fallback_selector``: one name or a list of distinct names from frontier and random;
+    "none" or an empty list: ()."""
+    v = d.get("fallback_selector")
+    names = [v] if isinstance(v, str) else v
+    if not isinstance(names, (list, tuple)):
+        raise InvalidInputError(f"{where}.fallback_selector must be a selector name or a list of them, got {v!r}")
+    if list(names) == ["none"]:
+        return ()
+    for n in names:
+        if n not in FALLBACK_SELECTORS:
+            raise UnknownNameError(f"unknown {where}.fallback_selector {n!r} (known: none, "
+                                   f"{', '.join(FALLBACK_SELECTORS)})")
+    if len(set(names)) != len(names):
+        raise InvalidInputError(f"{where}.fallback_selector lists a selector twice: {list(names)}")
+    return tuple(str(n) for n in names)
+
+
 CLEAR_ROOM_MODES = ("survey", "tour")
 DRIVE_CONTACTS = ("count", "fail", "off")
 
@@ -155,8 +177,10 @@ class MissionConfig:
       m deep but not below ``planning.floor_clearance``, grown by ``table_margin`` m on every
       side (mission/table.py); the straight line G_p -> G_f is checked against it too.
     - ``fallback_selector``: when every CR is zero but no grasp is usable, modelling goes on
-      with this NBV selector (frontier or random; none: modelling terminates, as in 3.4.2)
-      until ``max_views``.
+      with these NBV selectors, each until it has no view left (frontier: none sees unknown
+      surface; random: none unvisited), until ``max_views``. The YAML gives one name or a list
+      (frontier, random); none (or an empty list) terminates modelling, as in 3.4.2. Held as a
+      tuple of names, in order.
     - ``clear_room``: the Clear Room state's :class:`ClearRoomConfig`.
     - ``drive_contacts``: what the simulated robot does when a planned drive touches the true
       scene: ``count`` (logged as ``drive contact`` and counted, the drive goes on: a real
@@ -194,7 +218,7 @@ class MissionConfig:
     table_clearance: float = 0.01
     table_reach: float = 0.5
     table_margin: float = 0.0
-    fallback_selector: str = "frontier"
+    fallback_selector: tuple[str, ...] = ("frontier", "random")
     rank_collision_free: bool = True
     level_closing: float = math.radians(15.0)
     clear_room: ClearRoomConfig = ClearRoomConfig()
@@ -257,7 +281,7 @@ class MissionConfig:
             table_clearance=_num(d, "table_clearance", w, 0.0),
             table_reach=_num(d, "table_reach", w, 0.0),
             table_margin=_num(d, "table_margin", w, 0.0),
-            fallback_selector=_choice(d, "fallback_selector", w, ("none", "frontier", "random")),
+            fallback_selector=_fallback_selectors(d, w),
             rank_collision_free=_bool(d, "rank_collision_free", w),
             level_closing=math.radians(_level_closing_deg(d, w)),
             clear_room=ClearRoomConfig.from_dict(d.get("clear_room")),

@@ -12,6 +12,8 @@ model's frame)."""
 
 from __future__ import annotations
 
+from typing import Any, Callable
+
 import numpy as np
 
 from taskgrasp.mapping import lidar_gate
@@ -88,6 +90,35 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     return len(ctx.grasps)
 
 
+def next_selector(current: str, fallbacks: tuple[str, ...]) -> str | None:
+    """The NBV selector after ``current`` ("cr" or one of ``fallbacks``) in the fallback chain
+    ``mission.fallback_selector``; None at its end."""
+    if current not in fallbacks:
+        return fallbacks[0] if fallbacks else None
+    i = fallbacks.index(current) + 1
+    return fallbacks[i] if i < len(fallbacks) else None
+
+
+def next_view_or_fallback(m: Any, fallbacks: tuple[str, ...], note: Callable[..., None]) -> tuple[int, Any] | None:
+    """The modeller ``m``'s next view; when its selector has none left, the next selector of
+    ``fallbacks`` takes over (``m.selector`` is changed and ``note("NBV selector changed", ...)``
+    logs it), until one offers a view or the chain ends (None). Model runs only while no grasp
+    is usable, so running out of CR-ranked views means modelling on: first the views that still
+    see unknown surface (frontier), then any view not yet scanned (random), whose overlap still
+    adds points where the model is thin."""
+    choice = m.next_view()
+    while choice is None:
+        nxt = next_selector(m.selector, fallbacks)
+        if nxt is None:
+            return None
+        note("NBV selector changed", selector=nxt,
+             reason=("every CR is zero" if m.selector == "cr" else f"no view left for the {m.selector} selector")
+             + " and no grasp is usable")
+        m.selector = nxt
+        choice = m.next_view()
+    return choice
+
+
 def model_step(ctx: MissionContext) -> str:
     """One pass of the Model state. Returns ``scanned``, ``empty`` (the sweep had no returns:
     the view is excluded), ``terminated`` (every CR zero, no view left, or none of
@@ -99,15 +130,7 @@ def model_step(ctx: MissionContext) -> str:
     T_O, _ = ctx.object_region
     for _ in range(VIEWS_PER_STEP):
         with ctx.clock.measure("nbv_planning"):
-            choice = m.next_view()
-            fallback = ctx.config.mission.fallback_selector
-            if choice is None and fallback != "none" and m.selector != fallback:
-                # Every CR is zero but there is no usable grasp (Model runs only then): the
-                # views that still see unknown surface come next, by their frontier count.
-                ctx.log.note("NBV selector changed", selector=fallback,
-                             reason="every CR is zero and no grasp is usable")
-                m.selector = fallback
-                choice = m.next_view()
+            choice = next_view_or_fallback(m, mc.fallback_selector, ctx.log.note)
         if choice is None:
             m.terminated = True
             return "terminated"
