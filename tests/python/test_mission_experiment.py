@@ -35,3 +35,54 @@ def test_mission_table_summary_and_markdown():
     touched = summarise([dict(r, drive_contacts=k) for r, k in zip(new, (0, 2, 1))])
     assert touched["drive_contact_missions"] == 2
     assert "| 1.00 (1.00 - 1.00) | - |" in next(line for line in md if line.startswith("| 4.4 | box"))
+
+
+def _table(first, seeds, oks, base_error=(0.15, 5.0), scene="tin_can"):
+    from taskgrasp.experiments.missions import summarise
+
+    runs = [{"success": ok, "lift_m": 0.1 if ok else 0.0, "grasp_type": "lateral" if ok else None,
+             "task": "handover", "nbv_scans": 2, "final_pose_reselected": False, "total_run_s": 600.0,
+             "motion_execution_s": 590.0, "base_planning_s": 0.1, "nbv_planning_s": 0.3, "pick_planning_s": 1.0,
+             "l2_error_compensated_cm": 10.0 if ok else None, "collisions": 0, "seed": first + i,
+             "reason": "object lifted" if ok else "the lateral grasp did not lift the object (slipped)",
+             "pick_attempts": 1, "planning_s": 1.0 + i, "grasp_planning_s": 0.1, "other_compute_s": 1.0,
+             "wall_s": 9.0} for i, ok in enumerate(oks)]
+    return {"seeds": seeds, "first_seed": first, "base_error": list(base_error), "config": None, "elapsed_s": 10.0,
+            "rows": [{"table": "4.4", "scene": scene, "types": "default", "summary": summarise(runs), "runs": runs}]}
+
+
+def test_merged_halves_are_one_table_of_all_their_seeds():
+    from taskgrasp.experiments.missions import merge
+
+    m = merge([_table(2, 2, [True, True]), _table(0, 2, [True, False])])  # in any order
+    assert m["seeds"] == 4 and m["first_seed"] == 0 and m["elapsed_s"] == 20.0
+    row = m["rows"][0]
+    assert [r["seed"] for r in row["runs"]] == [0, 1, 2, 3]
+    assert row["summary"]["successes"] == 3 and row["summary"]["missions"] == 4
+
+
+def test_merge_refuses_tables_that_do_not_fit_together():
+    import pytest
+
+    from taskgrasp.errors import InvalidInputError
+    from taskgrasp.experiments.missions import merge
+
+    for parts in ([_table(0, 2, [True, True])],  # one table
+                  [_table(0, 2, [True, True]), _table(3, 2, [True, True])],  # a gap in the seeds
+                  [_table(0, 2, [True, True]), _table(2, 2, [True, True], base_error=(0.1, 5.0))],
+                  [_table(0, 2, [True, True]), _table(2, 2, [True, True], scene="box")]):
+        with pytest.raises(InvalidInputError):
+            merge(parts)
+
+
+def test_failure_kinds_and_the_plot(tmp_path):
+    from taskgrasp.experiments.missions import failure_kind, plot
+
+    assert failure_kind("the lateral grasp did not lift the object (slipped)") == "slipped"
+    assert failure_kind("the power grasp did not lift the object (knocked_over)") == "knocked_over"
+    assert failure_kind("no usable grasp and the view budget is spent") == "no grasp"
+    assert failure_kind("arm collision with table") == "collision"
+    assert failure_kind("mission aborted") == "other"
+    path = tmp_path / "t.png"
+    plot(_table(0, 3, [True, False, True]), path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

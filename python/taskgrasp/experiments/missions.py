@@ -5,9 +5,17 @@ cone with the power grasp only. Every row is ``--seeds`` missions (seeds 0 .. N-
 error of the thesis's experiments (up to 15 cm and 5 deg after every move). Reports per object
 the successes, NBV scans, final-pose reselections, every timing column (mean, min - max over
 the successful missions; planning over all), the compensated L2 error and the failure reasons,
-beside the thesis's numbers. Writes ``tables_4_4_4_5.json`` and ``tables_4_4_4_5.md``.
+beside the thesis's numbers. Writes ``tables_4_4_4_5.json``, ``tables_4_4_4_5.md`` and
+``tables_4_4_4_5.png`` (successes and failure kinds per row, planning compute per mission).
 
     python -m taskgrasp.experiments.missions --out docs/experiments --seeds 10
+
+Two processes share the 2 cores best; their halves are merged into one table:
+
+    python -m taskgrasp.experiments.missions --out /tmp/a --seeds 10
+    python -m taskgrasp.experiments.missions --out /tmp/b --seeds 10 --first-seed 10
+    python -m taskgrasp.experiments.missions --out docs/experiments \
+        --merge /tmp/a/tables_4_4_4_5.json /tmp/b/tables_4_4_4_5.json
 """
 
 from __future__ import annotations
@@ -23,6 +31,8 @@ import numpy as np
 from tqdm import tqdm
 
 from taskgrasp.config import load_config
+from taskgrasp.errors import InvalidInputError
+from taskgrasp.experiments.output import write_results
 from taskgrasp.mission import Mission
 
 #: (table, object, grasp types or None for the mission's default, thesis rows: scans,
@@ -134,6 +144,86 @@ def markdown(result: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def merge(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """One table from runs of consecutive seed ranges (``--first-seed``) with the same rows and
+    base error: the runs joined row by row and summarised again. Raises InvalidInputError for
+    fewer than two parts, other rows or base errors, or seed ranges that do not follow on."""
+    if len(parts) < 2:
+        raise InvalidInputError("merge: give at least two tables")
+    parts = sorted(parts, key=lambda p: p.get("first_seed", 0))
+    first = parts[0]
+    rows = [(r["table"], r["scene"], r["types"]) for r in first["rows"]]
+    nxt = first.get("first_seed", 0)
+    for p in parts:
+        if p.get("first_seed", 0) != nxt:
+            raise InvalidInputError(f"merge: seeds do not follow on: a table starts at {p.get('first_seed', 0)}, "
+                                    f"expected {nxt}")
+        nxt += p["seeds"]
+        if [(r["table"], r["scene"], r["types"]) for r in p["rows"]] != rows:
+            raise InvalidInputError("merge: the tables have different rows")
+        if list(p["base_error"]) != list(first["base_error"]):
+            raise InvalidInputError(f"merge: base errors differ ({p['base_error']} and {first['base_error']})")
+    out: dict[str, Any] = {"seeds": nxt - first.get("first_seed", 0), "first_seed": first.get("first_seed", 0),
+                           "base_error": list(first["base_error"]), "config": first.get("config"),
+                           "elapsed_s": sum(p.get("elapsed_s", 0.0) for p in parts), "rows": []}
+    for k, (table, scene, types) in enumerate(rows):
+        runs = [run for p in parts for run in p["rows"][k]["runs"]]
+        out["rows"].append({"table": table, "scene": scene, "types": types, "summary": summarise(runs), "runs": runs})
+    return out
+
+
+def failure_kind(reason: str) -> str:
+    """A short name for a failed mission's reason: the lift's outcome in MuJoCo (slipped,
+    knocked_over, ...), "no grasp", "collision" or "other"."""
+    if "did not lift" in reason and "(" in reason:
+        return reason.rsplit("(", 1)[1].rstrip(")")
+    if "no usable grasp" in reason:
+        return "no grasp"
+    return "collision" if "collision" in reason or "contact" in reason else "other"
+
+
+def plot(result: dict[str, Any], path: Path) -> None:
+    """PNG: per row, the successes and the failures by kind (stacked bars), and every mission's
+    planning compute (base + NBV + pick, s) against the 10 s target."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = result["rows"]
+    labels = [f"{r['table']} {r['scene']}" + ("" if r["types"] == "default" else f"\n({r['types']})") for r in rows]
+    kinds = sorted({failure_kind(x["reason"]) for r in rows for x in r["runs"] if not x["success"]})
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5), dpi=100)
+    y = np.arange(len(rows))
+    left = np.array([sum(x["success"] for x in r["runs"]) for r in rows], float)
+    a.barh(y, left, color="tab:green", label="lifted")
+    for k, color in zip(kinds, plt.cm.Set2.colors):
+        n = np.array([sum(1 for x in r["runs"] if not x["success"] and failure_kind(x["reason"]) == k) for r in rows],
+                     float)
+        a.barh(y, n, left=left, color=color, label=k)
+        left += n
+    a.set_yticks(y, labels)
+    a.invert_yaxis()
+    a.set_xlabel("missions")
+    a.set_title(f"outcomes, seeds {result.get('first_seed', 0)} - {result.get('first_seed', 0) + result['seeds'] - 1}")
+    a.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=4)
+    for i, r in enumerate(rows):
+        t = np.array([x["planning_s"] for x in r["runs"]], float)
+        b.scatter(t, np.full(len(t), i) + np.linspace(-0.2, 0.2, len(t)), s=12,
+                  c=["tab:green" if x["success"] else "tab:red" for x in r["runs"]])
+    b.axvline(10.0, color="k", ls="--", lw=1, label="target 10 s")
+    b.set_yticks(y, labels)
+    b.invert_yaxis()
+    b.set_xlabel("planning compute a mission, s (green lifted, red failed)")
+    b.set_title("base + NBV + pick planning")
+    b.legend(fontsize=8)
+    fig.suptitle(f"tables 4.4 / 4.5 in simulation, base error {result['base_error'][0]:g} m / "
+                 f"{result['base_error'][1]:g} deg")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, required=True)
@@ -144,7 +234,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--only", default=None, help="comma-separated objects to run (default all rows)")
     parser.add_argument("--config", type=Path, default=None, help="a YAML file overlaid on defaults.yaml")
     parser.add_argument("--name", default="tables_4_4_4_5", help="base name of the JSON and Markdown files")
+    parser.add_argument("--merge", type=Path, nargs="+", default=None, metavar="JSON",
+                        help="merge these tables (consecutive seed ranges) into --out instead of running")
     args = parser.parse_args(argv)
+    if args.merge is not None:
+        result = merge([json.loads(p.read_text()) for p in args.merge])
+    else:
+        result = run_table(args)
+    write_results(args.out, result, f"{args.name}.json", markdown, f"{args.name}.md", plot, f"{args.name}.png")
+
+
+def run_table(args: argparse.Namespace) -> dict[str, Any]:
+    """The missions of every row asked for (``--only``), seeds ``--first-seed`` on."""
     config = load_config(args.config)
     err = config.mission.base_error if args.base_error is None else tuple(
         float(v) for v in args.base_error.split(","))
@@ -159,10 +260,7 @@ def main(argv: list[str] | None = None) -> None:
                                    "types": ", ".join(types) if types else "default",
                                    "summary": summarise(runs), "runs": runs})
     result["elapsed_s"] = time.perf_counter() - t0
-    args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / f"{args.name}.json").write_text(json.dumps(result, indent=1))
-    (args.out / f"{args.name}.md").write_text(markdown(result))
-    print(f"wrote {args.out}/{args.name}.json, {args.name}.md")
+    return result
 
 
 if __name__ == "__main__":
