@@ -78,11 +78,15 @@ def test_merge_refuses_tables_that_do_not_fit_together():
 def test_failure_kinds_and_the_plot(tmp_path):
     from taskgrasp.experiments.missions import failure_kind, plot
 
-    assert failure_kind("the lateral grasp did not lift the object (slipped)") == "slipped"
-    assert failure_kind("the power grasp did not lift the object (knocked_over)") == "knocked_over"
-    assert failure_kind("no usable grasp and the view budget is spent") == "no grasp"
-    assert failure_kind("arm collision with table") == "collision"
-    assert failure_kind("mission aborted") == "other"
+    def failed(reason, collisions=0):
+        return {"success": False, "reason": reason, "collisions": collisions}
+
+    assert failure_kind(failed("the lateral grasp did not lift the object (slipped)")) == "slipped"
+    assert failure_kind(failed("the power grasp did not lift the object (knocked_over)")) == "knocked_over"
+    assert failure_kind(failed("no usable grasp and the view budget is spent")) == "no grasp"
+    assert failure_kind(failed("the base touched table while driving", collisions=1)) == "collision"
+    assert failure_kind(failed("the hand disturbed the scene (pushed) on the lateral grasp", 1)) == "collision"
+    assert failure_kind(failed("table 2.1 keeps the Velodyne off")) == "other"
     path = tmp_path / "t.png"
     plot(_table(0, 3, [True, False, True]), path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -563,13 +563,6 @@ def _unit(d: Mapping[str, Any], key: str, where: str) -> float:
     return value
 
 
-def _flag(d: Mapping[str, Any], key: str, where: str) -> bool:
-    value = d.get(key)
-    if not isinstance(value, bool):
-        raise InvalidInputError(f"{where}.{key} must be true or false, got {value!r}")
-    return value
-
-
 def _nonneg(d: Mapping[str, Any], key: str, where: str) -> float:
     value = _num(d, key, where)
     if value < 0:
@@ -717,7 +710,7 @@ class PlanningConfig:
             grasp_max_speed=_num(nv, "grasp_max_speed", "planning.navigation", positive=True),
             grasp_max_turn_rate=math.radians(_num(nv, "grasp_max_turn_rate_deg", "planning.navigation", positive=True)),
             floor_clearance=_nonneg(d, "floor_clearance", "planning"),
-            footprint_planning=_flag(nv, "footprint", "planning.navigation"),
+            footprint_planning=_bool(nv, "footprint", "planning.navigation"),
             clearance_cost=_nonneg(nv, "clearance_cost", "planning.navigation"),
             approach=_nonneg(nv, "approach", "planning.navigation"),
         )

@@ -172,14 +172,16 @@ def merge(parts: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def failure_kind(reason: str) -> str:
-    """A short name for a failed mission's reason: the lift's outcome in MuJoCo (slipped,
-    knocked_over, ...), "no grasp", "collision" or "other"."""
+def failure_kind(run: dict[str, Any]) -> str:
+    """A short name for how a failed mission ``run`` (a row's record) ended: "collision" (the
+    mission counted one), the lift's outcome in MuJoCo (slipped, knocked_over, ...), "no grasp"
+    or "other"."""
+    reason = run["reason"]
+    if run.get("collisions", 0) > 0:
+        return "collision"
     if "did not lift" in reason and "(" in reason:
         return reason.rsplit("(", 1)[1].rstrip(")")
-    if "no usable grasp" in reason:
-        return "no grasp"
-    return "collision" if "collision" in reason or "contact" in reason else "other"
+    return "no grasp" if "no usable grasp" in reason else "other"
 
 
 def plot(result: dict[str, Any], path: Path) -> None:
@@ -192,13 +194,13 @@ def plot(result: dict[str, Any], path: Path) -> None:
 
     rows = result["rows"]
     labels = [f"{r['table']} {r['scene']}" + ("" if r["types"] == "default" else f"\n({r['types']})") for r in rows]
-    kinds = sorted({failure_kind(x["reason"]) for r in rows for x in r["runs"] if not x["success"]})
+    kinds = sorted({failure_kind(x) for r in rows for x in r["runs"] if not x["success"]})
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5), dpi=100)
     y = np.arange(len(rows))
     left = np.array([sum(x["success"] for x in r["runs"]) for r in rows], float)
     a.barh(y, left, color="tab:green", label="lifted")
     for k, color in zip(kinds, plt.cm.Set2.colors):
-        n = np.array([sum(1 for x in r["runs"] if not x["success"] and failure_kind(x["reason"]) == k) for r in rows],
+        n = np.array([sum(1 for x in r["runs"] if not x["success"] and failure_kind(x) == k) for r in rows],
                      float)
         a.barh(y, n, left=left, color=color, label=k)
         left += n

@@ -9,6 +9,7 @@ Cartesian goals in B. Arm configurations are the arm joints' values (rad), in th
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, replace
 from typing import Any, Sequence
 
@@ -123,8 +124,7 @@ class ArmPlanner:
         It shares W's collision tree instead of converting W again, which is what a new
         ArmPlanner costs: about 1.7 ms on a mission's W. Raises InvalidInputError for a
         non-rigid pose."""
-        other = object.__new__(ArmPlanner)
-        other.robot, other.config = self.robot, self.config
+        other = copy.copy(self)  # every attribute shared, then the two that depend on the base
         other.T_W_B = as_pose(T_W_B, "T_W_B")
         other._checker = self._checker.at_base(other.T_W_B)
         return other

@@ -60,6 +60,8 @@ class Navigator:
         p.max_height = pm.costmap_max_height
         p.inflation_radius = pm.inflation_radius
         self.costmap = _core.Costmap.from_world(getattr(world, "_core", world), p)
+        #: The base's footprint polygon (B frame, m), as the costmap checks and the planner take it.
+        self.footprint = [np.asarray(v, float) for v in self.config.world_octree.footprint]
 
     def grid(self) -> np.ndarray:
         """(H, W) cell states: 0 free, 1 inflated, 2 obstacle; cell (0, 0) at ``costmap.origin``."""
@@ -68,15 +70,13 @@ class Navigator:
     def footprint_free(self, pose: ArrayLike) -> bool:
         """No obstacle cell (seen or unknown) under the footprint polygon at the pose."""
         x, y, yaw = _planar(pose, "pose")
-        poly = [np.asarray(v, float) for v in self.config.world_octree.footprint]
-        return bool(self.costmap.footprint_free(poly, float(x), float(y), float(yaw)))
+        return bool(self.costmap.footprint_free(self.footprint, float(x), float(y), float(yaw)))
 
     def footprint_clear(self, pose: ArrayLike) -> bool:
         """No cell with a seen obstacle (a W leaf hit at least once) under the footprint polygon
         at the pose; unknown cells do not count (what the footprint-aware planner keeps)."""
         x, y, yaw = _planar(pose, "pose")
-        poly = [np.asarray(v, float) for v in self.config.world_octree.footprint]
-        return bool(self.costmap.footprint_clear(poly, float(x), float(y), float(yaw)))
+        return bool(self.costmap.footprint_clear(self.footprint, float(x), float(y), float(yaw)))
 
     def plan(self, start: ArrayLike, goal: ArrayLike, grasping: bool = False) -> NavResult:
         """Path from start to goal ((x, y, yaw) or T_W_B); ``grasping`` uses the slower limits."""
@@ -85,7 +85,7 @@ class Navigator:
         p.max_speed = pm.grasp_max_speed if grasping else pm.max_speed
         p.max_turn_rate = pm.grasp_max_turn_rate if grasping else pm.max_turn_rate
         if pm.footprint_planning:
-            p.footprint = [np.asarray(v, float) for v in self.config.world_octree.footprint]
+            p.footprint = self.footprint
             p.clearance_cost = pm.clearance_cost
             p.approach = pm.approach
         r = _core.plan_base(self.costmap, _planar(start, "start"), _planar(goal, "goal"), p)
