@@ -479,3 +479,50 @@ def test_sample_surface_named_elements(tin_can_scene):
     assert set(np.unique(ids2)) == {table.id, tin_can_scene.objects[0].id}
     with pytest.raises(tg.UnknownNameError):
         tin_can_scene.sample_surface(10, names=["sofa"])
+
+
+# -- moving objects ----------------------------------------------------------------------------
+def _scan_points_of(scene: tg.Scene, name: str) -> np.ndarray:
+    """The returns of one wrist sweep that hit ``name`` (the scan's ground-truth ids)."""
+    s = scene.scan(view=(180.0, 30.0, 1.2), seed=3)
+    return np.asarray(s.points_W)[np.asarray(s.element_ids) == scene.element(name).id]
+
+
+def test_move_objects_moves_the_truth_and_what_the_lidar_sees():
+    scene = tg.Scene.preset("tin_can_drill")
+    before = {e.name: (e.id, e.T_W_O) for e in scene.elements}
+    plane, region = scene.table_plane, scene.object_region
+    can0 = _scan_points_of(scene, "tin_can")
+    T = scene.element("tin_can").T_W_O.copy()
+    T[:3, 3] += [0.0, -0.04, 0.0]
+    scene.move_objects({"tin_can": T})
+    assert np.allclose(scene.element("tin_can").T_W_O, T)
+    for e in scene.elements:  # ids kept, nothing else moved
+        assert e.id == before[e.name][0]
+        if e.name != "tin_can":
+            assert np.allclose(e.T_W_O, before[e.name][1])
+    assert np.allclose(scene.table_plane, plane) and np.allclose(scene.object_region[0], region[0])
+    # The scan (a new ray caster) sees the can 4 cm further along -y; the can's true surface
+    # moved with it.
+    can1 = _scan_points_of(scene, "tin_can")
+    assert can1[:, 1].mean() == pytest.approx(can0[:, 1].mean() - 0.04, abs=0.01)
+    pts, ids = scene.sample_surface(500, seed=1, names=["tin_can"])
+    radial = np.hypot(pts.points[:, 0] - T[0, 3], pts.points[:, 1] - T[1, 3])
+    assert radial.max() <= 0.0525 + 1e-6
+
+
+def test_move_objects_refuses_bad_input_and_moves_nothing():
+    scene = tg.Scene.preset("tin_can_drill")
+    can, drill = scene.element("tin_can").T_W_O, scene.element("drill").T_W_O
+    moved = drill.copy()
+    moved[0, 3] += 0.1
+    with pytest.raises(tg.UnknownNameError, match="mug"):
+        scene.move_objects({"drill": moved, "mug": can})
+    with pytest.raises(tg.InvalidInputError, match="table"):
+        scene.move_objects({"drill": moved, "table": np.eye(4)})
+    sheared = can.copy()
+    sheared[0, 1] = 0.5
+    with pytest.raises(tg.InvalidInputError, match="tin_can"):
+        scene.move_objects({"drill": moved, "tin_can": sheared})
+    assert np.allclose(scene.element("drill").T_W_O, drill)  # nothing moved on an error
+    assert np.allclose(scene.element("tin_can").T_W_O, can)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -134,6 +134,31 @@ class Scene:
         """Box O around the objects: (T_W_O (4, 4) at its centre, size (3,) m)."""
         r = self._core.object_region
         return np.asarray(r.T_W_B), np.asarray(r.size)
+
+    def move_objects(self, poses: Mapping[str, ArrayLike]) -> None:
+        """Put the named objects (kind ``object``) at new true poses T_W_O (4, 4), in W: what a
+        physics step that moved them (a dropped object, a push) leaves behind. The scene is
+        rebuilt with every element's parts, ids, table plane and object region as before, so
+        the lidars and contact probes see the objects where they now are. Raises
+        UnknownNameError for a name the scene lacks, InvalidInputError for an element that is
+        not an object or a pose that is not a rigid transform; on an error nothing moves."""
+        kinds = {e.name: e.kind for e in self._core.elements}
+        new = {}
+        for name, T in poses.items():
+            if name not in kinds:
+                raise _core.UnknownNameError(f"no element '{name}' in scene '{self.name}' "
+                                             f"(elements: {', '.join(kinds)})")
+            if kinds[name] != _core.ElementKind.object:
+                raise _core.InvalidInputError(f"'{name}' is a {kinds[name].name}, not an object: only objects move")
+            new[name] = as_pose(T, f"pose of '{name}'")
+        core = _core.Scene(self._core.name)
+        for e in self._core.elements:
+            core.add_element(e.name, e.kind, new.get(e.name, np.asarray(e.T_W_O)), list(e.parts), e.source)
+        if self._core.has_table():
+            core.set_table_plane(self._core.table_plane)
+        if self._core.has_object_region():
+            core.set_object_region(self._core.object_region)
+        self._core, self._caster = core, None
 
     def sample_surface(self, count: int, seed: int = 0, names: Sequence[str] | None = None
                        ) -> tuple[PointCloud, np.ndarray]:
