@@ -3,6 +3,8 @@ through the object collides, a cube at rest stays put, and a seed gives the same
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import taskgrasp as tg
@@ -229,3 +231,33 @@ def test_low_friction_and_a_heavy_box_slip(tmp_path):
     assert r.mass_kg == pytest.approx(3000 * 0.09 * 0.06 * 0.15, rel=0.02)
     assert r.failure == "slipped" and r.lift_m < 0.09
     assert r.contacts["thumb"] > 0  # it was held when the fingers had closed
+
+
+def test_a_failed_lift_is_put_back_and_the_objects_come_to_rest():
+    # Fingers at 5 % of their torque cannot hold the 0.76 kg can: it slips at the lift. With
+    # release the hand lowers it, opens and backs out; the can stands where it stood.
+    cfg = tg.load_config(overrides={"physics": {"hand": {"proximal_torque": 0.1, "distal_torque": 0.1}}})
+    scene = tg.Scene.preset("tin_can", cfg)
+    trial = GraspTrial(scene, "sdh", cfg)
+    o = scene.objects[0]
+    grasp = grasp_pose(o.T_W_O[:3, 3] + np.array([0.0, 0.0, 0.11]), [1, 0, 0], [0, 1, 0])
+    kept = trial.run(grasp, seed=0)
+    r = trial.run(grasp, seed=0, release=True)
+    assert r.failure == "slipped" and r.released and not kept.released
+    # Lowering, opening and backing out 10 cm take simulated time beyond the hold.
+    assert r.sim_time_s > kept.sim_time_s + 1.0
+    T = np.asarray(r.object_poses_end["tin_can"])
+    assert np.linalg.norm(T[:3, 3] - o.T_W_O[:3, 3]) < 0.01  # back on the table, upright
+    assert T[2, 2] > math.cos(math.radians(2.0))
+    # The next trial starts from the scene's rest state again, not from the put-back.
+    again = trial.run(grasp, seed=0)
+    assert again.lift_m == pytest.approx(kept.lift_m, abs=1e-9)
+
+
+def test_a_lift_that_holds_is_not_released(lateral_result, box_trial, box_center, box_scene):
+    r = box_trial.run(grasp_pose(box_center, [1, 0, 0], [0, 1, 0]), seed=0, release=True)
+    assert r.success and not r.released
+    assert r.sim_time_s == pytest.approx(lateral_result.sim_time_s)
+    # The pose at the end is the held box, raised with the hand.
+    T = np.asarray(r.object_poses_end["box"])
+    assert T[2, 3] - box_scene.objects[0].T_W_O[2, 3] == pytest.approx(r.lift_m, abs=0.01)

@@ -55,6 +55,10 @@ class TrialResult:
       ``start_penetration_m`` how deep the open hand at G_p overlapped anything (a trial whose
       hand starts more than ``start_penetration`` inside an object or the table is not simulated:
       it fails as ``collided`` with ``sim_time_s`` 0).
+    - ``released``: the failed lift was followed by the put-back (``run(release=True)``), whose
+      time is in ``sim_time_s`` and whose bumps of other objects are in ``others_push_m``;
+      ``object_poses_end``: T_W_O (4, 4 lists) of every object when the trial ended (at rest
+      after a put-back).
     """
 
     grasp_type: str
@@ -78,6 +82,8 @@ class TrialResult:
     T_W_Gp: np.ndarray = field(repr=False)
     sim_time_s: float = 0.0
     start_penetration_m: float = 0.0
+    released: bool = False
+    object_poses_end: dict[str, list] | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -157,25 +163,36 @@ class GraspTrial:
         m, tc = self.physics.model, self.cfg.trial
         d = mujoco.MjData(m)
         mujoco.mj_forward(m, d)
-        dofs = [
-            int(m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)])
-            for n in self.object_names
-        ]
-        calm, needed = 0, max(1, int(round(0.1 / self.cfg.control_period)))
-        while d.time < tc.rest_max and (calm < needed or d.time < tc.rest_min):
-            mujoco.mj_step(m, d, nstep=self._steps)
-            still = all(
-                np.linalg.norm(d.qvel[a : a + 3]) < tc.rest_speed
-                and np.linalg.norm(d.qvel[a + 3 : a + 6]) < tc.rest_spin
-                for a in dofs
-            )
-            calm = calm + 1 if still else 0
+        self._come_to_rest(d, lambda: mujoco.mj_step(m, d, nstep=self._steps), tc.rest_min)
         #: Simulated seconds the scene took to come to rest (<= rest_max).
         self.settle_s = float(d.time)
         self._rest_qpos = {
             n: d.qpos[self.physics.object_qpos[n] : self.physics.object_qpos[n] + 7].copy()
             for n in self.object_names
         }
+
+    def _object_poses(self, d: mujoco.MjData) -> dict[str, list]:
+        """T_W_O (4, 4, as lists) of every object body in ``d`` (a body's frame is its scene
+        element's frame O)."""
+        out = {}
+        for n, b in self.physics.object_bodies.items():
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = d.xmat[b].reshape(3, 3), d.xpos[b]
+            out[n] = T.tolist()
+        return out
+
+    def _come_to_rest(self, d: mujoco.MjData, advance, min_s: float = 0.0) -> None:
+        """Calls ``advance`` (one control period) until every object moved slower than
+        ``rest_speed`` (m/s) and ``rest_spin`` (rad/s) for 0.1 s after at least ``min_s`` (a
+        body balanced on an edge starts still), or for ``rest_max`` s at most."""
+        m, tc = self.physics.model, self.cfg.trial
+        dofs = [int(m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]) for n in self.object_names]
+        calm, needed, t0 = 0, max(1, int(round(0.1 / self.cfg.control_period))), d.time
+        while d.time - t0 < tc.rest_max and (calm < needed or d.time - t0 < min_s):
+            advance()
+            still = all(np.linalg.norm(d.qvel[a:a + 3]) < tc.rest_speed
+                        and np.linalg.norm(d.qvel[a + 3:a + 6]) < tc.rest_spin for a in dofs)
+            calm = calm + 1 if still else 0
 
     def _initial_state(self) -> mujoco.MjData:
         d = mujoco.MjData(self.physics.model)
@@ -293,11 +310,15 @@ class GraspTrial:
         seed: int = 0,
         pose_error: Sequence[float] | None = None,
         target: str | None = None,
+        release: bool = False,
     ) -> TrialResult:
         """Execute ``grasp`` (a Grasp, or a mapping with ``type``, ``T_W_Gf``, ``T_W_Gp`` as
         written by ``taskgrasp plan``). ``pose_error`` = (position m, orientation deg) is
         added to both poses, drawn from ``seed`` (noise.py); ``target`` names the object
-        (default: the one nearest the grasp centre).
+        (default: the one nearest the grasp centre). ``release``: when the lift fails (not
+        when it was never simulated), the hand then puts the object down where it was
+        lifted from, opens and backs out to G_p, and the objects settle (what a robot does
+        before it tries again; ``object_poses_end`` is then where they came to rest).
 
         Raises InvalidInputError for poses that are not rigid transforms or a bad pose error,
         UnknownNameError for a grasp type the gripper or the hand does not have, or an unknown
@@ -316,7 +337,7 @@ class GraspTrial:
                 f"no object '{target}' in scene '{self.scene.name}' "
                 f"(objects: {', '.join(self.object_names)})"
             )
-        return self._simulate(grasp_type, posture, Gf, Gp, target, int(seed), err)
+        return self._simulate(grasp_type, posture, Gf, Gp, target, int(seed), err, bool(release))
 
     def _simulate(
         self,
@@ -327,6 +348,7 @@ class GraspTrial:
         obj: str,
         seed: int,
         err: tuple[float, float],
+        release: bool = False,
     ) -> TrialResult:
         m, tc = self.physics.model, self.cfg.trial
         hand = self.cfg.hand
@@ -370,6 +392,7 @@ class GraspTrial:
                 T_W_Gp=Gp,
                 sim_time_s=0.0,
                 start_penetration_m=depth,
+                object_poses_end=self._object_poses(d),
             )
         dt = self.cfg.control_period
 
@@ -455,6 +478,26 @@ class GraspTrial:
                 failure = "missed"
             else:
                 failure = "slipped"
+        released = release and not success
+        if released:
+            # Put back: down by what the object rose (it lands where it was lifted from), open,
+            # back out along the approach, then let everything come to rest.
+            drop = min(max(lift, 0.0), tc.lift_height)
+            low = top - np.array([0.0, 0.0, drop])
+            n_drop = ticks(drop / tc.lift_speed)
+            for k in range(1, n_drop + 1):
+                step(top + (low - top) * (k / n_drop))
+                track()
+            for k in range(1, n_close + 1):
+                self._ctrl(d, posture, 1.0 - k / n_close)
+                step(low)
+                track()
+            back = low + (P_p[:3, 3] - P_f[:3, 3])
+            n_back = ticks(distance / tc.approach_speed)
+            for k in range(1, n_back + 1):
+                step(low + (back - low) * (k / n_back))
+                track()
+            self._come_to_rest(d, lambda: (step(back), track()))
         return TrialResult(
             grasp_type=grasp_type,
             object=obj,
@@ -477,6 +520,8 @@ class GraspTrial:
             T_W_Gp=Gp,
             sim_time_s=float(d.time),
             start_penetration_m=depth,
+            released=released,
+            object_poses_end=self._object_poses(d),
         )
 
     @staticmethod
