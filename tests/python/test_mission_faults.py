@@ -3,7 +3,10 @@ modelling) and end in success or a clean, explained failure: never an exception 
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
+
+import taskgrasp as tg
 
 from taskgrasp.mission import Mission
 
@@ -13,6 +16,7 @@ RECOVERY = {
     "unreachable_after_correction": "unreachable after correction",
     "blocked_navigation": "navigation blocked",
     "arm_abort": "aborted",
+    "slipped_lift": "did not lift the object (slipped); the hand put it down",
 }
 
 
@@ -35,6 +39,19 @@ def test_fault_takes_the_recovery_path(fault):
         assert res.reason and tr[-1]["reason"].startswith("mission failed: ")
     if fault != "unreachable_after_correction":  # a planner-side fault; the others are the robot's
         assert m.backend.fired == [fault]
+
+
+def test_a_slipped_lift_leaves_the_object_where_the_physics_put_it():
+    m = Mission("tin_can", base_error=(0.15, 5.0), seed=1, faults=["slipped_lift"])
+    res = m.run()
+    first = res.report["picks"][0]
+    assert first["failure"] == "slipped" and first["lift_m"] < 0.09
+    # The simulated scene now holds the can where MuJoCo left it after the put-back, and the
+    # mission's next lift (from there) succeeded.
+    start = tg.Scene.preset("tin_can").element("tin_can").T_W_O
+    now = m.backend.scene.element("tin_can").T_W_O
+    assert first["object_moved_m"] == pytest.approx(float(np.linalg.norm(now[:3, 3] - start[:3, 3])), abs=1e-9)
+    assert res.success and res.collisions == 0 and res.pick_attempts >= 2
 
 
 def test_a_sweep_without_returns_excludes_its_view_and_the_mission_goes_on(monkeypatch):

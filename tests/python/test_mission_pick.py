@@ -60,25 +60,37 @@ def test_without_any_plan_the_first_reason_is_kept(monkeypatch):
     assert why == "no arm plan to G_p (goal_invalid: obstacle_collision)"
 
 
-def _rolled(roll_deg: float, tag: int) -> SimpleNamespace:
+def _rolled(roll_deg: float, tag: int, closure: bool | None = True) -> SimpleNamespace:
     """A horizontal side grasp (approach +x) rolled about its approach: G's y leaves the
-    horizontal by roll_deg."""
+    horizontal by roll_deg; ``closure`` the planner's force-closure verdict."""
     r = np.radians(roll_deg)
     Gf = np.eye(4)
     Gf[:3, 2] = (1.0, 0.0, 0.0)
     Gf[:3, 1] = (0.0, np.cos(r), np.sin(r))
     Gf[:3, 0] = np.cross(Gf[:3, 1], Gf[:3, 2])
-    return SimpleNamespace(type="lateral", T_W_Gf=Gf, T_W_Gp=Gf.copy(), tag=tag)
+    return SimpleNamespace(type="lateral", T_W_Gf=Gf, T_W_Gp=Gf.copy(), tag=tag, force_closure=closure)
 
 
 def test_level_closing_axes_go_first_and_keep_their_order():
-    from taskgrasp.mission.model_state import closing_tilt, level_first
+    from taskgrasp.mission.model_state import closing_tilt, pick_order
 
     grasps = [_rolled(30, 0), _rolled(0, 1), _rolled(-30, 2), _rolled(180, 3), _rolled(10, 4), _rolled(90, 5)]
     assert [round(np.degrees(closing_tilt(g)), 6) for g in grasps] == [30, 0, 30, 0, 10, 90]
-    assert [g.tag for g in level_first(grasps, np.radians(15))] == [1, 3, 4, 0, 2, 5]
-    assert [g.tag for g in level_first(grasps, np.radians(90))] == [0, 1, 2, 3, 4, 5]
-    assert [g.tag for g in level_first(grasps, 0.0)] == [1, 3, 0, 2, 4, 5]
+    assert [g.tag for g in pick_order(grasps, np.radians(15))] == [1, 3, 4, 0, 2, 5]
+    assert [g.tag for g in pick_order(grasps, np.radians(90))] == [0, 1, 2, 3, 4, 5]
+    assert [g.tag for g in pick_order(grasps, 0.0)] == [1, 3, 0, 2, 4, 5]
+
+
+def test_grasps_out_of_force_closure_go_last_when_asked():
+    from taskgrasp.mission.model_state import deferred, pick_order
+
+    grasps = [_rolled(0, 0, False), _rolled(30, 1, True), _rolled(0, 2, None), _rolled(30, 3, False),
+              _rolled(0, 4, True)]
+    # In (or not evaluated for) closure first, level before tilted in each part.
+    assert [g.tag for g in pick_order(grasps, np.radians(15), closure_last=True)] == [2, 4, 1, 0, 3]
+    assert [g.tag for g in pick_order(grasps, np.radians(15), closure_last=False)] == [0, 2, 4, 1, 3]
+    # Only level grasps not found out of closure may pause modelling.
+    assert [deferred(g, np.radians(15), True) == (False, False) for g in grasps] == [False, False, True, False, True]
 
 
 def _search_ctx(search: float) -> SimpleNamespace:

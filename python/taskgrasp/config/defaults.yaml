@@ -318,6 +318,9 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   level_closing_deg: 15.0     # grasps whose closing axis leaves the horizontal by more than this go
                               # last in Pick's order: on vertical faces 4 of 5 lifts with the axis
                               # tilted 29 deg slipped in MuJoCo, 3 of 18 level ones (docs/mission.md)
+  closure_last: false         # true: grasps the planner found not in force closure (appendix A) go last in
+                              # Pick's order and wait for modelling to end (the handover rank ignores it);
+                              # measured 77/80 against 78/80 off (docs/mission.md "Choices")
   rescan_max_offset: 0.45     # m: correction scan's planar search window (2 x 15 cm + margin)
   rescan_max_yaw_deg: 12.0
   rescan_min_overlap: 0.5     # share of re-scan points within rescan_overlap_radius of the model
@@ -371,4 +374,4 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   drive_contacts: count       # a planned drive that touches the true scene (simulation): count (log it, drive on),
                               # fail (a collision), off; docs/mission.md "The simulated robot"
   faults: []                  # injected once each: bad_registration, unreachable_after_correction,
-                              # blocked_navigation, arm_abort
+                              # blocked_navigation, arm_abort, slipped_lift

@@ -17,7 +17,7 @@ from taskgrasp.errors import InvalidInputError, UnknownNameError
 __all__ = ["FAULTS", "ClearRoomConfig", "MissionConfig"]
 
 #: Faults the simulated mission can inject (docs/mission.md, "Injected faults").
-FAULTS = ("bad_registration", "unreachable_after_correction", "blocked_navigation", "arm_abort")
+FAULTS = ("bad_registration", "unreachable_after_correction", "blocked_navigation", "arm_abort", "slipped_lift")
 TASKS = ("handover", "secure")
 REGISTRATIONS = ("none", "gicp6p", "gicp3p")
 
@@ -155,7 +155,8 @@ class MissionConfig:
       of the line to G_f free of the arm planner's W, the table box and self-collision), not IK
       alone as in 2.9.2; ``level_closing``: grasps whose closing axis (G's y) is tilted more
       than this (rad) from the horizontal go after every other grasp in Pick's order (kept, not
-      dropped; pi/2 keeps the planner's order).
+      dropped; pi/2 keeps the planner's order); ``closure_last``: grasps the planner evaluated
+      and found not in force closure (appendix A) go after all the others (kept, not dropped).
     - ``rescan_max_offset`` (m) / ``rescan_max_yaw`` (rad): window of the correction scan's
       planar search; ``rescan_min_overlap``: share of the re-scan's points that must lie within
       ``rescan_overlap_radius`` (m) of the model after registration, else the laser servoing
@@ -221,6 +222,7 @@ class MissionConfig:
     fallback_selector: tuple[str, ...] = ("frontier", "random")
     rank_collision_free: bool = True
     level_closing: float = math.radians(15.0)
+    closure_last: bool = False
     clear_room: ClearRoomConfig = ClearRoomConfig()
     drive_contacts: str = "count"
 
@@ -284,6 +286,7 @@ class MissionConfig:
             fallback_selector=_fallback_selectors(d, w),
             rank_collision_free=_bool(d, "rank_collision_free", w),
             level_closing=math.radians(_level_closing_deg(d, w)),
+            closure_last=_bool(d, "closure_last", w),
             clear_room=ClearRoomConfig.from_dict(d.get("clear_room")),
             drive_contacts=_choice(d, "drive_contacts", w, DRIVE_CONTACTS),
         )

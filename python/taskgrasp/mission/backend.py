@@ -125,4 +125,6 @@ class RobotBackend(ABC):
                        approach_path: np.ndarray | None = None) -> GripResult:
         """From the pre-grasp G_p (the hand open there), the straight line to G_f (the planned
         (K, 6) joint path ``approach_path``), closing every finger and lifting (believed poses
-        in W)."""
+        in W). When the lift fails without a collision, the robot puts the object down where it
+        was lifted from, opens the hand and backs out to G_p before returning (the arm then
+        stands at ``approach_path[0]``): the mission goes on modelling and picking."""

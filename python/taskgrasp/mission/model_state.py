@@ -56,19 +56,31 @@ def closing_tilt(g) -> float:
     return float(np.arcsin(min(1.0, abs(float(g.T_W_Gf[2, 1])))))
 
 
-def level_first(grasps: list, limit: float) -> list:
-    """``grasps`` with those whose closing axis is tilted more than ``limit`` (rad) from the
-    horizontal moved behind the others, each part in its given (task) order. Why: the pads
-    squeeze along the closing axis, and on the vertical faces of an object standing on the
-    table a tilted axis presses them at that angle to the surface normal, which leaves less of
-    the friction cone for the object's weight (mu 0.8: 39 deg; tilted 29 deg, lifts slipped)."""
-    return sorted(grasps, key=lambda g: closing_tilt(g) > limit + 1e-9)
+def deferred(g, limit: float, closure_last: bool) -> tuple[bool, bool]:
+    """Why grasp ``g`` waits until modelling has ended and then goes behind the others:
+    (the planner evaluated it and found it not in force closure, with ``closure_last``; its
+    closing axis is tilted more than ``limit`` rad from the horizontal). (False, False): it
+    may pause modelling."""
+    return (bool(closure_last and g.force_closure is False), closing_tilt(g) > limit + 1e-9)
+
+
+def pick_order(grasps: list, limit: float, closure_last: bool = False) -> list:
+    """``grasps`` in Pick's order: those in (or not evaluated for) force closure before the
+    ones found not in it (``closure_last``), and within each, level closing axes before those
+    tilted more than ``limit`` (rad); each part keeps its given (task) order. Why level first:
+    the pads squeeze along the closing axis, and on the vertical faces of an object standing
+    on the table a tilted axis presses them at that angle to the surface normal, which leaves
+    less of the friction cone for the object's weight (mu 0.8: 39 deg; tilted 29 deg, lifts
+    slipped). Why force closure first: appendix A keeps only contact sets whose wrench space
+    holds the task's; the handover rank, which orders the plan, does not look at it, and the
+    lift of such a grasp let a box fall (docs/mission.md, "Choices")."""
+    return sorted(grasps, key=lambda g: deferred(g, limit, closure_last))
 
 
 def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     """Grasp planning on the current model; keeps ``ctx.grasps`` (allowed types, not disabled,
-    task order, level closing axes first: :func:`level_first`; with ``level_only`` the level
-    ones alone, for use while modelling can go on: the tilted ones wait for modelling to end)
+    in :func:`pick_order`; with ``level_only`` only those that are level and not found out of
+    force closure, for use while modelling can go on: the others wait for modelling to end)
     and returns how many there are."""
     model = ctx.modeller.model
     if model is None or len(model) == 0:
@@ -76,13 +88,14 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
         return 0
     with ctx.clock.measure("grasp_planning"):
         plan = ctx.planner.plan(model, types=list(ctx.grasp_types), task=ctx.task)
-    ctx.grasps = level_first([g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)],
-                             ctx.config.mission.level_closing)
+    mc = ctx.config.mission
+    ctx.grasps = pick_order([g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)],
+                            mc.level_closing, mc.closure_last)
     ctx.report["grasp_plans"].append({"scan": len(ctx.modeller.records), "counts": dict(plan.counts),
                                       "usable": len(ctx.grasps),
                                       "positions": [g.position.tolist() for g in plan.grasps[:400]],
                                       "types": [g.type for g in plan.grasps[:400]]})
-    level = sum(1 for g in ctx.grasps if closing_tilt(g) <= ctx.config.mission.level_closing + 1e-9)
+    level = sum(1 for g in ctx.grasps if deferred(g, mc.level_closing, mc.closure_last) == (False, False))
     ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps), level=level,
                  seconds=round(plan.stats["timing_s"]["total"], 3))
     if level_only:

@@ -12,8 +12,10 @@ again: that would bring back the base error; when the corrected grasp has no pla
 base's other reachable grasps, corrected too, are tried before a short move to B_1), executed,
 and the hand closes and lifts. A failure before the hand moves to the object (no plan, goal not
 free, blocked drive, laser servoing, unreachable after correction, an aborted trajectory)
-disables that grasp and base and returns to modelling (loop 2); a contact with the scene or a
-failed lift ends the mission.
+disables that grasp and base and returns to modelling (loop 2), and so does a failed lift,
+after which the hand has put the object down and backed out (the thesis lists laser servoing,
+planning and execution; a lift that slips is the same kind of failure on a real robot); a
+contact with the scene ends the mission.
 Poses in W (the model's frame); m, rad, s."""
 
 from __future__ import annotations
@@ -252,14 +254,19 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool, others
                                 "T_W_G0": grasp.T_W_Gf.tolist(), "T_W_G1": G1f.tolist(), "l2_cm": l2,
                                 "lift_m": grip.lift_m, "failure": grip.failure,
                                 "object": grip.details.get("object"),
-                                "others_push_m": grip.details.get("others_push_m")})
+                                "others_push_m": grip.details.get("others_push_m"),
+                                "object_moved_m": grip.details.get("object_moved_m")})
     ctx.log.note("grasp and lift", grasp_type=grasp.type, success=grip.success, lift_m=round(grip.lift_m, 4),
                  failure=grip.failure)
     if grip.collision:
         ctx.collisions += 1
         raise MissionAbort(f"the hand disturbed the scene ({grip.failure}) on the {grasp.type} grasp", collision=True)
     if not grip.success:
-        raise MissionAbort(f"the {grasp.type} grasp did not lift the object ({grip.failure})")
+        # The hand put the object down and backed out to G_p: the grasp and base are disabled
+        # and modelling goes on (figure 2.5 loop 2); the next Pick's laser servoing finds the
+        # object where it now lies.
+        return PickOutcome(False, f"the {grasp.type} grasp did not lift the object ({grip.failure}); "
+                           "the hand put it down and backed out", grasp, l2_cm=l2, lift_m=grip.lift_m)
     return PickOutcome(True, "object lifted", grasp, reselected=not first, l2_cm=l2, lift_m=grip.lift_m)
 
 

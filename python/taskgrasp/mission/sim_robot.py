@@ -26,12 +26,20 @@ Faults (``mission.faults``; each fires once, docs/mission.md): ``blocked_navigat
 grasping navigation finds its goal blocked and does not move; ``bad_registration`` the first
 scan after a grasping navigation is taken with a wrong wrist-encoder reading (its returns
 rotated by ``BAD_SCAN_YAW`` about the base and shifted ``BAD_SCAN_SHIFT``), so it cannot be
-registered; ``arm_abort`` the first arm trajectory after a grasping navigation stops half-way.
+registered; ``arm_abort`` the first arm trajectory after a grasping navigation stops half-way;
+``slipped_lift`` the first lift is made with the fingers' torque limits at ``FAULT_GRIP_SCALE``,
+so the object slips out.
+
+After a failed lift that disturbed nothing else, the hand puts the object down, opens and
+backs out to G_p (``GraspTrial.run(release=True)``), and the scene keeps the objects where the
+physics left them (:meth:`taskgrasp.sim.Scene.move_objects`): later scans see the object where
+it now lies, and the next trial starts from there.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -50,6 +58,8 @@ BAD_SCAN_YAW = math.radians(30.0)
 BAD_SCAN_SHIFT = 0.25
 #: A drive's true path is probed for contacts every this many m and rad.
 DRIVE_STEP, DRIVE_YAW_STEP = 0.05, math.radians(3.0)
+#: The slipped_lift fault: the fingers' torque limits are scaled by this for one lift.
+FAULT_GRIP_SCALE = 0.05
 #: End-pose errors drawn before the error's bound is halved (SimulatedRobot._end_pose).
 END_DRAWS = 8
 
@@ -280,6 +290,20 @@ class SimulatedRobot(RobotBackend):
         return self._believed_scan("velodyne", scan.points_W, scan.origins_W, self.config.mission.scan_turn_s)
 
     # -- gripper ------------------------------------------------------------------------------
+    def _grasp_trial(self, weak: bool = False):
+        """The MuJoCo trial of the scene as it now is (rebuilt after objects moved); ``weak``:
+        one with the fingers' torque limits at FAULT_GRIP_SCALE (the slipped_lift fault)."""
+        from taskgrasp.physics import GraspTrial
+
+        if weak:
+            h = self.config.physics.hand
+            hand = replace(h, proximal_torque=h.proximal_torque * FAULT_GRIP_SCALE,
+                           distal_torque=h.distal_torque * FAULT_GRIP_SCALE)
+            return GraspTrial(self.scene, "sdh", replace(self.config, physics=replace(self.config.physics, hand=hand)))
+        if self._trial is None:
+            self._trial = GraspTrial(self.scene, "sdh", self.config)
+        return self._trial
+
     def grasp_and_lift(self, grasp_type: str, T_W_Gp: np.ndarray, T_W_Gf: np.ndarray,
                        approach_path: np.ndarray | None = None) -> GripResult:
         """As :meth:`RobotBackend.grasp_and_lift`; ``approach_path`` (K, 6), the planned straight
@@ -288,18 +312,25 @@ class SimulatedRobot(RobotBackend):
             hit = self._contact.path_contact(self._true, approach_path, self.config.mission.path_step)
             if hit is not None:
                 return GripResult(False, 0.0, "collided", True, 0.0, {"arm_contact": hit[1]})
-        if self._trial is None:
-            from taskgrasp.physics import GraspTrial
-
-            self._trial = GraspTrial(self.scene, "sdh", self.config)
+        trial = self._grasp_trial(weak=self._fire("slipped_lift"))
         Tt = self._true_from_believed()
-        res = self._trial.run({"type": grasp_type, "T_W_Gp": Tt @ T_W_Gp, "T_W_Gf": Tt @ T_W_Gf},
-                              seed=self._seed)
-        if approach_path is not None and len(approach_path):
-            self._q = np.asarray(approach_path[-1], float).copy()
+        res = trial.run({"type": grasp_type, "T_W_Gp": Tt @ T_W_Gp, "T_W_Gf": Tt @ T_W_Gf},
+                        seed=self._seed, release=True)
         others = res.others_push_m > self.config.mission.others_push
         collision = res.failure == "collided" or others
         failure = res.failure if res.failure is not None else ("others_pushed" if others else None)
         details = res.to_dict()
+        if res.released:
+            # The hand put the object down and backed out to G_p: the scene keeps the objects
+            # where the physics left them, for the next scans and trials.
+            target = self.scene.element(res.object).T_W_O
+            self.scene.move_objects({n: np.asarray(T) for n, T in res.object_poses_end.items()})
+            self._trial = None
+            details["object_moved_m"] = float(np.linalg.norm(self.scene.element(res.object).T_W_O[:3, 3]
+                                                             - target[:3, 3]))
+            if approach_path is not None and len(approach_path):
+                self._q = np.asarray(approach_path[0], float).copy()
+        elif approach_path is not None and len(approach_path):
+            self._q = np.asarray(approach_path[-1], float).copy()
         return GripResult(bool(res.success and not others), float(res.lift_m), failure, bool(collision),
                           float(res.sim_time_s), details)
