@@ -80,6 +80,11 @@ def test_bad_input_raises_typed_errors_before_anything_moves(kwargs, error):
     ({"mission": {"rescan_min_overlap": 1.5}}, InvalidInputError),
     ({"mission": {"faults": ["meteor"]}}, UnknownNameError),
     ({"mission": {"no_such_key": 1}}, InvalidInputError),
+    ({"mission": {"closure_last": "yes"}}, InvalidInputError),
+    ({"mission": {"pad_types": "lateral"}}, InvalidInputError),
+    ({"mission": {"pad_radius": -0.01}}, InvalidInputError),
+    ({"mission": {"pad_min_points": -1}}, InvalidInputError),
+    ({"mission": {"pad_min_points": 2.5}}, InvalidInputError),
 ])
 def test_malformed_mission_config_is_a_typed_error(override, error):
     with pytest.raises(error):

@@ -90,7 +90,17 @@ def test_grasps_out_of_force_closure_go_last_when_asked():
     assert [g.tag for g in pick_order(grasps, np.radians(15), closure_last=True)] == [2, 4, 1, 0, 3]
     assert [g.tag for g in pick_order(grasps, np.radians(15), closure_last=False)] == [0, 2, 4, 1, 3]
     # Only level grasps not found out of closure may pause modelling.
-    assert [deferred(g, np.radians(15), True) == (False, False) for g in grasps] == [False, False, True, False, True]
+    assert [not any(deferred(g, np.radians(15), True)) for g in grasps] == [False, False, True, False, True]
+
+
+def test_grasps_whose_pads_miss_the_surface_go_first_to_the_back():
+    from taskgrasp.mission.model_state import deferred, pick_order
+
+    grasps = [_rolled(0, 0), _rolled(30, 1), _rolled(0, 2), _rolled(0, 3, False)]
+    supported = [False, True, True, True]
+    assert [g.tag for g in pick_order(grasps, np.radians(15), True, supported)] == [2, 1, 3, 0]
+    assert [g.tag for g in pick_order(grasps, np.radians(15), False, supported)] == [2, 3, 1, 0]
+    assert deferred(grasps[0], np.radians(15), False, supported=False) == (True, False, False)
 
 
 def _search_ctx(search: float) -> SimpleNamespace:

@@ -321,6 +321,10 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   closure_last: false         # true: grasps the planner found not in force closure (appendix A) go last in
                               # Pick's order and wait for modelling to end (the handover rank ignores it);
                               # measured 77/80 against 78/80 off (docs/mission.md "Choices")
+  pad_types: [lateral]        # grasps of these types go last in Pick's order when the thumb or either finger
+  pad_radius: 0.01            # of the SDH (3.3 cm either side of G along G_x) has fewer than pad_min_points
+  pad_min_points: 3           # model points within pad_radius (m) of its line: a finger over the object's
+                              # top (docs/mission.md "Choices"); 0: off
   rescan_max_offset: 0.45     # m: correction scan's planar search window (2 x 15 cm + margin)
   rescan_max_yaw_deg: 12.0
   rescan_min_overlap: 0.5     # share of re-scan points within rescan_overlap_radius of the model

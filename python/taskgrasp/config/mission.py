@@ -31,6 +31,13 @@ def _pair(d: Mapping[str, Any], key: str, where: str) -> tuple[float, float]:
     return a, b
 
 
+def _names(d: Mapping[str, Any], key: str, where: str) -> tuple[str, ...]:
+    v = d.get(key)
+    if not isinstance(v, (list, tuple)) or not all(isinstance(t, str) for t in v):
+        raise InvalidInputError(f"{where}.{key} must be a list of grasp type names, got {v!r}")
+    return tuple(v)
+
+
 def _level_closing_deg(d: Mapping[str, Any], where: str) -> float:
     v = _num(d, "level_closing_deg", where, 0.0)
     if v > 90.0:
@@ -157,6 +164,11 @@ class MissionConfig:
       than this (rad) from the horizontal go after every other grasp in Pick's order (kept, not
       dropped; pi/2 keeps the planner's order); ``closure_last``: grasps the planner evaluated
       and found not in force closure (appendix A) go after all the others (kept, not dropped).
+    - ``pad_types`` / ``pad_radius`` (m) / ``pad_min_points``: grasps of those types whose
+      thumb or either finger of the real hand (``physics.hand.finger_knuckle[1]`` either side
+      of G along G's x) has fewer than ``pad_min_points`` model points within ``pad_radius`` of
+      its line go behind every other grasp (:mod:`taskgrasp.mission.pad_support`; 0: off;
+      types the gripper lacks are ignored, so the default suits any gripper).
     - ``rescan_max_offset`` (m) / ``rescan_max_yaw`` (rad): window of the correction scan's
       planar search; ``rescan_min_overlap``: share of the re-scan's points that must lie within
       ``rescan_overlap_radius`` (m) of the model after registration, else the laser servoing
@@ -223,6 +235,9 @@ class MissionConfig:
     rank_collision_free: bool = True
     level_closing: float = math.radians(15.0)
     closure_last: bool = False
+    pad_types: tuple[str, ...] = ("lateral",)
+    pad_radius: float = 0.01
+    pad_min_points: int = 3
     clear_room: ClearRoomConfig = ClearRoomConfig()
     drive_contacts: str = "count"
 
@@ -287,6 +302,9 @@ class MissionConfig:
             rank_collision_free=_bool(d, "rank_collision_free", w),
             level_closing=math.radians(_level_closing_deg(d, w)),
             closure_last=_bool(d, "closure_last", w),
+            pad_types=_names(d, "pad_types", w),
+            pad_radius=_pos(d, "pad_radius", w),
+            pad_min_points=_int(d, "pad_min_points", w, 0),
             clear_room=ClearRoomConfig.from_dict(d.get("clear_room")),
             drive_contacts=_choice(d, "drive_contacts", w, DRIVE_CONTACTS),
         )

@@ -19,6 +19,7 @@ import numpy as np
 from taskgrasp.mapping import lidar_gate
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import fold_arm, move_arm, navigate
+from taskgrasp.mission.pad_support import pads_supported
 from taskgrasp.planning import modelling_base_poses
 
 __all__ = ["model_step", "plan_grasps"]
@@ -56,31 +57,51 @@ def closing_tilt(g) -> float:
     return float(np.arcsin(min(1.0, abs(float(g.T_W_Gf[2, 1])))))
 
 
-def deferred(g, limit: float, closure_last: bool) -> tuple[bool, bool]:
-    """Why grasp ``g`` waits until modelling has ended and then goes behind the others:
-    (the planner evaluated it and found it not in force closure, with ``closure_last``; its
-    closing axis is tilted more than ``limit`` rad from the horizontal). (False, False): it
-    may pause modelling."""
-    return (bool(closure_last and g.force_closure is False), closing_tilt(g) > limit + 1e-9)
+def deferred(g, limit: float, closure_last: bool, supported: bool = True) -> tuple[bool, bool, bool]:
+    """Why grasp ``g`` waits until modelling has ended and then goes behind the others: (a pad
+    of the real hand finds no surface, ``supported`` False: :mod:`taskgrasp.mission.pad_support`;
+    the planner evaluated it and found it not in force closure, with ``closure_last``; its
+    closing axis is tilted more than ``limit`` rad from the horizontal). All False: it may pause
+    modelling."""
+    return (not supported, bool(closure_last and g.force_closure is False), closing_tilt(g) > limit + 1e-9)
 
 
-def pick_order(grasps: list, limit: float, closure_last: bool = False) -> list:
-    """``grasps`` in Pick's order: those in (or not evaluated for) force closure before the
-    ones found not in it (``closure_last``), and within each, level closing axes before those
-    tilted more than ``limit`` (rad); each part keeps its given (task) order. Why level first:
-    the pads squeeze along the closing axis, and on the vertical faces of an object standing
-    on the table a tilted axis presses them at that angle to the surface normal, which leaves
-    less of the friction cone for the object's weight (mu 0.8: 39 deg; tilted 29 deg, lifts
-    slipped). Why force closure first: appendix A keeps only contact sets whose wrench space
-    holds the task's; the handover rank, which orders the plan, does not look at it, and the
-    lift of such a grasp let a box fall (docs/mission.md, "Choices")."""
-    return sorted(grasps, key=lambda g: deferred(g, limit, closure_last))
+def pick_order(grasps: list, limit: float, closure_last: bool = False,
+               supported: list[bool] | None = None) -> list:
+    """``grasps`` in Pick's order, each part keeping its given (task) order: those whose pads
+    all find surface (``supported``, one flag a grasp; None: all) before the others; within
+    each, those in (or not evaluated for) force closure before the ones found not in it
+    (``closure_last``); within each, level closing axes before those tilted more than
+    ``limit`` (rad). Why pads first: a finger over the object's top lets the object slip or
+    turn out of a two-contact pinch. Why level: the pads squeeze along the closing axis, and on
+    the vertical faces of an object standing on the table a tilted axis presses them at that
+    angle to the surface normal, which leaves less of the friction cone for the object's
+    weight (mu 0.8: 39 deg; tilted 29 deg, lifts slipped). Why force closure (an option):
+    appendix A keeps only contact sets whose wrench space holds the task's, and the handover
+    rank, which orders the plan, does not look at it (docs/mission.md, "Choices")."""
+    flags = [True] * len(grasps) if supported is None else list(supported)
+    order = sorted(range(len(grasps)), key=lambda i: deferred(grasps[i], limit, closure_last, flags[i]))
+    return [grasps[i] for i in order]
+
+
+def _supported(ctx: MissionContext, grasps: list) -> list[bool]:
+    """:func:`pads_supported` for the grasps of ``mission.pad_types``; True for the others."""
+    mc = ctx.config.mission
+    flags = [True] * len(grasps)
+    checked = [i for i, g in enumerate(grasps) if g.type in mc.pad_types]
+    if checked and mc.pad_min_points > 0:
+        res = pads_supported([grasps[i] for i in checked], ctx.modeller.model.points,
+                             ctx.config.physics.hand.finger_knuckle[1], mc.pad_radius, mc.pad_min_points,
+                             ctx.config.physics.hand.open_reach)
+        for i, ok in zip(checked, res):
+            flags[i] = ok
+    return flags
 
 
 def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     """Grasp planning on the current model; keeps ``ctx.grasps`` (allowed types, not disabled,
-    in :func:`pick_order`; with ``level_only`` only those that are level and not found out of
-    force closure, for use while modelling can go on: the others wait for modelling to end)
+    in :func:`pick_order`; with ``level_only`` only those :func:`deferred` does not hold back,
+    for use while modelling can go on: the others wait for modelling to end)
     and returns how many there are."""
     model = ctx.modeller.model
     if model is None or len(model) == 0:
@@ -89,14 +110,18 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     with ctx.clock.measure("grasp_planning"):
         plan = ctx.planner.plan(model, types=list(ctx.grasp_types), task=ctx.task)
     mc = ctx.config.mission
-    ctx.grasps = pick_order([g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)],
-                            mc.level_closing, mc.closure_last)
+    usable = [g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)]
+    supported = _supported(ctx, usable)
+    first = {id(g) for g, ok in zip(usable, supported)
+             if not any(deferred(g, mc.level_closing, mc.closure_last, ok))}
+    ctx.grasps = pick_order(usable, mc.level_closing, mc.closure_last, supported)
     ctx.report["grasp_plans"].append({"scan": len(ctx.modeller.records), "counts": dict(plan.counts),
                                       "usable": len(ctx.grasps),
                                       "positions": [g.position.tolist() for g in plan.grasps[:400]],
                                       "types": [g.type for g in plan.grasps[:400]]})
-    level = sum(1 for g in ctx.grasps if deferred(g, mc.level_closing, mc.closure_last) == (False, False))
+    level = len(first)
     ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps), level=level,
+                 pads_off=int(len(supported) - sum(supported)),
                  seconds=round(plan.stats["timing_s"]["total"], 3))
     if level_only:
         ctx.grasps = ctx.grasps[:level]
