@@ -84,6 +84,7 @@ def test_failure_kinds_and_the_plot(tmp_path):
     assert failure_kind(failed("the lateral grasp did not lift the object (slipped)")) == "slipped"
     assert failure_kind(failed("the power grasp did not lift the object (knocked_over)")) == "knocked_over"
     assert failure_kind(failed("no usable grasp and the view budget is spent")) == "no grasp"
+    assert failure_kind(failed("6 Pick attempts failed")) == "Pick attempts spent"
     assert failure_kind(failed("the base touched table while driving", collisions=1)) == "collision"
     assert failure_kind(failed("the hand disturbed the scene (pushed) on the lateral grasp", 1)) == "collision"
     assert failure_kind(failed("table 2.1 keeps the Velodyne off")) == "other"

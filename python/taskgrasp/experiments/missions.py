@@ -174,11 +174,14 @@ def merge(parts: list[dict[str, Any]]) -> dict[str, Any]:
 
 def failure_kind(run: dict[str, Any]) -> str:
     """A short name for how a failed mission ``run`` (a row's record) ended: "collision" (the
-    mission counted one), the lift's outcome in MuJoCo (slipped, knocked_over, ...), "no grasp"
-    or "other"."""
+    mission counted one), "Pick attempts spent" (``mission.max_pick_attempts`` failed attempts,
+    failed lifts among them), the lift's outcome in MuJoCo (slipped, knocked_over, ...: tables
+    from before a failed lift went back to modelling), "no grasp" or "other"."""
     reason = run["reason"]
     if run.get("collisions", 0) > 0:
         return "collision"
+    if "Pick attempts failed" in reason:
+        return "Pick attempts spent"
     if "did not lift" in reason and "(" in reason:
         return reason.rsplit("(", 1)[1].rstrip(")")
     return "no grasp" if "no usable grasp" in reason else "other"
