@@ -112,14 +112,13 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     mc = ctx.config.mission
     usable = [g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)]
     supported = _supported(ctx, usable)
-    first = {id(g) for g, ok in zip(usable, supported)
-             if not any(deferred(g, mc.level_closing, mc.closure_last, ok))}
+    # The grasps that may pause modelling: pick_order puts them first.
+    level = sum(1 for g, ok in zip(usable, supported) if not any(deferred(g, mc.level_closing, mc.closure_last, ok)))
     ctx.grasps = pick_order(usable, mc.level_closing, mc.closure_last, supported)
     ctx.report["grasp_plans"].append({"scan": len(ctx.modeller.records), "counts": dict(plan.counts),
                                       "usable": len(ctx.grasps),
                                       "positions": [g.position.tolist() for g in plan.grasps[:400]],
                                       "types": [g.type for g in plan.grasps[:400]]})
-    level = len(first)
     ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps), level=level,
                  pads_off=int(len(supported) - sum(supported)),
                  seconds=round(plan.stats["timing_s"]["total"], 3))

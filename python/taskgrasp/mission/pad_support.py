@@ -1,4 +1,5 @@
-"""Whether every pad of the real hand lands on the observed surface (mission.pad_support).
+"""Whether every pad of the real hand lands on the observed surface (``mission.pad_types``,
+``pad_radius``, ``pad_min_points``).
 
 The thesis's lateral type is one opposed pair of contacts at the grasp centre G. The SDH closes
 its thumb against two fingers side by side, ``physics.hand.finger_knuckle[1]`` (3.3 cm) either
