@@ -497,7 +497,12 @@ class GraspTrial:
             for k in range(1, n_back + 1):
                 step(low + (back - low) * (k / n_back))
                 track()
-            self._come_to_rest(d, lambda: (step(back), track()))
+
+            def hold_back() -> None:
+                step(back)
+                track()
+
+            self._come_to_rest(d, hold_back)
         return TrialResult(
             grasp_type=grasp_type,
             object=obj,
