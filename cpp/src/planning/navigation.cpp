@@ -353,11 +353,14 @@ NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::
         }
         std::vector<Eigen::Vector2d> pts{cells.front()};
         std::size_t i = 0;
+        std::vector<double> lowest(cells.size(), 0.0);  // min of clear[i .. j], for the current i
         while (i + 1 < cells.size()) {
             std::size_t j = cells.size() - 1;
-            const auto keep = [&](std::size_t to) {
-                return body ? *std::min_element(clear.begin() + i, clear.begin() + to + 1) - res : 0.0;
-            };
+            if (body) {
+                lowest[i] = clear[i];
+                for (std::size_t k = i + 1; k < cells.size(); ++k) lowest[k] = std::min(lowest[k - 1], clear[k]);
+            }
+            const auto keep = [&](std::size_t to) { return body ? lowest[to] - res : 0.0; };
             while (j > i + 1 && !visible(cells[i], cells[j], keep(j))) --j;
             pts.push_back(cells[j]);
             i = j;

@@ -249,9 +249,7 @@ class MissionConfig:
         task = d.get("task")
         if task not in TASKS:
             raise UnknownNameError(f"unknown task {task!r} (known: {', '.join(TASKS)})")
-        types = d.get("grasp_types")
-        if not isinstance(types, (list, tuple)) or not all(isinstance(t, str) for t in types):
-            raise InvalidInputError(f"{w}.grasp_types must be a list of grasp type names, got {types!r}")
+        types = _names(d, "grasp_types", w)
         reg = d.get("registration")
         if reg not in REGISTRATIONS:
             raise UnknownNameError(f"unknown {w}.registration {reg!r} (known: {', '.join(REGISTRATIONS)})")
@@ -270,7 +268,7 @@ class MissionConfig:
         err_m, err_deg = _pair(d, "base_error", w)
         return cls(
             task=str(task),
-            grasp_types=tuple(types),
+            grasp_types=types,
             base_error=(err_m, err_deg),
             max_views=_int(d, "max_views", w, 1),
             registration=str(reg),

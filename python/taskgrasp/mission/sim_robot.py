@@ -323,11 +323,10 @@ class SimulatedRobot(RobotBackend):
         if res.released:
             # The hand put the object down and backed out to G_p: the scene keeps the objects
             # where the physics left them, for the next scans and trials.
-            target = self.scene.element(res.object).T_W_O
+            before = self.scene.element(res.object).T_W_O[:3, 3]
             self.scene.move_objects({n: np.asarray(T) for n, T in res.object_poses_end.items()})
             self._trial = None
-            details["object_moved_m"] = float(np.linalg.norm(self.scene.element(res.object).T_W_O[:3, 3]
-                                                             - target[:3, 3]))
+            details["object_moved_m"] = float(np.linalg.norm(self.scene.element(res.object).T_W_O[:3, 3] - before))
             if approach_path is not None and len(approach_path):
                 self._q = np.asarray(approach_path[0], float).copy()
         elif approach_path is not None and len(approach_path):
