@@ -17,7 +17,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from taskgrasp.config.schema import NameEnum
+from taskgrasp.names import NameEnum
 
 __all__ = ["BaseStatus", "ArmStatus", "GripFailure", "BaseMove", "ArmMove", "GripResult", "LidarScan", "RobotBackend",
            "GroundTruth", "SceneTruth", "SceneObjectTruth"]

@@ -10,6 +10,7 @@ from pydantic import ValidationError
 
 import taskgrasp as tg
 from taskgrasp.config import load_config, raw_defaults
+from taskgrasp.config.schema import Core
 from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.sim import hokuyo_params, velodyne_params
 
@@ -198,14 +199,10 @@ def test_the_missions_grasp_overrides_take_any_grasp_key_and_only_those(tmp_path
 
 
 def test_clear_room_section_is_typed_and_checked():
-    import math
-
     cr = load_config().mission.clear_room
     assert cr.mode == "survey" and cr.stops == 3 and cr.clearance == (0.5, 0.3)
     assert cr.stop_radius == (1.4, 2.2) and len(cr.views) >= 5 and len(cr.stop_views) >= 1
     assert cr.views[0] == (0.0, -45.0, 1.2)                 # as written: degrees
-    az, el, h = cr.views_rad[0]
-    assert az == 0.0 and el == pytest.approx(math.radians(-45.0)) and h == 1.2
     tour = load_config(overrides={"mission": {"clear_room": {"mode": "tour", "views": []}}}).mission.clear_room
     assert tour.mode == "tour" and tour.views == ()
     bad = [
@@ -255,16 +252,15 @@ def test_every_core_struct_is_filled_with_the_sections_values():
             continue
         struct = section.to_core()
         for name, info in type(section).model_fields.items():
-            meta = info.json_schema_extra or {}
             attr = name[:-4] if name.endswith("_deg") else name
-            target = meta.get("core", attr)
+            target = next((m for m in info.metadata if isinstance(m, Core)), Core(attr))
             value = getattr(section, attr)
-            if target is None or isinstance(value, tg.config.Section):
+            if target.name is None or isinstance(value, tg.config.Section):
                 continue
             got = struct
-            for part in target.split("."):
+            for part in target.name.split("."):
                 got = getattr(got, part)
-            want = value * meta["scale"] if meta.get("scale", 1.0) != 1.0 else value
+            want = value * target.scale if target.scale != 1.0 else value
             if isinstance(want, str):
                 assert got.name == want, (path, name)
             elif isinstance(want, tuple):

@@ -1,29 +1,26 @@
-"""Typed configuration: ``defaults.yaml`` (the one place for parameter values), described once
-by the schema in :mod:`taskgrasp.config.sections`, :mod:`~taskgrasp.config.physics` and
-:mod:`~taskgrasp.config.mission`, and validated once by the generic loader.
-
-``load_config(path, overrides)`` overlays a user's YAML file and a mapping on the defaults. An
-unknown key, a wrong type or an out-of-range value raises ``InvalidInputError`` (a name outside
-its set ``UnknownNameError``) naming the key and the file. Sections read like the YAML
-(``cfg.planning.arm.time_limit``); ``_deg`` keys read in radians without the suffix
-(``cfg.sensors.hokuyo.fov``); ``section.to_core()`` fills the section's C++ parameter struct.
-"""
+"""Typed configuration (docs/config.md): ``defaults.yaml``, the one place for parameter values,
+described by the schema of :mod:`~taskgrasp.config.sections`, :mod:`~taskgrasp.config.physics` and
+:mod:`~taskgrasp.config.mission`; ``load_config`` overlays a user's file and validates it once.
+Sections read like the YAML (``cfg.planning.arm.time_limit``, ``_deg`` keys in rad without the
+suffix: ``cfg.sensors.hokuyo.fov``); ``section.to_core()`` fills its C++ parameter struct."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from functools import cache
+from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any
 
-from pydantic import Field, model_validator
+import yaml
+from pydantic import Field
 
-from taskgrasp.config.loader import raw_defaults, read_yaml
 from taskgrasp.config.mission import ClearRoom, Fault, Mission, SimRobot, Task
 from taskgrasp.config.physics import Physics
 from taskgrasp.config.schema import Section, merge, validate
 from taskgrasp.config.sections import (Grasp, Nbv, ObjectMap, Perception, Planning, Registration,
                                        RobotSection, Scan, SceneDefaults, Sensors, WorldOctree)
-from taskgrasp.errors import InvalidInputError, MalformedFileError
+from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
 
 __all__ = ["Config", "Section", "Grasp", "Registration", "Mission", "ClearRoom", "SimRobot", "Physics",
            "Task", "Fault", "load_config", "default_config", "raw_defaults"]
@@ -47,11 +44,8 @@ class Config(Section):
     mission: Mission
     sim_robot: SimRobot
 
-    @model_validator(mode="after")
-    def _check(self) -> "Config":
-        # mission.grasp overrides the grasp section: validated as one now, not at the first plan.
-        self.mission_grasp()
-        return self
+    #: mission.grasp is validated with the rest (it raises its own error), not at the first plan
+    __checks__ = {"": lambda s: s.mission_grasp() is not None}
 
     def mission_grasp(self) -> Grasp:
         """The grasp section with the mission's overrides (``mission.grasp``) applied."""
@@ -62,18 +56,30 @@ class Config(Section):
         return self.model_copy(update=sections)
 
 
-def _overlay(merged: dict[str, Any], user: Mapping[str, Any]) -> dict[str, Any]:
-    """``user`` over ``merged``: keys must exist, except inside ``mission.grasp``, which may set
-    any key of the grasp section (checked when the mission's grasp section is validated)."""
-    mission = user.get("mission")
-    if not (isinstance(mission, Mapping) and "grasp" in mission):
-        return merge(merged, user)
-    grasp = mission["grasp"]
-    if not isinstance(grasp, Mapping):
-        raise InvalidInputError(f"configuration key 'mission.grasp' must be a mapping, got {grasp!r}")
-    out = merge(merged, {**user, "mission": {k: v for k, v in mission.items() if k != "grasp"}})
-    out["mission"]["grasp"] = merge(out["mission"]["grasp"], grasp, "mission.grasp.", strict=False)
-    return out
+def raw_defaults() -> dict[str, Any]:
+    """The parsed ``defaults.yaml`` as a plain nested dict (a fresh copy)."""
+    return yaml.safe_load(resources.files(__name__).joinpath("defaults.yaml").read_text(encoding="utf-8"))
+
+
+def _read(path: str | Path) -> Any:
+    """A user's YAML file, or FileIOError / MalformedFileError that say what is wrong."""
+    if not Path(path).exists():
+        raise FileIOError(f"config '{path}': no such file")
+    if not Path(path).is_file():
+        raise FileIOError(f"config '{path}' is not a regular file")
+    try:
+        return yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise FileIOError(f"config '{path}' cannot be read: {exc.strerror}") from exc
+    except UnicodeDecodeError as exc:
+        raise MalformedFileError(f"config '{path}' is not UTF-8 text: {exc.reason}") from exc
+    except yaml.YAMLError as exc:
+        raise MalformedFileError(f"config '{path}' is not valid YAML: {exc}".splitlines()[0]) from exc
+
+
+#: mappings a user may add keys to: mission.grasp sets any key of the grasp section (checked
+#: when the mission's grasp section is validated)
+_OPEN = ("mission.grasp.",)
 
 
 def load_config(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> Config:
@@ -82,31 +88,21 @@ def load_config(path: str | Path | None = None, overrides: Mapping[str, Any] | N
     Raises FileIOError for a missing file, MalformedFileError for a file that is not a YAML
     mapping, InvalidInputError (UnknownNameError for an unknown name) for an unknown key or a
     value of the wrong type or range, naming the key and the file."""
-    merged = raw_defaults()
-    source = "defaults.yaml" if not overrides else "overrides"
+    merged, source = raw_defaults(), "overrides" if overrides else "defaults.yaml"
     try:
         if path is not None:
-            source = str(path)
-            user = read_yaml(path)
-            if user is not None:
-                if not isinstance(user, Mapping):
-                    raise MalformedFileError(f"config '{path}' must be a YAML mapping")
-                merged = _overlay(merged, user)
-        if overrides:
-            merged = _overlay(merged, overrides)
-        return validate(Config, merged)
+            source, user = str(path), _read(path)
+            if user is not None and not isinstance(user, Mapping):
+                raise MalformedFileError(f"config '{path}' must be a YAML mapping")
+            merged = merge(merged, user or {}, open_paths=_OPEN)
+        return validate(Config, merge(merged, overrides or {}, open_paths=_OPEN))
     except InvalidInputError as exc:
         if isinstance(exc, MalformedFileError) or str(exc).startswith("config '"):
             raise
         raise type(exc)(f"config '{source}': {exc}") from None
 
 
-_DEFAULT: Config | None = None
-
-
+@cache
 def default_config() -> Config:
     """The defaults, parsed once."""
-    global _DEFAULT
-    if _DEFAULT is None:
-        _DEFAULT = load_config()
-    return _DEFAULT
+    return load_config()

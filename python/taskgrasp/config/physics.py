@@ -6,23 +6,18 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field
 
-from taskgrasp.config.schema import Count, NonNeg, Pos, PosInt, Section, Vec2, Vec3
+from taskgrasp.config.schema import Count, NonNeg, Pos, PosInt, Section, Vec2, Vec3, section
 
 __all__ = ["Coacd", "Hand", "HandType", "Trial", "Physics"]
 
 Solimp = tuple[float, float, float, float, float]
 
 
-class Coacd(Section):
-    """CoACD settings for user meshes without a given convex decomposition."""
-    threshold: Pos
-    max_convex_hull: Annotated[int, Field(ge=-1)]
-    preprocess_resolution: PosInt
-    mcts_iterations: PosInt
-    mcts_nodes: PosInt
-    seed: Count
+Coacd = section("Coacd", {Pos: "threshold", Annotated[int, Field(ge=-1)]: "max_convex_hull",
+                         PosInt: "preprocess_resolution mcts_iterations mcts_nodes", Count: "seed"},
+                "CoACD settings for user meshes without a given convex decomposition.")
 
 
 class HandType(Section):
@@ -31,102 +26,38 @@ class HandType(Section):
     rotation_deg: Annotated[float, Field(ge=0, le=90)]
     close: Literal["proximal", "proximal_distal"]
 
-    @property
-    def close_distal(self) -> bool:
-        return self.close == "proximal_distal"
+    close_distal = property(lambda self: self.close == "proximal_distal", doc="The distal joints close too.")
 
 
-class Hand(Section):
-    """The simulated Schunk SDH (DESIGN.md): palm frame P at the palm base, +z out of the palm;
-    G is ``grasp_offset`` in front of it; positions in P (m)."""
-    mass: Pos
-    finger_mass: Pos
-    palm_size: tuple[Pos, Pos, Pos]
-    wrist_radius: Pos
-    wrist_length: Pos
-    grasp_offset: Pos
-    thumb_knuckle: Vec3
-    finger_knuckle: Vec3
-    proximal_length: Pos
-    distal_length: Pos
-    link_radius: Pos
-    kp: Pos
-    kv: NonNeg
-    proximal_torque: Pos
-    distal_torque: Pos
-    joint_damping: NonNeg
-    armature: NonNeg
-    weld_solref: Vec2
-    weld_solimp: Solimp
-    weld_torquescale: Pos
-    max_lead: Pos
-    open_reach: Pos
-    distal_splay_deg: float
-    close_reach: float
-    types: Annotated[Mapping[str, HandType], Field(min_length=1)]
-    power_distal_close_deg: float
+Hand = section("Hand", {
+    Pos: "mass finger_mass wrist_radius wrist_length grasp_offset proximal_length distal_length link_radius kp "
+         "proximal_torque distal_torque weld_torquescale max_lead open_reach",
+    NonNeg: "kv joint_damping armature", tuple[Pos, Pos, Pos]: "palm_size", Vec3: "thumb_knuckle finger_knuckle",
+    Vec2: "weld_solref", Solimp: "weld_solimp", float: "distal_splay_deg close_reach power_distal_close_deg",
+    Annotated[Mapping[str, HandType], Field(min_length=1)]: "types"},
+    "The simulated Schunk SDH (DESIGN.md): palm frame P at the palm base, +z out of the palm; G is "
+    "``grasp_offset`` in front of it; positions in P (m); gains N m / rad, torques N m.",
+    checks={"three fingers of finger_mass must weigh less than the hand's mass": lambda s: 3 * s.finger_mass < s.mass,
+            "close_reach must be below open_reach": lambda s: s.close_reach < s.open_reach})
 
-    @model_validator(mode="after")
-    def _check(self) -> "Hand":
-        if 3 * self.finger_mass >= self.mass:
-            raise ValueError("three fingers of finger_mass must weigh less than the hand's mass")
-        if self.close_reach >= self.open_reach:
-            raise ValueError("close_reach must be below open_reach")
-        return self
+Trial = section("Trial", {NonNeg: "rest_min rest_max settle_time dwell_time grip_time hold_time",
+                         Pos: "rest_speed rest_spin approach_speed close_time lift_height lift_speed success_lift "
+                              "push_distance tip_deg knocked_over_deg collision_lag collision_push start_penetration"},
+                "The trial protocol (4.8.2) and the thresholds that judge it (m, s, m/s, rad/s, deg).",
+                checks={"success_lift must not exceed lift_height": lambda s: s.success_lift <= s.lift_height})
 
 
-class Trial(Section):
-    """The trial protocol (4.8.2) and the thresholds that judge it (m, s, deg)."""
-    rest_min: NonNeg
-    rest_max: NonNeg
-    rest_speed: Pos
-    rest_spin: Pos
-    settle_time: NonNeg
-    approach_speed: Pos
-    dwell_time: NonNeg
-    close_time: Pos
-    grip_time: NonNeg
-    lift_height: Pos
-    lift_speed: Pos
-    hold_time: NonNeg
-    success_lift: Pos
-    push_distance: Pos
-    tip_deg: Pos
-    knocked_over_deg: Pos
-    collision_lag: Pos
-    collision_push: Pos
-    start_penetration: Pos
-
-    @model_validator(mode="after")
-    def _check(self) -> "Trial":
-        if self.success_lift > self.lift_height:
-            raise ValueError("success_lift must not exceed lift_height")
-        return self
+def _whole_steps(s: Section) -> bool:
+    steps = s.control_period / s.timestep
+    return abs(steps - round(steps)) <= 1e-6 and round(steps) >= 1
 
 
-class Physics(Section):
-    """MuJoCo model and solver settings, the hand, the trial protocol and CoACD."""
-    timestep: Pos
-    solver: Literal["newton", "cg", "pgs"]
-    iterations: PosInt
-    tolerance: NonNeg
-    cone: Literal["elliptic", "pyramidal"]
-    impratio: Annotated[float, Field(ge=1)]
-    friction: Vec3
-    condim: Literal[1, 3, 4, 6]
-    contact_solref: Vec2
-    contact_solimp: Solimp
-    density: Pos
-    control_period: Pos
-    coacd: Coacd
-    hand: Hand
-    trial: Trial
-
-    @model_validator(mode="after")
-    def _check(self) -> "Physics":
-        steps = self.control_period / self.timestep
-        if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
-            raise ValueError("control_period must be a whole number of timesteps")
-        if self.contact_solref[0] < 2 * self.timestep:
-            raise ValueError("contact_solref time constant must be >= 2 timesteps (stability)")
-        return self
+Physics = section("Physics", {
+    Pos: "timestep density control_period", PosInt: "iterations", NonNeg: "tolerance", Vec3: "friction",
+    Vec2: "contact_solref", Solimp: "contact_solimp", Literal["newton", "cg", "pgs"]: "solver",
+    Literal["elliptic", "pyramidal"]: "cone", Annotated[float, Field(ge=1)]: "impratio",
+    Literal[1, 3, 4, 6]: "condim", Coacd: "coacd", Hand: "hand", Trial: "trial"},
+    "MuJoCo model and solver settings (s, kg/m^3), the hand, the trial protocol and CoACD.",
+    checks={"control_period must be a whole number of timesteps": _whole_steps,
+            "contact_solref time constant must be >= 2 timesteps (stability)":
+            lambda s: s.contact_solref[0] >= 2 * s.timestep})

@@ -80,8 +80,8 @@ def _sensor_poses(cr: ClearRoom, azimuth: float, elevation: float, height: float
 
 
 def survey_views(ctx: MissionContext, views) -> int:
-    """The pre-defined wrist sweeps ``views`` ((azimuth rad, elevation rad, height m) about the
-    base, ``mission.clear_room.views`` or ``stop_views``) from where the base stands.
+    """The pre-defined wrist sweeps ``views`` ((azimuth deg, elevation deg, height m) about the
+    base, as written in ``mission.clear_room.views`` or ``stop_views``) from where the base stands.
     For each view: the first sensor pose with an IK solution and an arm plan from home in W as
     it stands, executed and scanned through the backend and inserted into W, then the same path
     back home. Going back the way it came is the pre-defined part: the scan may have marked
@@ -99,7 +99,8 @@ def survey_views(ctx: MissionContext, views) -> int:
     seed[np.asarray(ctx.robot.arm_indices)] = home
     scanned = 0
     cr = ctx.config.mission.clear_room
-    for az, el, h in views:
+    for az_deg, el_deg, h in views:
+        az, el = math.radians(az_deg), math.radians(el_deg)
         T_B = ctx.backend.base_pose()
         found = None
         with ctx.clock.measure("clear_room_planning"):
@@ -115,7 +116,7 @@ def survey_views(ctx: MissionContext, views) -> int:
                     found = (T_B_E, plan)
                     break
                 status = plan.status.name
-        view = [round(math.degrees(az), 1), round(math.degrees(el), 1), round(h, 2)]
+        view = [round(az_deg, 1), round(el_deg, 1), round(h, 2)]
         if found is None:
             ctx.log.note("survey view skipped", view=view, ik_solutions=solved, reason=f"no arm plan in W ({status})")
             continue
@@ -202,7 +203,7 @@ def _survey(ctx: MissionContext) -> None:
         turn = ctx.backend.velodyne_scan()
     ctx.clock.add_motion(turn.duration_s)
     feed_world(ctx, turn, base_stationary=True, manipulator_moving=False)
-    scanned = survey_views(ctx, cr.views_rad)
+    scanned = survey_views(ctx, cr.views)
     ring = _ring(ctx)
     open_ = ring_open(ctx.world, ring, ctx.config)
     shares = [1.0 - float(open_.mean())]
@@ -229,7 +230,7 @@ def _survey(ctx: MissionContext) -> None:
         visited.append(cands[arrived[1]][:2, 3].copy())
         ctx.report.setdefault("survey_stops", []).append(ctx.backend.base_pose().tolist())
         ctx.log.note("exploration stop", xy=[round(float(v), 2) for v in visited[-1]], open_poses=arrived[0])
-        scanned += survey_views(ctx, cr.stop_views_rad)
+        scanned += survey_views(ctx, cr.stop_views)
         open_ = ring_open(ctx.world, ring, ctx.config)
         shares.append(1.0 - float(open_.mean()))
     counts = ctx.world.counts()

@@ -18,7 +18,7 @@ import numpy as np
 
 from taskgrasp.mapping import lidar_gate
 from taskgrasp.backend import ArmStatus, GroundTruth
-from taskgrasp.config.schema import NameEnum
+from taskgrasp.names import NameEnum
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import fold_arm, move_arm, navigate
 from taskgrasp.mission.pad_support import pads_supported

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from taskgrasp.config.schema import NameEnum
+from taskgrasp.names import NameEnum
 
 __all__ = ["MissionResult", "MissionEnd", "JSON_KEYS"]
 
