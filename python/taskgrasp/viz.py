@@ -12,7 +12,8 @@ from taskgrasp import _core
 __all__ = ["plot_scan_png", "plot_grasps_png", "plot_model_png", "plot_trials_png", "pyplot", "GRASP_COLORS"]
 
 # Thesis figures: lateral magenta, tripodal yellow, power red.
-GRASP_COLORS = {"lateral": "#e377c2", "tripodal": "#e6c700", "power": "#d62728", "pinch": "#17becf"}
+GRASP_COLORS = {"lateral": "#e377c2", "tripodal": "#e6c700", "power": "#d62728", "pinch": "#17becf",
+                "fingertip": "#9467bd"}
 _FALLBACK = ["#2ca02c", "#9467bd", "#8c564b", "#1f77b4"]
 
 _K = _core.ElementKind

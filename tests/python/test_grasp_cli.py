@@ -108,10 +108,10 @@ def test_plan_cloud_without_normals_fails(capsys, tmp_path, tin_can_surface):
 
 def test_plan_unknown_type_fails(capsys, tmp_path, tin_can_ply):
     out_json = tmp_path / "grasps.json"
-    code, out, err = _run(capsys, "plan", tin_can_ply, "--types", "lateral,pinch",
+    code, out, err = _run(capsys, "plan", tin_can_ply, "--types", "lateral,hook",
                           "--out", out_json)
     _assert_one_error_line(code, out, err)
-    assert "pinch" in err
+    assert "hook" in err
     assert not out_json.exists()
 
 

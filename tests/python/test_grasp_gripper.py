@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
+import taskgrasp as tg
 from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError, UnknownNameError
 from taskgrasp.grasp import GraspPlanner, GripperModel
 
@@ -25,12 +26,13 @@ def signature(plan) -> list:
 
 def test_sdh_types_and_contact_counts():
     # Thesis 4.7.2: lateral = 2 fingertips + palm, tripodal = 3 fingertips + palm, power = 4
-    # pads without a palm contact; the contact count is the correlation a candidate must reach.
+    # pads without a palm contact (fingertip: the lateral at the fingertips); the contact count is the
+    # correlation a candidate must reach.
     sdh = GripperModel.sdh()
     assert sdh.name == "sdh"
-    assert sdh.type_names == ["lateral", "tripodal", "power"]
+    assert sdh.type_names == ["lateral", "tripodal", "power", "fingertip"]
     counts = {t: sdh.type(t).contact_count for t in sdh.type_names}
-    assert counts == {"lateral": 3, "tripodal": 4, "power": 4}
+    assert counts == {"lateral": 3, "tripodal": 4, "power": 4, "fingertip": 3}
     assert sdh.type("power").palm is None and sdh.type("lateral").palm is not None
     for t in sdh.types.values():
         assert t.approach_distance == pytest.approx(0.10)
@@ -42,8 +44,8 @@ def test_sdh_types_and_contact_counts():
     f0, f1 = sdh.type("lateral").fingers
     np.testing.assert_allclose(f0.direction, [0, 1, 0])
     np.testing.assert_allclose(f1.direction, [0, -1, 0])
-    with pytest.raises(UnknownNameError, match="lateral, tripodal, power"):
-        sdh.type("pinch")
+    with pytest.raises(UnknownNameError, match="lateral, tripodal, power, fingertip"):
+        sdh.type("hook")
 
 
 def test_named_grippers(tmp_path):
@@ -137,7 +139,8 @@ def test_user_defined_type_from_yaml(tmp_path, tin_can_scene, tin_can_surface):
     path.write_text(yaml.safe_dump({"name": "pincher", "types": {"key_pinch": lateral}}))
     pincher = GripperModel.from_yaml(path)
     assert pincher.type_names == ["key_pinch"]
-    params = {"search": SIDE_SEARCH, "quality_limit": 20}
+    # hand_check off: the open-hand test knows the SDH by name only, and would reorder ref.
+    params = {"search": SIDE_SEARCH, "quality_limit": 20, "hand_check": False}
     h = tin_can_scene.table_height
     mine = GraspPlanner(path, params).plan(cloud, table=h, task=None)
     ref = GraspPlanner("sdh", params).plan(cloud, types=["lateral"], table=h, task=None)
@@ -153,7 +156,7 @@ def test_frame_offset_moves_the_reported_pose(tin_can_scene, tin_can_surface):
     d = GripperModel.sdh().type("lateral").to_dict()
     d["frame_offset"] = {"xyz": [0.0, 0.0, -0.15], "rpy_deg": [0, 0, 90]}
     shifted = GripperModel.from_dict({"name": "sdh_palm", "types": {"lateral": d}})
-    params = {"search": SIDE_SEARCH, "quality": False}
+    params = {"search": SIDE_SEARCH, "quality": False, "hand_check": False}  # the SDH's alone
     h = tin_can_scene.table_height
     a = GraspPlanner("sdh", params).plan(cloud, types=["lateral"], table=h, task=None)
     b = GraspPlanner(shifted, params).plan(cloud, types=["lateral"], table=h, task=None)
@@ -220,3 +223,30 @@ def test_invalid_gripper_fields(tmp_path, mutate, message):
     with pytest.raises(InvalidInputError, match=message) as info:
         GripperModel.from_yaml(_variant(tmp_path, mutate))
     assert not isinstance(info.value, MalformedFileError)
+
+
+def test_the_fingertip_type_is_the_lateral_held_at_the_fingertips(tin_can_scene, tin_can_surface):
+    """sdh's fingertip type is the lateral's model with the robot's grasp frame G 4 cm behind the
+    contacts (4.8.2's fix): the same grasps, each G moved 4 cm back along its approach."""
+    cloud, _ = tin_can_surface
+    params = {"search": SIDE_SEARCH, "quality": False, "hand_check": False}
+    h = tin_can_scene.table_height
+    plan = GraspPlanner("sdh", params).plan(cloud, types=["lateral", "fingertip"], table=h, task=None)
+    lat, tips = plan.of_type("lateral"), plan.of_type("fingertip")
+    assert lat and len(lat) == len(tips)
+    key = lambda g: (g.angles, tuple(np.round(g.contacts.ravel(), 6)))  # noqa: E731
+    by_key = {key(g): g for g in lat}
+    for p in tips:
+        g = by_key[key(p)]
+        np.testing.assert_allclose(p.T_W_Gf[:3, :3], g.T_W_Gf[:3, :3], atol=1e-12)
+        np.testing.assert_allclose(p.T_W_Gf[:3, 3], g.T_W_Gf[:3, 3] - 0.04 * g.T_W_Gf[:3, 2], atol=1e-9)
+
+
+def test_the_hand_section_shapes_the_fingertip_type_and_takes_a_users_own():
+    cfg = tg.default_config()
+    assert cfg.physics.hand.types["fingertip"].rotation == 0.0
+    mine = tg.load_config(overrides={"physics": {"hand": {"types": {"wide": {"rotation_deg": 30.0,
+                                                                             "close": "proximal"}}}}})
+    assert set(mine.physics.hand.types) == set(cfg.physics.hand.types) | {"wide"}
+    with pytest.raises(tg.InvalidInputError):
+        tg.load_config(overrides={"physics": {"hand": {"types": {"wide": {"rotation_deg": 30.0}}}}})

@@ -18,6 +18,7 @@ import taskgrasp as tg
 from taskgrasp import _core
 from taskgrasp.errors import InvalidInputError, ResourceLimitError, UnknownNameError
 from taskgrasp.grasp import Grasp, GraspPlanner, GripperModel
+from taskgrasp.grasp.planner import hand_blocked
 
 from conftest import to_frame
 
@@ -347,8 +348,8 @@ def test_lying_cylinder_task_ranks():
     def top_axial(task):
         plan = planner.plan(cloud, table=scene.table_height, task=task)
         assert plan.task == task
-        ranks = [g.task_rank for g in plan.grasps]
-        assert ranks == sorted(ranks, reverse=True)  # best first
+        ranks = [(hand_blocked(g, planner.params), -g.task_rank) for g in plan.grasps]
+        assert ranks == sorted(ranks)  # best first: the open hand's fit, then the task rank
         assert all(g.task_rank == (g.handover_rank if task == "handover" else g.secure_rank)
                    for g in plan.grasps)
         axial = np.array([abs((g.position - centre) @ axis_W) for g in plan.grasps])
@@ -653,13 +654,15 @@ def test_plans_are_deterministic_and_thread_independent(tin_can_scene, tin_can_s
 
 
 def test_grasps_are_sorted_best_first(tin_can_plan):
-    # Without a task: force closure first (in closure, not evaluated, not in closure), then
-    # the correlation per contact.
+    # Without a task: the open hand's fit first, force closure next (in closure, not
+    # evaluated, not in closure), then the correlation per contact.
     key = {True: 0, None: 1, False: 2}
     per_contact = {t: SDH.type(t).contact_count for t in SDH.type_names}
-    keys = [(key[g.force_closure], -g.correlation / per_contact[g.type])
+    params = tg.default_config().grasp
+    keys = [(hand_blocked(g, params), key[g.force_closure], -g.correlation / per_contact[g.type])
             for g in tin_can_plan.grasps]
     assert keys == sorted(keys)
+    assert all(g.hand_dip_m is not None for g in tin_can_plan.grasps)  # the SDH's are tested
     assert tin_can_plan.best() is tin_can_plan.grasps[0]
     assert tin_can_plan.best("power").type == "power"
 
@@ -713,8 +716,8 @@ def test_memory_bound_is_enforced(box_surface):
 def test_unknown_grasp_type_and_task(box_surface):
     cloud, _ = box_surface
     planner = GraspPlanner("sdh")
-    with pytest.raises(UnknownNameError, match="pinch"):
-        planner.plan(cloud, types=["pinch"], table=None)
+    with pytest.raises(UnknownNameError, match="hook"):
+        planner.plan(cloud, types=["hook"], table=None)
     with pytest.raises(UnknownNameError, match="throw"):
         planner.plan(cloud, task="throw", table=None)
 
@@ -792,3 +795,22 @@ def test_fixed_object_box_is_centred_on_the_cloud_unless_given(box_scene, box_su
     with pytest.raises(InvalidInputError):
         GraspPlanner("sdh", {"object_box": [0.5, 0.6, 0.3], "box_center": [10.0, 10.0, 10.0]}).plan(
             cloud, types=["lateral"], table=0.72)
+
+
+def test_the_open_hand_test_ranks_grasps_that_dip_into_the_table_last():
+    """On a baseball (7.4 cm) on the table, grasps low on it put the open SDH's fingers or
+    palm below the table top: with the test on, the plan is sorted by the dip (in voxels) and
+    starts with the shallowest; off, the grasps are the same set, untested. grasps.json keeps
+    the test's figures."""
+    scene = tg.Scene.preset("baseball")
+    cloud, _ = scene.sample_surface(2000, seed=1)
+    h = scene.table_height
+    on = GraspPlanner("sdh", {"quality": False}).plan(cloud, table=h, task=None)
+    off = GraspPlanner("sdh", {"quality": False, "hand_check": False}).plan(cloud, table=h, task=None)
+    assert len(on.grasps) == len(off.grasps) > 10 and all(g.hand_dip_m is None for g in off.grasps)
+    keys = [hand_blocked(g, on_params := GraspPlanner("sdh").params) for g in on.grasps]
+    assert keys == sorted(keys)
+    voxels = [int(g.hand_dip_m / on_params.voxel) for g in on.grasps]
+    assert voxels[0] == min(voxels) and max(voxels) >= voxels[0] + 2  # low grasps reach 2 cm deeper
+    back = Grasp.from_dict(on.grasps[-1].to_dict())
+    assert back.hand_dip_m == on.grasps[-1].hand_dip_m and back.hand_points == on.grasps[-1].hand_points

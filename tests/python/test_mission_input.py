@@ -57,7 +57,7 @@ class SpyBackend(RobotBackend):
 
 @pytest.mark.parametrize("kwargs, error", [
     ({"scene": "tin_can", "task": "juggle"}, UnknownNameError),
-    ({"scene": "tin_can", "grasp_types": ["pinch"]}, UnknownNameError),
+    ({"scene": "tin_can", "grasp_types": ["hook"]}, UnknownNameError),
     ({"scene": "tin_can", "base_error": (-0.1, 5.0)}, InvalidInputError),
     ({"scene": "tin_can", "base_error": (float("nan"), 5.0)}, InvalidInputError),
     ({"scene": "tin_can", "seed": -1}, InvalidInputError),

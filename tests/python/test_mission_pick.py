@@ -107,6 +107,21 @@ def test_grasps_whose_pads_miss_the_surface_go_first_to_the_back():
     assert deferred(grasps[0], np.radians(15), False, supported=False) == (True, False, False)
 
 
+def test_within_each_deferral_grasps_whose_open_hand_fits_go_first_shallowest_dip_first():
+    """The open-hand test orders the grasps of one deferral class: a 1-voxel table dip before
+    a 3-voxel one, a dip alone before the same dip meeting model points; a clear grasp with its
+    pads off still waits behind every supported one, and a blocked grasp may still pause
+    modelling (only the deferrals decide that)."""
+    from taskgrasp.mission.model_state import deferred, pick_order
+
+    grasps = [_rolled(0, 0), _rolled(0, 1), _rolled(0, 2), _rolled(0, 3), _rolled(0, 4)]
+    hands = [(3, False), (1, True), (1, False), (0, False), (0, False)]
+    supported = [True, True, True, True, False]
+    assert [g.tag for g in pick_order(grasps, np.radians(15), False, supported, hands)] == [3, 2, 1, 0, 4]
+    assert [not any(deferred(g, np.radians(15), False, ok)) for g, ok in zip(grasps, supported)] == [
+        True, True, True, True, False]
+
+
 def _search_ctx(search: float) -> SimpleNamespace:
     seeds = iter(range(100, 200))
     return SimpleNamespace(

@@ -63,8 +63,8 @@ def test_unknown_object_and_grasp_type(trial):
     with pytest.raises(tg.UnknownNameError, match="no object 'mug'.*box"):
         trial.run(_grasp(), target="mug")
     g = _grasp()
-    g["type"] = "pinch"
-    with pytest.raises(tg.UnknownNameError, match="pinch"):
+    g["type"] = "hook"
+    with pytest.raises(tg.UnknownNameError, match="hook"):
         trial.run(g)
 
 

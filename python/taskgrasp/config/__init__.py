@@ -78,8 +78,9 @@ def _read(path: str | Path) -> Any:
 
 
 #: mappings a user may add keys to: mission.grasp sets any key of the grasp section (checked
-#: when the mission's grasp section is validated)
-_OPEN = ("mission.grasp.",)
+#: when the mission's grasp section is validated); physics.hand.types shapes the hand for a
+#: grasp type of the user's own
+_OPEN = ("mission.grasp.", "physics.hand.types.")
 
 
 def load_config(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> Config:

@@ -132,6 +132,9 @@ grasp:                        # grasp planner (thesis chapter 4, table 4.1; appe
   patch_radius: 0.01          # finger patch radius, m (0: point contacts)
   patch_points: 3
   task: none                  # none, handover or secure (4.6.6)
+  hand_check: true            # rank last the grasps whose open SDH, swept along the approach, comes
+  hand_table_margin: 0.0      # closer than this (m) to the table plane (0: goes below it) or holds more
+  hand_max_points: 2          # than hand_max_points model points (one or two: noise); grasp/hand_clearance.py
 
 object_map:                   # object map M (2.8, 3.4.1; appendix B, model octomap server)
   resolution: 0.008
@@ -273,6 +276,7 @@ physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A)
       lateral: {rotation_deg: 0.0, close: proximal}
       tripodal: {rotation_deg: 60.0, close: proximal}
       power: {rotation_deg: 0.0, close: proximal_distal}
+      fingertip: {rotation_deg: 0.0, close: proximal}   # the lateral's hand, holding with the fingertips
     power_distal_close_deg: 90.0   # power: the distal joints close this much beyond their open angle (60 deg past parallel)
   trial:                      # the thesis's protocol (4.8.2): approach, close, lift 10 cm, hold
     rest_min: 1.5             # s: once per GraspTrial the objects settle (a can or ball resting on a facet's

@@ -10,7 +10,8 @@ ranks of 4.6.6. All poses are in W (the cloud's frame), lengths in m, angles in 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
@@ -22,9 +23,11 @@ from taskgrasp.config import Config, Grasp as GraspSection, Task, default_config
 from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
 from taskgrasp.geometry import as_pose
 from taskgrasp.grasp.gripper import GripperModel
-from taskgrasp.perception import segment_table_plane
+from taskgrasp.grasp.hand_clearance import hand_clearance
+from taskgrasp.grasp.sdh_hand import open_hand
+from taskgrasp.perception import segment_table_plane, voxel_downsample
 
-__all__ = ["Grasp", "GraspPlan", "GraspPlanner", "TASKS", "TablePlaneUsed"]
+__all__ = ["Grasp", "GraspPlan", "GraspPlanner", "TASKS", "TablePlaneUsed", "hand_blocked"]
 
 #: the tasks a plan can be ranked for (4.6.6): the names of taskgrasp.config.Task
 TASKS = tuple(t.value for t in Task)
@@ -40,7 +43,10 @@ class Grasp:
     overlapping collision boxes with every other grasp, ``task_rank`` the one of the planned
     task (None without a task). ``force_closure`` / ``epsilon`` (appendix A) are None for grasps
     beyond ``grasp.quality_limit`` that were not evaluated. ``contacts`` / ``contact_normals`` (k, 3) are the touched object
-    points and their outward normals, fingers first, then the palm contact."""
+    points and their outward normals, fingers first, then the palm contact. The open-hand test
+    (grasp/hand_clearance.py; None when not run: ``grasp.hand_check`` off, another gripper):
+    ``hand_dip_m`` how far the open SDH swept along the approach comes below ``grasp.hand_table_margin`` (m, 0:
+    not), ``hand_points`` the model points it meets."""
 
     type: str
     T_W_Gf: np.ndarray
@@ -55,6 +61,8 @@ class Grasp:
     contacts: np.ndarray
     contact_normals: np.ndarray
     angles: tuple[float, float, float]
+    hand_dip_m: float | None = None
+    hand_points: int | None = None
 
     @property
     def position(self) -> np.ndarray:
@@ -83,6 +91,8 @@ class Grasp:
             "contacts": np.asarray(self.contacts).tolist(),
             "contact_normals": np.asarray(self.contact_normals).tolist(),
             "angles_rad": [float(a) for a in self.angles],
+            "hand_dip_m": self.hand_dip_m,
+            "hand_points": self.hand_points,
         }
 
     @classmethod
@@ -102,6 +112,8 @@ class Grasp:
                 contacts=np.asarray(d.get("contacts", np.zeros((0, 3))), float).reshape(-1, 3),
                 contact_normals=np.asarray(d.get("contact_normals", np.zeros((0, 3))), float).reshape(-1, 3),
                 angles=tuple(float(a) for a in d.get("angles_rad", (0.0, 0.0, 0.0))),  # type: ignore[arg-type]
+                hand_dip_m=None if d.get("hand_dip_m") is None else float(d["hand_dip_m"]),
+                hand_points=None if d.get("hand_points") is None else int(d["hand_points"]),
             )
         except (KeyError, TypeError, ValueError) as exc:
             if isinstance(exc, TaskgraspError):
@@ -192,6 +204,17 @@ def _stats_dict(st: Any, types: Sequence[str]) -> dict[str, Any]:
         },
         "types": list(types),
     }
+
+
+def hand_blocked(g: Grasp, params: GraspSection) -> tuple[int, bool]:
+    """How a grasp's open hand is in the way, as a sort key (0, False: clear or untested): the
+    voxels (``grasp.voxel``, the model's resolution) that it goes below the table, then whether
+    it meets more than ``grasp.hand_max_points`` model points. A finger that touches the table
+    yields on its servo, so a shallower dip goes before a deeper one rather than being ruled
+    out (docs/grasp.md "The open hand")."""
+    if g.hand_dip_m is None:
+        return 0, False
+    return int(g.hand_dip_m / params.voxel), (g.hand_points or 0) > params.hand_max_points
 
 
 class GraspPlanner:
@@ -341,20 +364,38 @@ class GraspPlanner:
                 contact_normals=np.asarray(g.contact_normals),
                 angles=tuple(float(a) for a in g.angles),  # type: ignore[arg-type]
             ))
-        # Best first: task rank, then force closure (in closure, not evaluated, not in closure),
-        # then the correlation per contact (types with more contacts reach higher values), then
-        # the stage-1 rank; the sort is stable, so ties keep the planner's order.
+        t0 = time.perf_counter()
+        grasps = self._hand_checked(grasps, objects, used)
+        hand_s = time.perf_counter() - t0
+        # Best first: the open hand's fit (hand_blocked), task rank, then force closure (in
+        # closure, not evaluated, not in closure), then the correlation per contact (types with
+        # more contacts reach higher values), then the stage-1 rank; the sort is stable, so ties
+        # keep the planner's order.
         per_contact = {n: self.gripper.type(n).contact_count for n in names}
         closure = {True: 0, None: 1, False: 2}
-        grasps.sort(key=lambda g: (-(g.task_rank or 0), closure[g.force_closure],
+        grasps.sort(key=lambda g: (hand_blocked(g, self.params), -(g.task_rank or 0), closure[g.force_closure],
                                    -g.correlation / per_contact[g.type], -g.rank))
         counts = {name: 0 for name in names}
         for g in grasps:
             counts[g.type] += 1
         stats = _stats_dict(result.stats, names)
+        stats["timing_s"]["hand_check"] = hand_s  # s, the open-hand test (Python, after the core's total)
         stats["voxel"] = self.params.voxel
         stats["bin_deg"] = self.params.bin_deg
         return GraspPlan(grasps, counts, stats, task, used)
+
+    def _hand_checked(self, grasps: list[Grasp], objects: PointCloud, used: TablePlaneUsed) -> list[Grasp]:
+        """``grasps`` with the open-hand test's ``hand_dip_m`` and ``hand_points``, for the SDH (the hand whose
+        kinematics ``physics.hand`` gives) and ``grasp.hand_check`` on; as they are otherwise."""
+        hand = self._config.physics.hand
+        if not self.params.hand_check or self.gripper.name != "sdh" or not grasps:
+            return grasps
+        hands = {t: open_hand(hand, t) for t in {g.type for g in grasps} if t in hand.types}
+        # One point a voxel of the planner's grid: the count does not depend on the sensor's density.
+        cells = voxel_downsample(objects, self.params.voxel).points
+        tests = hand_clearance(grasps, cells, hands, used.plane, self.params.hand_table_margin,
+                               self.params.hand_max_points)
+        return [g if t is None else replace(g, hand_dip_m=t.dip_m, hand_points=t.points) for g, t in zip(grasps, tests)]
 
     def with_params(self, **overrides: Any) -> "GraspPlanner":
         """This planner with some ``grasp`` parameters changed (names as in defaults.yaml, e.g.

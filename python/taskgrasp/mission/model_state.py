@@ -18,6 +18,7 @@ import numpy as np
 
 from taskgrasp.mapping import lidar_gate
 from taskgrasp.backend import ArmStatus, GroundTruth
+from taskgrasp.grasp.planner import hand_blocked
 from taskgrasp.names import NameEnum
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import fold_arm, move_arm, navigate
@@ -81,7 +82,7 @@ def deferred(g, limit: float, closure_last: bool, supported: bool = True) -> Def
 
 
 def pick_order(grasps: list, limit: float, closure_last: bool = False,
-               supported: list[bool] | None = None) -> list:
+               supported: list[bool] | None = None, hands: list[tuple[int, bool]] | None = None) -> list:
     """``grasps`` in Pick's order, each part keeping its given (task) order: those whose pads
     all find surface (``supported``, one flag a grasp; None: all) before the others; within
     each, those in (or not evaluated for) force closure before the ones found not in it
@@ -92,9 +93,14 @@ def pick_order(grasps: list, limit: float, closure_last: bool = False,
     angle to the surface normal, which leaves less of the friction cone for the object's
     weight (mu 0.8: 39 deg; tilted 29 deg, lifts slipped). Why force closure (an option):
     appendix A keeps only contact sets whose wrench space holds the task's, and the handover
-    rank, which orders the plan, does not look at it (docs/mission.md, "Choices")."""
+    rank, which orders the plan, does not look at it (docs/mission.md, "Choices"). Within each
+    part, grasps whose open hand fits (``hands``: :func:`~taskgrasp.grasp.planner.hand_blocked`
+    a grasp; None: all) go first, shallower table dips before deeper ones: a soft preference, as
+    in the planner's own order; it does not hold a grasp back from pausing modelling (a grasp
+    whose open hand met the partial model early on still lifted: docs/grasp.md)."""
     flags = [True] * len(grasps) if supported is None else list(supported)
-    order = sorted(range(len(grasps)), key=lambda i: deferred(grasps[i], limit, closure_last, flags[i]))
+    fits = [(0, False)] * len(grasps) if hands is None else list(hands)
+    order = sorted(range(len(grasps)), key=lambda i: (deferred(grasps[i], limit, closure_last, flags[i]), fits[i]))
     return [grasps[i] for i in order]
 
 
@@ -126,15 +132,16 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     mc = ctx.config.mission
     usable = [g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)]
     supported = _supported(ctx, usable)
+    hands = [hand_blocked(g, ctx.planner.params) for g in usable]
     # The grasps that may pause modelling: pick_order puts them first.
     level = sum(1 for g, ok in zip(usable, supported) if not any(deferred(g, mc.level_closing, mc.closure_last, ok)))
-    ctx.grasps = pick_order(usable, mc.level_closing, mc.closure_last, supported)
+    ctx.grasps = pick_order(usable, mc.level_closing, mc.closure_last, supported, hands)
     ctx.report["grasp_plans"].append({"scan": len(ctx.modeller.records), "counts": dict(plan.counts),
                                       "usable": len(ctx.grasps),
                                       "positions": [g.position.tolist() for g in plan.grasps[:400]],
                                       "types": [g.type for g in plan.grasps[:400]]})
     ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps), level=level,
-                 pads_off=int(len(supported) - sum(supported)),
+                 pads_off=int(len(supported) - sum(supported)), hand_blocked=sum(1 for h in hands if any(h)),
                  seconds=round(plan.stats["timing_s"]["total"], 3))
     if level_only:
         ctx.grasps = ctx.grasps[:level]

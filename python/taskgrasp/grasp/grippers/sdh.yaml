@@ -40,3 +40,13 @@ types:
     constraints:
       - {min: [-0.06, -0.06, -0.17], max: [0.06, 0.06, -0.07]}
     approach_distance: 0.10
+  fingertip:        # the lateral's model at the fingertips: the thesis's fix for top-down grasps whose fingers
+                    # hit the table (4.8.2), the robot's grasp frame G 4 cm behind the contacts
+    fingers:
+      - {start: [0.0, -0.055, 0.0], direction: [0, 1, 0], length: 0.0375, spacing: 0.015}
+      - {start: [0.0, 0.055, 0.0], direction: [0, -1, 0], length: 0.0375, spacing: 0.015}
+    palm: {start: [0.0, 0.0, -0.055], direction: [0, 0, 1], length: 0.0375, spacing: 0.015}
+    constraints:
+      - {min: [-0.06, -0.06, -0.17], max: [0.06, 0.06, -0.07]}
+    approach_distance: 0.10
+    frame_offset: {xyz: [0.0, 0.0, -0.04], rpy_deg: [0, 0, 0]}
