@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# Exactly the libraries the core links (DESIGN.md), plus the compiler cache.
+# Exactly the libraries the core links (DESIGN.md), plus the compiler cache and the test browser.
 APT_PACKAGES=(
   g++ ccache
   libeigen3-dev   # core: poses, clouds
@@ -22,6 +22,7 @@ APT_PACKAGES=(
   libpcap-dev     # drivers: Velodyne HDL-32E pcap replay
   libgtest-dev    # tests/cpp
   libbenchmark-dev  # benchmarks
+  chromium        # tests/python: the interactive 3-D pages load and draw in a real headless browser
 )
 
 missing=()

@@ -6,6 +6,8 @@
 - ``FileIOError`` (also an ``OSError``): a file that cannot be opened, read or written.
 - ``DecompositionError`` (an ``InvalidInputError``, defined here in Python: only the physics
   module raises it): an object mesh that cannot be split into convex pieces for collision.
+- ``SchedulerUnreachableError`` (a ``TaskgraspError`` and a ``ConnectionError``, defined here in
+  Python: only the experiments' Dask runs raise it): no Dask scheduler answered at an address.
 """
 
 from taskgrasp._core import (  # noqa: F401
@@ -23,6 +25,11 @@ class DecompositionError(InvalidInputError):
     no solid piece); the message names the object and what was wrong."""
 
 
+class SchedulerUnreachableError(TaskgraspError, ConnectionError):
+    """No Dask scheduler answered at the address given (``--scheduler``) in time; the message
+    names the address and the wait."""
+
+
 __all__ = [
     "TaskgraspError",
     "InvalidInputError",
@@ -31,4 +38,5 @@ __all__ = [
     "ResourceLimitError",
     "FileIOError",
     "DecompositionError",
+    "SchedulerUnreachableError",
 ]

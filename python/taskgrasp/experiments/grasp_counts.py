@@ -12,12 +12,13 @@ runs with the SDH types, table 4.1's search and the table filter. Writes ``count
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 import taskgrasp as tg
-from taskgrasp.experiments.output import experiment_parser, save_figure, write_results
+from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
+from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
 from taskgrasp.sim import preset_names
 from taskgrasp.viz import GRASP_COLORS, pyplot
 
@@ -51,22 +52,30 @@ def library_objects() -> list[str]:
     return [n for n in preset_names() if n not in scenes]
 
 
-def run(objects: list[str], points: int, seed: int) -> dict:
-    rows = {}
-    for name in tqdm(objects, desc="objects", unit="object"):
-        scene = tg.Scene.preset(name)
-        cloud, _ = scene.sample_surface(points, seed=seed)
-        rows[name] = []
-        for label, voxel, bin_deg in SETTINGS:
-            planner = tg.GraspPlanner("sdh", {"voxel": voxel, "bin_deg": bin_deg, "quality": False})
-            plan = planner.plan(cloud, table=scene.table_height, task=None)
-            rows[name].append({
-                "setting": label, "voxel_m": voxel, "bin_deg": bin_deg,
-                "counts": {t: plan.counts.get(t, 0) for t in TYPES},
-                "orientations_kept": plan.stats["orientations_kept"],
-                "search_s": sum(plan.stats["timing_s"][k] for k in
-                                ("stage1_histograms", "stage2a_correlation", "stage2b_verification")),
-            })
+def one_count(name: str, points: int, seed: int, label: str, voxel: float, bin_deg: float) -> dict:
+    """One task: the grasps of every SDH type on object ``name``'s complete model (``points``
+    samples of its true surface, seed ``seed``) at one setting (``voxel`` m, ``bin_deg`` deg)."""
+    scene = tg.Scene.preset(name)
+    cloud, _ = scene.sample_surface(points, seed=seed)
+    planner = tg.GraspPlanner("sdh", {"voxel": voxel, "bin_deg": bin_deg, "quality": False})
+    plan = planner.plan(cloud, table=scene.table_height, task=None)
+    return {
+        "setting": label, "voxel_m": voxel, "bin_deg": bin_deg,
+        "counts": {t: plan.counts.get(t, 0) for t in TYPES},
+        "orientations_kept": plan.stats["orientations_kept"],
+        "search_s": sum(plan.stats["timing_s"][k] for k in
+                        ("stage1_histograms", "stage2a_correlation", "stage2b_verification")),
+    }
+
+
+def run(objects: list[str], points: int, seed: int, client: Any = None) -> dict:
+    """Table 4.2 for ``objects`` (preset names): one task per object and setting, in this
+    process (``client`` None) or on the Dask cluster of ``client``, the same counts either way."""
+    tasks = [Task((name, label), one_count, (name, points, seed, label, voxel, bin_deg))
+             for name in objects for label, voxel, bin_deg in SETTINGS]
+    cells = run_tasks(tasks, client, desc="table 4.2", unit="plan")
+    n = len(SETTINGS)
+    rows = {name: cells[k * n:(k + 1) * n] for k, name in enumerate(objects)}
     return {"points": points, "seed": seed, "settings": [s[0] for s in SETTINGS], "objects": rows}
 
 
@@ -113,10 +122,13 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--points", type=int, default=20000)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--objects", default=None, help="comma-separated subset of the library")
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     objects = args.objects.split(",") if args.objects else library_objects()
-    result = run(objects, args.points, args.seed)
+    with cluster_from_args(args) as client:
+        result = run(objects, args.points, args.seed, client)
     write_results(args.out, result, "counts.json", markdown, "table_4_2.md", plot, "table_4_2.png")
 
+
 if __name__ == "__main__":
-    main()
+    run_main(main)

@@ -15,17 +15,18 @@ top grasp (default settings) on every library object.
 
 from __future__ import annotations
 
+import functools
 import json
 import time
 from dataclasses import replace
-from pathlib import Path
+from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 import taskgrasp as tg
-from taskgrasp.experiments.output import experiment_parser
-from taskgrasp.physics import GraspTrial, wilson_interval
+from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
+from taskgrasp.experiments.output import experiment_parser, run_main
+from taskgrasp.physics import GraspTrial, TrialResult, wilson_interval
 from taskgrasp.physics.batch import summary
 from taskgrasp.sim import library_object_names
 
@@ -119,49 +120,62 @@ def partial_model(scene: tg.Scene, views: int = 4, seed: int = 0) -> tg.PointClo
     return tg.PointCloud(np.vstack(pts), np.vstack(nrm))
 
 
-def run_table(trials_per_type: int, pose_error: tuple[float, float], seed: int) -> list[dict]:
+@functools.lru_cache(maxsize=4)
+def _scene_and_trial(scene_name: str) -> tuple[tg.Scene, GraspTrial]:
+    """The scene and its MuJoCo trial, built once per process (the hand's and objects' convex
+    decomposition takes seconds; every trial on a scene reuses it)."""
+    scene = make_scene(scene_name)
+    return scene, GraspTrial(scene, "sdh")
+
+
+def plan_row(scene_name: str, label: str, pitch: float, thesis_types: tuple[str, ...], trials_per_type: int,
+             seed: int) -> dict:
+    """One task: a row's four-view partial model (seed ``seed``), its grasps at the thesis's
+    settings (pitch ``pitch_deg``), and the grasps its trials will run: per grasp type, drawn at
+    random from that type's grasps (generator seeded with ``seed``, drawn in type order as the
+    table's trials are numbered)."""
+    scene = make_scene(scene_name)
+    cloud = partial_model(scene, seed=seed)
+    plan = tg.GraspPlanner(gripper_for(label), thesis_params(pitch)).plan(cloud, table="auto", task=None)
+    feasible = {t: plan.counts.get(t, 0) for t in TYPES_LPT}
+    rng = np.random.default_rng(seed)
+    chosen = {}
+    for t in [t for t in TYPES_LPT if feasible[t] > 0 or t in thesis_types]:
+        grasps = plan.of_type(t)
+        chosen[t] = [grasps[int(rng.integers(len(grasps)))] for _ in range(trials_per_type if grasps else 0)]
+    return {"points": len(cloud), "feasible": feasible, "chosen": chosen}
+
+
+def one_trial(scene_name: str, grasp: tg.Grasp, seed: int, pose_error: tuple[float, float]) -> TrialResult:
+    """One task: the MuJoCo grasp-and-lift trial of ``grasp`` (poses in W) in ``scene_name``
+    with seed ``seed`` and the pose error (m, deg) in a random direction."""
+    return _scene_and_trial(scene_name)[1].run(grasp, seed=seed, pose_error=pose_error)
+
+
+def run_table(trials_per_type: int, pose_error: tuple[float, float], seed: int, client: Any = None) -> list[dict]:
+    """Table 4.3: one task per row's planning, then one task per trial (the k-th trial of a row
+    and type with seed ``seed`` + k), in this process (``client`` None) or on the Dask cluster of
+    ``client``, the same results either way."""
+    plans = run_tasks([Task((k,), plan_row, (scene, label, pitch, tuple(t for t, _, _ in th), trials_per_type, seed))
+                       for k, (scene, label, pitch, th, _, _) in enumerate(THESIS_ROWS)],
+                      client, desc="table 4.3 planning", unit="row")
+    jobs = [(k, t, i) for k, p in enumerate(plans) for t, gs in p["chosen"].items() for i in range(len(gs))]
+    trials = run_tasks([Task((k, t, i), one_trial, (THESIS_ROWS[k][0], plans[k]["chosen"][t][i], seed + i, pose_error))
+                        for k, t, i in jobs], client, desc="table 4.3 trials", unit="trial")
+    results: dict[tuple[int, str], list[TrialResult]] = {}
+    for (k, t, _), r in zip(jobs, trials):
+        results.setdefault((k, t), []).append(r)
     rows = []
-    cache: dict[str, tuple[tg.Scene, tg.PointCloud, GraspTrial]] = {}
-    for scene_name, label, pitch, thesis_types, thesis_feasible, l2 in tqdm(
-        THESIS_ROWS, desc="table 4.3", unit="setting"
-    ):
-        if scene_name not in cache:
-            scene = make_scene(scene_name)
-            cache[scene_name] = (scene, partial_model(scene, seed=seed), GraspTrial(scene, "sdh"))
-        scene, cloud, trial = cache[scene_name]
-        plan = tg.GraspPlanner(gripper_for(label), thesis_params(pitch)).plan(
-            cloud, table="auto", task=None
-        )
-        feasible = {t: plan.counts.get(t, 0) for t in TYPES_LPT}
-        rng = np.random.default_rng(seed)
-        per_type = {}
+    for k, (scene_name, label, pitch, thesis_types, thesis_feasible, l2) in enumerate(THESIS_ROWS):
         thesis_by_type = {t: (s, n) for t, s, n in thesis_types}
-        types = [t for t in TYPES_LPT if feasible[t] > 0 or t in thesis_by_type]
-        for t in types:
-            grasps = plan.of_type(t)
-            results = []
-            for k in range(trials_per_type if grasps else 0):
-                g = grasps[int(rng.integers(len(grasps)))]
-                results.append(trial.run(g, seed=seed + k, pose_error=pose_error))
-            s = summary(results)
-            per_type[t] = {
-                **s,
-                "thesis": thesis_by_type.get(t),
-                "lift_m": [r.lift_m for r in results],
-                "failure_list": [r.failure_name for r in results],
-            }
-        rows.append(
-            {
-                "scene": scene_name,
-                "label": label,
-                "pitch_deg": pitch,
-                "points": len(cloud),
-                "feasible": feasible,
-                "thesis_feasible": dict(zip(TYPES_LPT, thesis_feasible)),
-                "thesis_l2_error": l2,
-                "types": per_type,
-            }
-        )
+        per_type = {}
+        for t in plans[k]["chosen"]:
+            rs = results.get((k, t), [])
+            per_type[t] = {**summary(rs), "thesis": thesis_by_type.get(t), "lift_m": [r.lift_m for r in rs],
+                           "failure_list": [r.failure_name for r in rs]}
+        rows.append({"scene": scene_name, "label": label, "pitch_deg": pitch, "points": plans[k]["points"],
+                     "feasible": plans[k]["feasible"], "thesis_feasible": dict(zip(TYPES_LPT, thesis_feasible)),
+                     "thesis_l2_error": l2, "types": per_type})
     return rows
 
 
@@ -169,26 +183,25 @@ def library_objects() -> list[str]:
     return library_object_names()
 
 
-def run_top_grasps(seed: int) -> dict:
-    rows = {}
-    for name in tqdm(library_objects(), desc="top grasp per object", unit="object"):
-        scene = tg.Scene.preset(name)
-        cloud = partial_model(scene, seed=seed)
-        plan = tg.GraspPlanner("sdh").plan(cloud, table="auto", task=None)
-        if not plan.grasps:
-            rows[name] = {"grasps": 0, "success": False, "failure": "no grasp", "type": None}
-            continue
-        r = GraspTrial(scene, "sdh").run(plan.grasps[0], seed=seed)
-        rows[name] = {
-            "grasps": len(plan.grasps),
-            "type": r.grasp_type,
-            "success": r.success,
-            "lift_m": r.lift_m,
-            "pushed": r.pushed,
-            "failure": r.failure_name,
-            "mass_kg": r.mass_kg,
-            "contacts": r.contacts,
-        }
+def top_grasp(name: str, seed: int) -> dict:
+    """One task: the planner's best grasp (default settings) on object ``name``'s four-view
+    partial model, executed once in MuJoCo without pose error."""
+    scene = tg.Scene.preset(name)
+    cloud = partial_model(scene, seed=seed)
+    plan = tg.GraspPlanner("sdh").plan(cloud, table="auto", task=None)
+    if not plan.grasps:
+        return {"grasps": 0, "success": False, "failure": "no grasp", "type": None}
+    r = GraspTrial(scene, "sdh").run(plan.grasps[0], seed=seed)
+    return {"grasps": len(plan.grasps), "type": r.grasp_type, "success": r.success, "lift_m": r.lift_m,
+            "pushed": r.pushed, "failure": r.failure_name, "mass_kg": r.mass_kg, "contacts": r.contacts}
+
+
+def run_top_grasps(seed: int, client: Any = None, objects: list[str] | None = None) -> dict:
+    """The top grasp of every library object (or of ``objects``), one task per object."""
+    names = library_objects() if objects is None else list(objects)
+    found = run_tasks([Task((n,), top_grasp, (n, seed)) for n in names], client, desc="top grasp per object",
+                      unit="object")
+    rows = dict(zip(names, found))
     n, s = len(rows), sum(r["success"] for r in rows.values())
     lo, hi = wilson_interval(s, n)
     return {
@@ -294,6 +307,7 @@ def main(argv: list[str] | None = None) -> None:
         action="store_true",
         help="rewrite table_4_3.md from the table_4_3.json in --out without running anything",
     )
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     if args.markdown_only:
         result = json.loads((args.out / "table_4_3.json").read_text())
@@ -302,14 +316,15 @@ def main(argv: list[str] | None = None) -> None:
         return
     m, deg = (float(v) for v in args.pose_error.split(","))
     t0 = time.perf_counter()
-    result = {
-        "trials_per_type": args.trials,
-        "pose_error": [m, deg],
-        "seed": args.seed,
-        "table": run_table(args.trials, (m, deg), args.seed),
-    }
-    if not args.skip_top:
-        result["top_grasp"] = run_top_grasps(args.seed)
+    with cluster_from_args(args) as client:
+        result = {
+            "trials_per_type": args.trials,
+            "pose_error": [m, deg],
+            "seed": args.seed,
+            "table": run_table(args.trials, (m, deg), args.seed, client),
+        }
+        if not args.skip_top:
+            result["top_grasp"] = run_top_grasps(args.seed, client)
     result["elapsed_s"] = time.perf_counter() - t0
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "table_4_3.json").write_text(json.dumps(result, indent=1))
@@ -318,4 +333,4 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

@@ -10,7 +10,12 @@ beside the thesis's numbers. Writes ``tables_4_4_4_5.json``, ``tables_4_4_4_5.md
 
     python -m taskgrasp.experiments.missions --out docs/experiments --seeds 10
 
-Two processes share the 2 cores best; their halves are merged into one table:
+On two worker processes (a local Dask cluster; ``--scheduler tcp://host:8786`` for a running
+cluster instead), with the same results as one:
+
+    python -m taskgrasp.experiments.missions --out docs/experiments --seeds 10 --workers 2
+
+Or as two separate runs whose halves are merged into one table:
 
     python -m taskgrasp.experiments.missions --out /tmp/a --seeds 10
     python -m taskgrasp.experiments.missions --out /tmp/b --seeds 10 --first-seed 10
@@ -25,14 +30,15 @@ import json
 import time
 from collections import Counter
 from pathlib import Path
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
-from taskgrasp.config import load_config
+from taskgrasp.config import default_config, load_config
 from taskgrasp.errors import InvalidInputError
-from taskgrasp.experiments.output import experiment_parser, save_figure, write_results
+from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
+from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
 from taskgrasp.simulation import simulated_mission
 from taskgrasp.viz import pyplot
 
@@ -49,24 +55,46 @@ ROWS = [("4.4", "tin_can", None), ("4.4", "box", None), ("4.4", "cone", None), (
 COLUMNS = ("total_run_s", "motion_execution_s", "base_planning_s", "nbv_planning_s", "pick_planning_s")
 
 
-def run_row(scene: str, types: tuple[str, ...] | None, seeds: int, base_error: tuple[float, float],
-            bar: Any = None, config: Any = None, first_seed: int = 0) -> list[dict[str, Any]]:
-    """``seeds`` missions (seeds first_seed ..); per mission the mission.json keys (without the events), the reason,
-    the Pick attempts, the grasp-planning, Clear Room planning and other compute, and the wall time."""
+def one_mission(scene: str, types: tuple[str, ...] | None, seed: int, base_error: tuple[float, float],
+                config: Any = None) -> dict[str, Any]:
+    """One mission (one task of the sweep): the mission.json keys (without the events), the
+    reason, the Pick attempts, the grasp-planning, Clear Room planning and other compute (s), and
+    the wall time (s)."""
+    t0 = time.perf_counter()
+    res = simulated_mission(scene, config, grasp_types=types, base_error=base_error, seed=seed).run()
+    d = {k: v for k, v in res.to_dict().items() if k != "events"}
+    d.update({"seed": seed, "reason": res.reason, "pick_attempts": res.pick_attempts,
+              "planning_s": res.planning_s, "grasp_planning_s": res.timing["grasp_planning"],
+              "other_compute_s": res.timing["other"],
+              "clear_room_planning_s": res.timing["clear_room_planning"], "drive_contacts": res.drive_contacts,
+              "wall_s": time.perf_counter() - t0})
+    return d
+
+
+def run_missions(rows: Sequence[tuple[str, str, tuple[str, ...] | None]] = ROWS, seeds: int = 10,
+                 base_error: tuple[float, float] | None = None, config: Any = None, first_seed: int = 0,
+                 client: Any = None, progress: bool = True) -> list[dict[str, Any]]:
+    """The missions of ``rows`` ((table, scene, grasp types or None), as :data:`ROWS`), seeds
+    ``first_seed`` .. ``first_seed + seeds - 1`` each, one task per mission: in this process
+    (``client`` None) or on the Dask cluster of ``client``; the same results either way
+    (:mod:`taskgrasp.experiments.dispatch`). ``base_error`` (m, deg; default
+    ``mission.base_error``) bounds the base's error after every move. Returns one dict per row
+    (``table``, ``scene``, ``types``, ``summary``, ``runs``: per mission :func:`one_mission`'s
+    keys), in the order of ``rows``. Raises InvalidInputError for ``seeds`` < 1 or
+    ``first_seed`` < 0."""
+    for name, v, low in (("seeds", seeds, 1), ("first_seed", first_seed, 0)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < low:
+            raise InvalidInputError(f"{name} must be an integer >= {low}, got {v!r}")
+    config = config or default_config()
+    err = tuple(config.mission.base_error if base_error is None else base_error)
+    tasks = [Task((scene, ",".join(types or ()), seed), one_mission, (scene, types, seed, err, config))
+             for _, scene, types in rows for seed in range(first_seed, first_seed + seeds)]
+    runs = run_tasks(tasks, client, desc="missions", unit="mission", progress=progress)
     out = []
-    for seed in range(first_seed, first_seed + seeds):
-        t0 = time.perf_counter()
-        res = simulated_mission(scene, config, grasp_types=types, base_error=base_error, seed=seed).run()
-        d = {k: v for k, v in res.to_dict().items() if k != "events"}
-        d.update({"seed": seed, "reason": res.reason, "pick_attempts": res.pick_attempts,
-                  "planning_s": res.planning_s, "grasp_planning_s": res.timing["grasp_planning"],
-                  "other_compute_s": res.timing["other"],
-                  "clear_room_planning_s": res.timing["clear_room_planning"], "drive_contacts": res.drive_contacts,
-                  "wall_s": time.perf_counter() - t0})
-        out.append(d)
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix(scene=scene, ok=sum(r["success"] for r in out))
+    for k, (table, scene, types) in enumerate(rows):
+        row_runs = runs[k * seeds:(k + 1) * seeds]
+        out.append({"table": table, "scene": scene, "types": ", ".join(types) if types else "default",
+                    "summary": summarise(row_runs), "runs": row_runs})
     return out
 
 
@@ -238,32 +266,29 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--name", default="tables_4_4_4_5", help="base name of the JSON and Markdown files")
     parser.add_argument("--merge", type=Path, nargs="+", default=None, metavar="JSON",
                         help="merge these tables (consecutive seed ranges) into --out instead of running")
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     if args.merge is not None:
         result = merge([json.loads(p.read_text()) for p in args.merge])
     else:
-        result = run_table(args)
+        with cluster_from_args(args) as client:
+            result = run_table(args, client)
     write_results(args.out, result, f"{args.name}.json", markdown, f"{args.name}.md", plot, f"{args.name}.png")
 
 
-def run_table(args: argparse.Namespace) -> dict[str, Any]:
+def run_table(args: argparse.Namespace, client: Any = None) -> dict[str, Any]:
     """The missions of every row asked for (``--only``), seeds ``--first-seed`` on."""
     config = load_config(args.config)
     err = config.mission.base_error if args.base_error is None else tuple(
         float(v) for v in args.base_error.split(","))
     rows = [r for r in ROWS if args.only is None or r[1] in args.only.split(",")]
     t0 = time.perf_counter()
-    result: dict[str, Any] = {"seeds": args.seeds, "first_seed": args.first_seed, "base_error": list(err), "rows": [],
+    result: dict[str, Any] = {"seeds": args.seeds, "first_seed": args.first_seed, "base_error": list(err),
                               "config": None if args.config is None else str(args.config)}
-    with tqdm(total=len(rows) * args.seeds, desc="missions", unit="mission") as bar:
-        for table, scene, types in rows:
-            runs = run_row(scene, types, args.seeds, err, bar, config, args.first_seed)
-            result["rows"].append({"table": table, "scene": scene,
-                                   "types": ", ".join(types) if types else "default",
-                                   "summary": summarise(runs), "runs": runs})
+    result["rows"] = run_missions(rows, args.seeds, err, config, args.first_seed, client)
     result["elapsed_s"] = time.perf_counter() - t0
     return result
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

@@ -15,13 +15,15 @@ and counted in 'reached'). Writes ``nbv_selectors.json``, ``nbv_selectors.md`` a
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
+from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 import taskgrasp as tg
-from taskgrasp.experiments.output import experiment_parser, save_figure, write_results
+from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
+from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
 from taskgrasp.modelling import ObjectModeller
 from taskgrasp.viz import pyplot
 
@@ -29,9 +31,18 @@ SELECTORS = ("cr", "random", "frontier")
 OBJECTS = ("tin_can", "box", "drill", "spray_bottle", "banana")
 
 
-def one_run(scene: tg.Scene, selector: str, seed: int, max_views: int, omega: float | None,
+@functools.lru_cache(maxsize=8)
+def _scene(name: str) -> tg.Scene:
+    """The preset, built once per process: a worker runs many tasks on the same few objects."""
+    return tg.Scene.preset(name)
+
+
+def one_run(scene: str, selector: str, seed: int, max_views: int, omega: float | None,
             registration: str, pose_error: tuple[float, float]) -> dict:
-    modeller = ObjectModeller(scene, omega=omega, selector=selector, registration=registration,
+    """One task: the modelling loop on preset ``scene`` with one selector and seed; its views,
+    coverage after each and the views to 90 % / 95 %. ``pose_error`` (m, deg) bounds the base's
+    error at every view."""
+    modeller = ObjectModeller(_scene(scene), omega=omega, selector=selector, registration=registration,
                               pose_error=pose_error, seed=seed)
     result = modeller.run(max_views=max_views)
     return {"seed": seed, "views": len(result.views), "coverage": [v.coverage for v in result.views],
@@ -53,13 +64,15 @@ def summarise(runs: list[dict]) -> dict:
 
 
 def run(objects: tuple[str, ...], seeds: int, max_views: int, omega: float | None,
-        registration: str, pose_error: tuple[float, float]) -> dict:
+        registration: str, pose_error: tuple[float, float], client: Any = None) -> dict:
+    """Every object, selector and seed (seeds 0 .. ``seeds`` - 1), one task per modelling run, in
+    this process (``client`` None) or on the Dask cluster of ``client``, the same runs either way."""
     jobs = [(o, sel, s) for o in objects for sel in SELECTORS for s in range(seeds)]
-    scenes = {o: tg.Scene.preset(o) for o in objects}
+    tasks = [Task((o, sel, s), one_run, (o, sel, s, max_views, omega, registration, pose_error))
+             for o, sel, s in jobs]
     runs: dict[tuple[str, str], list[dict]] = {}
-    for o, sel, s in tqdm(jobs, desc="NBV selectors", unit="run"):
-        runs.setdefault((o, sel), []).append(
-            one_run(scenes[o], sel, s, max_views, omega, registration, pose_error))
+    for (o, sel, _), r in zip(jobs, run_tasks(tasks, client, desc="NBV selectors", unit="run")):
+        runs.setdefault((o, sel), []).append(r)
     cells: dict[str, dict] = {}
     for (o, sel), rs in runs.items():
         cells.setdefault(o, {})[sel] = {"summary": summarise(rs), "runs": rs}
@@ -133,11 +146,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--omega", type=float, default=None)
     parser.add_argument("--registration", default="none", choices=("none", "gicp3p", "gicp6p"))
     parser.add_argument("--pose-error", default="0,0", help="max offset m, max yaw deg")
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     err = tuple(float(v) for v in args.pose_error.split(","))
-    result = run(tuple(args.objects.split(",")), args.seeds, args.max_views, args.omega,
-                 args.registration, (err[0], err[1]))
+    with cluster_from_args(args) as client:
+        result = run(tuple(args.objects.split(",")), args.seeds, args.max_views, args.omega,
+                     args.registration, (err[0], err[1]), client)
     write_results(args.out, result, "nbv_selectors.json", markdown, "nbv_selectors.md", plot, "nbv_selectors.png")
 
+
 if __name__ == "__main__":
-    main()
+    run_main(main)

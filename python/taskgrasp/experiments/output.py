@@ -1,16 +1,18 @@
-"""What every experiment shares: its command line's output folder, and where its results go (one
-JSON, one Markdown table, one PNG in that folder)."""
+"""What every experiment shares: its command line's output folder, where its results go (one
+JSON, one Markdown table, one PNG in that folder), and how its command reports an error."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 from typing import Any, Callable
 
+from taskgrasp.errors import TaskgraspError
 from taskgrasp.viz import pyplot
 
-__all__ = ["experiment_parser", "save_figure", "write_results"]
+__all__ = ["experiment_parser", "save_figure", "write_results", "run_main"]
 
 
 def experiment_parser(doc: str | None) -> argparse.ArgumentParser:
@@ -38,3 +40,15 @@ def write_results(out: Path, result: dict[str, Any], json_name: str, markdown: C
     (out / md_name).write_text(markdown(result))
     plot(result, out / png_name)
     print(f"wrote {out}/{json_name}, {md_name}, {png_name}")
+
+
+def run_main(main: Callable[[list[str] | None], None], argv: list[str] | None = None) -> None:
+    """Runs an experiment's ``main`` as a command: a taskgrasp error (bad input, a scheduler that
+    does not answer) is one line on stderr and exit status 2, as for the ``taskgrasp`` command."""
+    try:
+        main(argv)
+    except TaskgraspError as exc:
+        prog = getattr(sys.modules.get("__main__"), "__spec__", None)
+        name = prog.name if prog is not None else "experiment"
+        print(f"{name}: error: {exc}", file=sys.stderr)
+        sys.exit(2)

@@ -14,13 +14,15 @@ failing scan (median), the mean object error and the mean coverage. Writes ``tab
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
+from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 import taskgrasp as tg
-from taskgrasp.experiments.output import experiment_parser, save_figure, write_results
+from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
+from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
 from taskgrasp.modelling import ObjectModeller
 from taskgrasp.viz import pyplot
 
@@ -38,9 +40,21 @@ THESIS = {
 }
 
 
-def one_run(scene: tg.Scene, omega: float, method: str, seed: int, scans: int,
-            pose_error: tuple[float, float], config: tg.Config | None = None) -> dict:
-    """Five (``scans``) views of the loop; TS, failures and errors of its registrations."""
+@functools.lru_cache(maxsize=4)
+def _setup(scene_name: str, range_sigma: float | None) -> tuple[tg.Scene, tg.Config | None]:
+    """The scene and its configuration (``range_sigma`` m overrides the Hokuyo's range noise),
+    built once per process: every task of a sweep models the same scene."""
+    config = None
+    if range_sigma is not None:
+        config = tg.load_config(overrides={"sensors": {"hokuyo": {"range_sigma": float(range_sigma)}}})
+    return tg.Scene.preset(scene_name, config), config
+
+
+def one_run(scene_name: str, omega: float, method: str, seed: int, scans: int,
+            pose_error: tuple[float, float], range_sigma: float | None = None) -> dict:
+    """One task: five (``scans``) views of the loop on preset ``scene_name``; TS (cm), failures
+    and errors of its registrations, the coverage and each registration's time (s)."""
+    scene, config = _setup(scene_name, range_sigma)
     modeller = ObjectModeller(scene, config=config, omega=omega, selector="cr", registration=method,
                               pose_error=pose_error, seed=seed)
     result = modeller.run(max_views=scans)
@@ -77,20 +91,19 @@ def summarise(runs: list[dict]) -> dict:
 
 def run(scene_name: str, seeds: int, scans: int, pose_error: tuple[float, float],
         omegas: tuple[float, ...] = OMEGAS, methods: tuple[str, ...] = METHODS,
-        range_sigma: float | None = None) -> dict:
-    """Every cell of the table; ``range_sigma`` (m) overrides the Hokuyo's range noise."""
-    config = None
-    if range_sigma is not None:
-        config = tg.load_config(overrides={"sensors": {"hokuyo": {"range_sigma": float(range_sigma)}}})
-    scene = tg.Scene.preset(scene_name, config)
-    cells: dict[str, dict] = {}
+        range_sigma: float | None = None, client: Any = None) -> dict:
+    """Every cell of the table; ``range_sigma`` (m) overrides the Hokuyo's range noise. One task
+    per run, in this process (``client`` None) or on the Dask cluster of ``client``, the same
+    runs either way."""
     jobs = [(w, m, s) for w in omegas for m in methods for s in range(seeds)]
+    tasks = [Task((w, m, s), one_run, (scene_name, w, m, s, scans, pose_error, range_sigma)) for w, m, s in jobs]
     runs: dict[tuple[float, str], list[dict]] = {}
-    for w, m, s in tqdm(jobs, desc="table 3.1", unit="run"):
-        runs.setdefault((w, m), []).append(one_run(scene, w, m, s, scans, pose_error, config))
+    for (w, m, _), r in zip(jobs, run_tasks(tasks, client, desc="table 3.1", unit="run")):
+        runs.setdefault((w, m), []).append(r)
+    cells: dict[str, dict] = {}
     for (w, m), rs in runs.items():
         cells.setdefault(f"{w:.1f}", {})[m] = {"summary": summarise(rs), "runs": rs}
-    sigma = (config or tg.default_config()).sensors.hokuyo.range_sigma
+    sigma = (_setup(scene_name, range_sigma)[1] or tg.default_config()).sensors.hokuyo.range_sigma
     return {"scene": scene_name, "seeds": seeds, "scans": scans, "range_sigma_m": sigma,
             "pose_error": {"max_offset_m": pose_error[0], "max_yaw_deg": pose_error[1]}, "cells": cells}
 
@@ -173,11 +186,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--omegas", default=",".join(map(str, OMEGAS)))
     parser.add_argument("--range-sigma", type=float, default=None,
                         help="Hokuyo range noise in m (default: the config's, 0.01)")
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     err = tuple(float(v) for v in args.pose_error.split(","))
-    result = run(args.scene, args.seeds, args.scans, (err[0], err[1]),
-                 tuple(float(w) for w in args.omegas.split(",")), range_sigma=args.range_sigma)
+    with cluster_from_args(args) as client:
+        result = run(args.scene, args.seeds, args.scans, (err[0], err[1]),
+                     tuple(float(w) for w in args.omegas.split(",")), range_sigma=args.range_sigma, client=client)
     write_results(args.out, result, "table_3_1.json", markdown, "table_3_1.md", plot, "table_3_1.png")
 
+
 if __name__ == "__main__":
-    main()
+    run_main(main)
