@@ -26,6 +26,7 @@ from taskgrasp.planning import reach
 from taskgrasp.sim import Scene, preset_names
 from taskgrasp.simulation import simulated_mission
 from taskgrasp.viz import plot_grasps_png, plot_model_png, plot_scan_png, plot_trials_png
+from taskgrasp.viz3d import scene_figure, write_page
 
 __all__ = ["main"]
 
@@ -40,7 +41,7 @@ def _parse_view(text: str) -> tuple[float, float, float]:
 
 
 def _picture(png: Path | None, draw: Callable[[Path], None]) -> None:
-    """Draws the command's picture at ``png`` when one was asked for, and says where it went."""
+    """Draws the command's picture (or page) at ``png`` when one was asked for, and says where it went."""
     if png:
         draw(png)
         print(f"picture -> {png}")
@@ -117,6 +118,8 @@ def _cmd_scene_export(args: argparse.Namespace) -> int:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
+    if args.html_top < 1:  # before the planning, which takes seconds
+        raise _core.InvalidInputError(f"--html-top must be >= 1 (grasps drawn as hands), got {args.html_top}")
     config = load_config(args.config)
     overrides: dict = {}
     if args.voxel is not None:
@@ -141,8 +144,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
           f"bins {st['bin_deg']:g} deg, backend {st['backend']}: {st['orientations_searched']} orientations "
           f"searched per type, {st['orientations_kept']} kept, {st['correlations']} correlations; "
           f"grasps: {counts}; table {plan.table.source}; {st['timing_s']['total']:.3f} s -> {args.out}")
-    _picture(args.png, lambda png: plot_grasps_png(png, cloud.points, plan.grasps,
-                                                   f"{Path(args.cloud).name}: {counts} (task {plan.task or 'none'})"))
+    title = f"{Path(args.cloud).name}: {counts} (task {plan.task or 'none'})"
+    silhouettes = planner.gripper.silhouettes()
+    _picture(args.png, lambda png: plot_grasps_png(png, cloud.points, plan.grasps, title, silhouettes=silhouettes))
+    _picture(args.html, lambda page: write_page(page, scene_figure(
+        cloud_W=cloud.points, grasps=plan.grasps, silhouettes=silhouettes, top=args.html_top,
+        title=Path(args.cloud).name), f"taskgrasp plan: {title}"))
     return 0
 
 
@@ -288,6 +295,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="table plane: segmented from the cloud, none, or a height (default grasp.table)")
     p.add_argument("--out", required=True, type=Path, help="output grasps.json")
     p.add_argument("--png", type=Path, default=None, help="also write a picture of the grasps")
+    p.add_argument("--html", type=Path, default=None,
+                   help="also write an interactive 3-D page of the cloud and the grasps (self-contained)")
+    p.add_argument("--html-top", type=int, default=20, metavar="K",
+                   help="grasps drawn as hands on the page (the rest as dots; default 20)")
     p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("model", help="model the objects with the next-best-view loop (chapter 3)")

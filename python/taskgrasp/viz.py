@@ -1,7 +1,11 @@
-"""Pictures of clouds and scenes (PNG, matplotlib's Agg backend: no screen needed)."""
+"""Pictures of clouds and scenes (PNG, matplotlib's Agg backend: no screen needed; inside a
+Jupyter kernel the kernel's own backend, so that notebooks show their plots inline), and the
+hand silhouette the PNGs and the 3-D pages (:mod:`taskgrasp.viz3d`) draw grasps with."""
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -9,7 +13,8 @@ import numpy as np
 
 from taskgrasp import _core
 
-__all__ = ["plot_scan_png", "plot_grasps_png", "plot_model_png", "plot_trials_png", "pyplot", "GRASP_COLORS"]
+__all__ = ["plot_scan_png", "plot_grasps_png", "plot_model_png", "plot_trials_png", "pyplot", "GRASP_COLORS",
+           "grasp_colors", "hand_outline", "hand_lines_W", "DEFAULT_SILHOUETTE"]
 
 # Thesis figures: lateral magenta, tripodal yellow, power red.
 GRASP_COLORS = {"lateral": "#e377c2", "tripodal": "#e6c700", "power": "#d62728", "pinch": "#17becf"}
@@ -20,16 +25,63 @@ _KIND_COLORS = {_K.object: "#d62728", _K.table: "#8c564b", _K.floor: "#7f7f7f", 
                 _K.obstacle: "#1f77b4"}
 
 
+def _in_ipython_kernel() -> bool:
+    """True inside a Jupyter (IPython) kernel: one has been started in this process."""
+    if "ipykernel" not in sys.modules:
+        return False
+    ipython = sys.modules.get("IPython")
+    shell = ipython.get_ipython() if ipython is not None and hasattr(ipython, "get_ipython") else None
+    return shell is not None and getattr(shell, "kernel", None) is not None
+
+
 def pyplot() -> Any:
-    """matplotlib.pyplot on the Agg backend (no screen needed). Imported on first use, on
-    purpose: pyplot takes seconds to import, and only the picture-writing paths (``--png``, the
-    experiments' plots) need it."""
+    """matplotlib.pyplot on the Agg backend (no screen needed), except inside a Jupyter kernel,
+    where the kernel's backend (inline plots) is kept. Imported on first use, on purpose: pyplot
+    takes seconds to import, and only the picture-writing paths (``--png``, the experiments'
+    plots) need it."""
     import matplotlib  # deferred on purpose (see the docstring)
 
-    matplotlib.use("Agg")
+    if not _in_ipython_kernel():
+        matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # deferred on purpose, after the backend is chosen
 
     return plt
+
+
+def grasp_colors(types: Sequence[str]) -> dict[str, str]:
+    """A colour per grasp type: the thesis's for its types, others from a fixed list."""
+    return {t: GRASP_COLORS.get(t, _FALLBACK[i % len(_FALLBACK)]) for i, t in enumerate(types)}
+
+
+#: A three-finger hand's silhouette (the SDH's tips, 12 cm body from 7 cm behind G) for grasps
+#: of a type no gripper described (``GripperModel.silhouettes`` gives the real ones).
+DEFAULT_SILHOUETTE = {"tips": np.array([[0.0, 0.055, 0.0], [-0.0476, -0.0275, 0.0], [0.0476, -0.0275, 0.0]]),
+                      "palm_z": -0.07, "half_size": np.array([0.06, 0.06])}
+
+
+def hand_outline(silhouette: Mapping[str, Any] | None = None) -> np.ndarray:
+    """The open hand as polylines in the grasp frame G (m; +z the approach), rows separated by
+    NaN rows: the body's face at ``palm_z`` (a rectangle of ``half_size``), the wrist behind it
+    along -z, and a line from the face to each finger's open tip. ``silhouette`` is one value
+    of ``GripperModel.silhouettes()`` (default :data:`DEFAULT_SILHOUETTE`)."""
+    sil = DEFAULT_SILHOUETTE if silhouette is None else silhouette
+    tips = np.asarray(sil["tips"], float).reshape(-1, 3)
+    z = float(sil["palm_z"])
+    hx, hy = (float(v) for v in np.asarray(sil["half_size"], float))
+    gap = np.full((1, 3), np.nan)
+    face = np.array([[hx, hy, z], [-hx, hy, z], [-hx, -hy, z], [hx, -hy, z], [hx, hy, z]])
+    wrist = np.array([[0.0, 0.0, z], [0.0, 0.0, z - max(hx, hy)]])
+    parts = [face, gap, wrist]
+    for tip in tips:
+        root = np.array([np.clip(tip[0], -hx, hx), np.clip(tip[1], -hy, hy), z])
+        parts += [gap, np.stack([root, tip])]
+    return np.vstack(parts)
+
+
+def hand_lines_W(T_W_G: np.ndarray, outline_G: np.ndarray) -> np.ndarray:
+    """``outline_G`` (n, 3; NaN rows kept as gaps) moved into W by the pose T_W_G (4, 4)."""
+    T = np.asarray(T_W_G, float)
+    return outline_G @ T[:3, :3].T + T[:3, 3]
 
 
 def _subsample(n: int, limit: int, seed: int = 0) -> np.ndarray:
@@ -85,41 +137,50 @@ def plot_scan_png(path: str | Path, points_W: np.ndarray, kinds: Sequence[_core.
 
 
 def plot_grasps_png(path: str | Path, points_W: np.ndarray, grasps: Sequence, title: str,
-                    max_points: int = 30000, max_arrows: int = 400, arrow_length: float = 0.08) -> None:
-    """The cloud (grey, coloured by height) and every grasp as an arrow along its approach,
-    ending at the final grasp position, coloured by type (thesis colours); the best-ranked grasp
-    of each type is drawn thicker. ``grasps`` are ``taskgrasp.grasp.Grasp`` objects, best first."""
+                    max_points: int = 30000, silhouettes: Mapping[str, Mapping[str, Any]] | None = None,
+                    outlines: int = 2) -> None:
+    """The cloud (grey) and the grasps, coloured by type (thesis colours): the best ``outlines``
+    of each type as the open hand's silhouette at the final grasp pose G_f with a thin line back
+    to the pre-grasp G_p, every other grasp as a dot at its G_f. ``grasps`` are
+    ``taskgrasp.grasp.Grasp`` objects (poses in W), best first; ``silhouettes`` are
+    ``GripperModel.silhouettes()`` (default: a three-finger hand for every type)."""
     plt = pyplot()
 
     fig = plt.figure(figsize=(12, 6), dpi=110)
     views = [(25, -60), (80, -90)]
     types = list(dict.fromkeys(g.type for g in grasps))
-    colors = {t: GRASP_COLORS.get(t, _FALLBACK[i % len(_FALLBACK)]) for i, t in enumerate(types)}
-    shown = list(grasps)[:max_arrows]
-    # Focus on the grasps: the points within 5 cm of the arrows' bounds (a cropped scan also
-    # holds the table top around the objects).
+    colors = grasp_colors(types)
+    shapes = {t: hand_outline((silhouettes or {}).get(t)) for t in types}
+    drawn: dict[str, int] = {}
+    best, rest = [], []
+    for g in grasps:
+        (best if drawn.get(g.type, 0) < outlines else rest).append(g)
+        drawn[g.type] = drawn.get(g.type, 0) + 1
+    hands = [(g, hand_lines_W(g.T_W_Gf, shapes[g.type])) for g in best]
+    # Focus on the grasps: the points within 5 cm of the hands and grasp centres (a cropped
+    # scan also holds the table top around the objects).
     focus = points_W
-    if shown:
-        ends = np.array([g.T_W_Gf[:3, 3] for g in shown])
-        starts = np.array([g.T_W_Gf[:3, 3] - arrow_length * g.approach for g in shown])
-        lo = np.minimum(ends.min(axis=0), starts.min(axis=0)) - 0.05
-        hi = np.maximum(ends.max(axis=0), starts.max(axis=0)) + 0.05
+    if len(grasps):
+        marks = np.vstack([h for _, h in hands] + [np.array([g.T_W_Gf[:3, 3] for g in grasps])])
+        marks = marks[np.all(np.isfinite(marks), axis=1)]
+        lo, hi = marks.min(axis=0) - 0.05, marks.max(axis=0) + 0.05
         focus = points_W[np.all((points_W >= lo) & (points_W <= hi), axis=1)]
     for panel, (elev, azim) in enumerate(views):
         ax = fig.add_subplot(1, 2, panel + 1, projection="3d")
-        sub = _subsample(len(focus), max_points)
-        pts = focus[sub]
-        ax.scatter(*pts.T, s=0.5, c=pts[:, 2], cmap="Greys", alpha=0.5)
-        best_seen: set[str] = set()
-        for g in shown:
-            end = g.T_W_Gf[:3, 3]
-            start = end - arrow_length * g.approach
-            first = g.type not in best_seen
-            best_seen.add(g.type)
-            ax.plot(*np.stack([start, end]).T, c=colors[g.type], lw=2.2 if first else 0.8)
-            ax.scatter(*end.reshape(3, 1), s=6 if first else 2, c=colors[g.type])
-        extent = [pts] + [np.stack([g.T_W_Gf[:3, 3], g.T_W_Gf[:3, 3] - arrow_length * g.approach]) for g in shown]
-        allp = np.vstack(extent)
+        pts = focus[_subsample(len(focus), max_points)]
+        ax.scatter(*pts.T, s=0.5, c=pts[:, 2], cmap="Greys", alpha=0.4)
+        for t in types:
+            ends = np.array([g.T_W_Gf[:3, 3] for g in rest if g.type == t]).reshape(-1, 3)
+            if len(ends):
+                ax.scatter(*ends.T, s=3, c=colors[t], alpha=0.6, depthshade=False)
+        seen: set[str] = set()
+        for g, lines in hands:
+            first = g.type not in seen  # the best of its type: drawn thicker
+            seen.add(g.type)
+            ax.plot(*lines.T, c=colors[g.type], lw=2.4 if first else 1.2)
+            seg = np.stack([g.T_W_Gp[:3, 3], g.T_W_Gf[:3, 3]])
+            ax.plot(*seg.T, c=colors[g.type], lw=0.8, ls=":")
+        allp = np.vstack([pts] + [h[np.all(np.isfinite(h), axis=1)] for _, h in hands])
         if len(allp):
             ax.set_box_aspect(np.maximum(np.ptp(allp, axis=0), 1e-3))
         ax.view_init(elev=elev, azim=azim)
@@ -130,7 +191,8 @@ def plot_grasps_png(path: str | Path, points_W: np.ndarray, grasps: Sequence, ti
             counts = {t: sum(1 for g in grasps if g.type == t) for t in types}
             handles = [plt.Line2D([], [], c=colors[t], lw=2, label=f"{t} ({counts[t]})") for t in types]
             ax.legend(handles=handles, loc="upper left", fontsize=8)
-    fig.suptitle(title)
+    fig.suptitle(f"{title}\n(best {outlines} of each type as the open hand at G_f, dotted back to G_p; "
+                 "the others as dots at G_f)", fontsize=10)
     fig.tight_layout()
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)

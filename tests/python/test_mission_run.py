@@ -106,11 +106,26 @@ def test_mission_json_and_report(tin_can_run, tmp_path):
     # Every stage has its section; the NBV ranks have a picture only when a view was ranked
     # (a grasp found on the first scan needs none).
     ranked = any(s.get("ranks") for s in res.report["scans"])
-    assert page.count("<h2>") == 7  # 5 stages, timing, event log
-    assert page.count("data:image/png;base64,") == 4 + ranked
+    assert page.count("<h2>") == 8  # the 3-D view, 5 stages, timing, event log
+    assert page.count("<img src=\"data:image/png;base64,") == 4 + ranked
     assert page.count("Nothing to draw") == 1 - ranked
-    assert "<script" not in page and "http" not in page  # self-contained
     assert "Event log" in page and "pick planning" in page
+    # The summary is a table of named values with units, not a JSON dump.
+    assert "<pre>" not in page
+    summary = page[page.index('<table class="summary">'):page.index("</table>")]
+    assert "<th>NBV scans</th>" in summary and f"{res.lift_m:.3f} m" in summary
+    # The 3-D view: the last plan's grasps in Pick's order, the hand's shape, the chosen base.
+    best = res.report["grasp_plans"][-1]["best"]
+    assert 0 < len(best) <= 20 and set(res.report["hand"]) == {"lateral", "tripodal", "power"}
+    assert "planned grasping base B0" in page and "room map W" in page
+
+
+def test_report_3d_view_loads_and_draws_in_chromium(tin_can_run, tmp_path):
+    from browser import assert_drew_one_3d_plot, load_page
+
+    m, res = tin_can_run
+    write_report(res, tmp_path / "report.html", m.config)
+    assert_drew_one_3d_plot(load_page(tmp_path / "report.html"))
 
 
 def test_same_seed_same_mission(tin_can_run):

@@ -236,6 +236,23 @@ class GripperModel:
     def type_names(self) -> list[str]:
         return list(self.types)
 
+    def silhouettes(self) -> dict[str, dict[str, Any]]:
+        """What a picture needs to draw each type's open hand in the grasp frame G (m), by type
+        name: ``tips`` (k, 3) the fingers' open contact positions, ``palm_z`` where the hand's body
+        begins on the approach axis (the top of the type's constraint boxes, the space the body
+        keeps free; -0.07 without boxes) and ``half_size`` (2,) the body's half-size in x and y."""
+        out: dict[str, dict[str, Any]] = {}
+        for name, t in self.types.items():
+            T_G_g = np.linalg.inv(t.frame_offset)
+            tips = np.array([T_G_g[:3, :3] @ f.start + T_G_g[:3, 3] for f in t.fingers])
+            if t.constraints:
+                top = max(t.constraints, key=lambda b: b.max[2])
+                palm_z, half = float(top.max[2]), 0.5 * (top.max[:2] - top.min[:2])
+            else:
+                palm_z, half = -0.07, np.maximum(np.abs(tips[:, :2]).max(axis=0), 0.02)
+            out[name] = {"tips": tips, "palm_z": palm_z, "half_size": np.asarray(half, float)}
+        return out
+
     def type(self, name: str) -> GraspType:
         """The grasp type ``name``; UnknownNameError lists the known ones."""
         if name not in self.types:

@@ -26,6 +26,9 @@ from taskgrasp.planning import modelling_base_poses
 
 __all__ = ["model_step", "plan_grasps", "ModelStep", "Deferral", "deferred", "pick_order"]
 
+#: Grasps of each plan the report keeps in full (poses and quality), in Pick's order.
+REPORT_GRASPS = 20
+
 
 class ModelStep(NameEnum):
     """How one pass of the Model state ended."""
@@ -132,7 +135,12 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     ctx.report["grasp_plans"].append({"scan": len(ctx.modeller.records), "counts": dict(plan.counts),
                                       "usable": len(ctx.grasps),
                                       "positions": [g.position.tolist() for g in plan.grasps[:400]],
-                                      "types": [g.type for g in plan.grasps[:400]]})
+                                      "types": [g.type for g in plan.grasps[:400]],
+                                      # The first few Pick would try, in full, for the report's 3-D view.
+                                      "best": [g.to_dict() for g in ctx.grasps[:REPORT_GRASPS]]})
+    if "hand" not in ctx.report:
+        ctx.report["hand"] = {t: {k: np.asarray(v).tolist() for k, v in sil.items()}
+                              for t, sil in ctx.planner.gripper.silhouettes().items()}
     ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps), level=level,
                  pads_off=int(len(supported) - sum(supported)),
                  seconds=round(plan.stats["timing_s"]["total"], 3))

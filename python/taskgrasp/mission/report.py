@@ -1,7 +1,9 @@
-"""``report.html``: a self-contained page (PNG pictures embedded as base64) of one mission: the
-room map W, the NBV ranks of each scan, the model's growth, the grasps by type, the chosen grasp
-and base pose with its correction, the lift, the timing table and the event log. Top views in
-W (x, y, m); matplotlib Figures of their own, drawn off-screen (no screen, no pyplot state)."""
+"""``report.html``: a self-contained page of one mission: the summary table, an interactive 3-D
+view (the model, the grasps as hands, the base poses and the room map W; plotly with its
+JavaScript embedded, :mod:`taskgrasp.viz3d`), then PNG pictures embedded as base64 (the room
+map W, the NBV ranks of each scan, the model's growth, the grasps by type, the chosen grasp and
+base pose with its correction, the lift), the timing table and the event log. Top views in W
+(x, y, m); matplotlib Figures of their own, drawn off-screen (no screen, no pyplot state)."""
 
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ from matplotlib.figure import Figure
 
 from taskgrasp.mission.result import MissionResult
 from taskgrasp.viz import GRASP_COLORS
+from taskgrasp.viz3d import Base, GraspView, figure_html, scene_figure
 
 __all__ = ["write_report"]
 
@@ -165,8 +168,65 @@ def _pick(res: MissionResult, config: Any) -> str | None:
     return _png(fig)
 
 
+def _view3d(res: MissionResult, config: Any) -> str | None:
+    """The interactive 3-D view (an HTML fragment) of the last model, the grasps of the last plan
+    in Pick's order, the base poses of the last Pick and the room map W; None when the mission
+    has no model."""
+    scans = res.report.get("scans", [])
+    model = np.asarray(scans[-1]["model"]) if scans and scans[-1]["model"] else np.zeros((0, 3))
+    plans = res.report.get("grasp_plans", [])
+    grasps = plans[-1].get("best", []) if plans else []
+    if not len(model) and not grasps:
+        return None
+    world = None
+    if res.world is not None:
+        occ = res.world.occupied_centers()
+        world = occ[(occ[:, 2] > config.planning.floor_clearance) & (occ[:, 2] < config.planning.costmap.max_height)]
+    bases = [Base("start pose", np.eye(4), "black")]
+    executed = None
+    picks = res.report.get("picks", [])
+    if picks:
+        p = picks[-1]
+        bases += [Base("planned grasping base B0", p["T_W_B0"], "#1f77b4"),
+                  Base("corrected base B1", p["T_W_B1"], "#2ca02c")]
+        T_G1 = np.asarray(p["T_W_G1"], float)
+        executed = GraspView(p["type"], T_G1, T_G1, f"executed {p['type']} grasp (corrected G1), lift "
+                             f"{p['lift_m']:.3f} m" + ("" if p["failure"] is None else f", {p['failure']}"))
+    fig = scene_figure(cloud_W=model, grasps=grasps, silhouettes=res.report.get("hand"), world_W=world,
+                       bases=bases, footprint=config.world_octree.footprint, executed=executed,
+                       title=f"{res.scene}, seed {res.seed}")
+    return figure_html(fig)
+
+
+def _fmt(v: Any, unit: str = "") -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.3f}{unit}" if abs(v) < 100 else f"{v:.1f}{unit}"
+    return f"{v}{unit}"
+
+
+def _summary_table(res: MissionResult) -> str:
+    """The mission.json values (without the events) as a table, each with its unit."""
+    rows = [("outcome", "lifted" if res.success else "failed"), ("end", res.end.value), ("reason", res.reason),
+            ("task", res.task), ("grasp type", res.grasp_type), ("lift", _fmt(res.lift_m, " m")),
+            ("NBV scans", res.nbv_scans), ("Pick attempts", res.pick_attempts),
+            ("final pose reselected", _fmt(res.final_pose_reselected)),
+            ("base-pose error compensated", _fmt(res.l2_error_compensated_cm, " cm")),
+            ("collisions", res.collisions), ("drives that touched the scene", res.drive_contacts),
+            ("total run (compute + simulated motion)", _fmt(res.total_run_s, " s")),
+            ("motion execution", _fmt(res.motion_execution_s, " s")),
+            ("planning (base + NBV + pick)", _fmt(res.planning_s, " s"))]
+    cells = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(_fmt(v) if not isinstance(v, str) else v)}</td></tr>"
+                    for k, v in rows)
+    return f"<table class=\"summary\">{cells}</table>"
+
+
 def write_report(res: MissionResult, path: str | Path, config: Any) -> None:
-    """Writes the report of ``res`` to ``path`` (an .html file)."""
+    """Writes the report of ``res`` to ``path`` (an .html file, self-contained: it opens with no
+    network). ``config`` is the mission's configuration (footprint, lift threshold, map heights)."""
     pics = [("Room map (Clear Room, W)", _room(res, config)), ("NBV ranks per scan", _ranks(res)),
             ("Model growth", _growth(res)), ("Grasps by type", _grasps(res)),
             ("Chosen grasp and base pose; the lift", _pick(res, config))]
@@ -184,10 +244,12 @@ def write_report(res: MissionResult, path: str | Path, config: Any) -> None:
         else:
             what = f"[{html.escape(e['state'])}] {html.escape(e['what'])} {html.escape(json.dumps(rest))}"
         ev.append(f"<tr><td>{e['t_s']:.2f}</td><td>{what}</td></tr>")
-    summary = {k: v for k, v in res.to_dict().items() if k != "events"}
     body = [f"<h1>taskgrasp mission: {html.escape(res.scene)} (seed {res.seed})</h1>",
             f"<p><b>{'SUCCESS' if res.success else 'FAILED'}</b>: {html.escape(res.reason)}</p>",
-            "<pre>" + html.escape(json.dumps(summary, indent=1)) + "</pre>"]
+            _summary_table(res)]
+    view = _view3d(res, config)
+    body.append("<h2>The scene in 3-D (drag to turn, scroll to zoom)</h2>"
+                + (view if view is not None else "<p>Nothing to draw: the mission made no model.</p>"))
     for title, b64 in pics:
         if b64 is not None:
             body.append(f"<h2>{html.escape(title)}</h2><img src=\"data:image/png;base64,{b64}\"/>")
@@ -201,6 +263,7 @@ def write_report(res: MissionResult, path: str | Path, config: Any) -> None:
                 + "".join(ev) + "</table>")
     page = ("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>taskgrasp mission</title>"
             "<style>body{font-family:sans-serif;max-width:1200px;margin:auto}img{max-width:100%}"
-            "td{font-size:13px}</style></head><body>" + "".join(body) + "</body></html>")
+            "td{font-size:13px}table.summary th{text-align:left;padding-right:1em;font-weight:normal;color:#444}"
+            "table.summary td{font-weight:bold}</style></head><body>" + "".join(body) + "</body></html>")
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     Path(path).write_text(page)
