@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from taskgrasp.errors import InvalidInputError, SchedulerUnreachableError
-from taskgrasp.experiments import missions, nbv_selectors
+from taskgrasp.experiments import grasp_counts, grasp_trials, missions, nbv_selectors
 from taskgrasp.experiments.dispatch import Task, cluster, run_tasks
 
 #: Keys of a mission's record measured on this machine's clock (compute time): they differ
@@ -50,6 +50,27 @@ def test_missions_on_two_workers_are_the_serial_missions(two_workers):
     for key in ("missions", "successes", "nbv_scans", "reselected", "motion_execution_s", "grasp_types",
                 "failures", "collisions", "l2_error_compensated_cm"):
         assert p[key] == s[key], key
+
+
+def test_grasp_counts_and_trials_on_two_workers_are_the_serial_ones(two_workers):
+    def counts(result):  # the search time is measured on the clock
+        return [{k: v for k, v in c.items() if k != "search_s"} for c in result["objects"]["box"]]
+
+    assert counts(grasp_counts.run(["box"], 2000, 0, client=two_workers)) == counts(grasp_counts.run(["box"], 2000, 0))
+    # A table-4.3 row's planning and one of its trials: grasps and trial results cross to the
+    # workers and back whole.
+    row = next(r for r in grasp_trials.THESIS_ROWS if r[0] == "box")
+    task = Task(("box",), grasp_trials.plan_row, (row[0], row[1], row[2], ("lateral",), 1, 0))
+    serial_plan = grasp_trials.plan_row(*task.args)
+    (plan,) = run_tasks([task], two_workers, progress=False)
+    assert plan["feasible"] == serial_plan["feasible"] and plan["feasible"]["lateral"] > 0
+    grasp = plan["chosen"]["lateral"][0]
+    assert grasp.to_dict() == serial_plan["chosen"]["lateral"][0].to_dict()
+    (trial,) = run_tasks([Task(("t",), grasp_trials.one_trial, ("box", grasp, 0, (0.005, 2.0)))], two_workers,
+                         progress=False)
+    here = grasp_trials.one_trial("box", grasp, 0, (0.005, 2.0))
+    assert (trial.success, trial.lift_m, trial.failure, trial.contacts) == (here.success, here.lift_m, here.failure,
+                                                                            here.contacts)
 
 
 def _square_late(x: int, delay_s: float) -> int:

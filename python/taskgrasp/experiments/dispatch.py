@@ -116,7 +116,7 @@ def cluster(workers: int = 1, scheduler: str | None = None, *, retries: int = DE
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        if not isinstance(scheduler, str) or "://" not in scheduler and ":" not in scheduler:
+        if not isinstance(scheduler, str) or ":" not in scheduler:
             raise InvalidInputError(f"scheduler must be an address such as tcp://host:8786, got {scheduler!r}")
         try:
             client = Client(scheduler, timeout=connect_timeout_s)
@@ -129,10 +129,12 @@ def cluster(workers: int = 1, scheduler: str | None = None, *, retries: int = DE
             yield client
         return
     env = {"TASKGRASP_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    # The scheduler reads allowed-failures when it starts: the setting need not outlive that.
     with dask.config.set({"distributed.scheduler.allowed-failures": retries}):
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                          env=env) as lc, Client(lc) as client:
-            yield client
+        local = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                             env=env)
+    with local, Client(local) as client:
+        yield client
 
 
 def add_cluster_arguments(parser: argparse.ArgumentParser) -> None:
