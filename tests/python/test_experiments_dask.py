@@ -172,8 +172,11 @@ def _experiment(*args: str) -> subprocess.CompletedProcess:
                           text=True, timeout=120)
 
 
-def test_cli_workers_zero_is_one_line_and_exit_2(tmp_path):
-    r = _experiment("--out", str(tmp_path), "--workers", "0")
+@pytest.mark.parametrize("module", ["missions", "grasp_trials", "grasp_counts", "registration_overlap",
+                                    "nbv_selectors"])
+def test_cli_workers_zero_is_one_line_and_exit_2(tmp_path, module):
+    r = subprocess.run([sys.executable, "-m", f"taskgrasp.experiments.{module}", "--out", str(tmp_path),
+                        "--workers", "0"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "error: workers must be an integer >= 1" in lines[0]

@@ -17,6 +17,7 @@ from taskgrasp.viz import hand_lines_W, hand_outline
 from taskgrasp.viz3d import Base, GraspView, scene_figure, write_page
 
 from browser import assert_drew_one_3d_plot, distinct_colours, load_page
+from conftest import run_python
 
 
 def _pose(x: float, y: float, z: float, yaw: float = 0.0) -> np.ndarray:
@@ -35,6 +36,12 @@ def _grasps(n: int) -> list[GraspView]:
         Gp[2, 3] -= 0.1
         out.append(GraspView(("lateral", "power")[k % 2], Gf, Gp, f"grasp {k}"))
     return out
+
+
+def test_pyplot_is_agg_outside_a_jupyter_kernel():
+    r = run_python("import matplotlib\nfrom taskgrasp.viz import pyplot\npyplot()\nprint(matplotlib.get_backend())")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip().lower() == "agg"  # (inside a kernel: notebooks/01 checks the inline backend)
 
 
 def test_outline_holds_every_finger_tip_and_the_palm_face():
