@@ -49,10 +49,11 @@ demo: build
 	$(VENV)/bin/taskgrasp scan --scene tin_can --seed 0 --views 4 --crop \
 	  --out $(OUT)/demo/tin_can_scan.ply --png $(OUT)/demo/tin_can_scan.png
 	$(VENV)/bin/taskgrasp plan $(OUT)/demo/tin_can_scan.ply --task handover \
-	  --out $(OUT)/demo/tin_can_grasps.json --png $(OUT)/demo/tin_can_grasps.png
+	  --out $(OUT)/demo/tin_can_grasps.json --png $(OUT)/demo/tin_can_grasps.png \
+	  --html $(OUT)/demo/tin_can_grasps.html
 	$(VENV)/bin/taskgrasp mission --scene tin_can --seed 1 --out $(OUT)/demo/mission; test $$? -le 1  # 1: a failed mission, still reported
-	@echo "demo: model $(OUT)/demo/tin_can_scan.ply ($(OUT)/demo/tin_can_scan.png), grasps $(OUT)/demo/tin_can_grasps.json ($(OUT)/demo/tin_can_grasps.png)"
-	@echo "demo: mission report $(OUT)/demo/mission/report.html (result $(OUT)/demo/mission/mission.json)"
+	@echo "demo: model $(OUT)/demo/tin_can_scan.ply ($(OUT)/demo/tin_can_scan.png), grasps $(OUT)/demo/tin_can_grasps.json ($(OUT)/demo/tin_can_grasps.png, 3-D: $(OUT)/demo/tin_can_grasps.html)"
+	@echo "demo: mission report $(OUT)/demo/mission/report.html, with its 3-D view (result $(OUT)/demo/mission/mission.json)"
 
 bench: build
 	$(PY) benchmarks/run_benchmarks.py --build-dir $(BUILD_DIR) --out benchmarks/results
