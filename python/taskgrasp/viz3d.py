@@ -78,8 +78,8 @@ def _subsample(p: np.ndarray, limit: int) -> np.ndarray:
 
 
 def _box(points: list[np.ndarray], margin: float) -> tuple[np.ndarray, np.ndarray] | None:
-    p = np.vstack([q[np.all(np.isfinite(q), axis=1)] for q in points if len(q)]) if any(len(q) for q in points) \
-        else np.zeros((0, 3))
+    """The bounds (lo, hi) of all ``points`` grown by ``margin`` (m); None without a point."""
+    p = np.vstack([np.zeros((0, 3))] + [np.asarray(q, float).reshape(-1, 3) for q in points])
     if not len(p):
         return None
     return p.min(axis=0) - margin, p.max(axis=0) + margin
