@@ -1,6 +1,7 @@
 #include "common.hpp"
 #include "taskgrasp/core/point_cloud.hpp"
 #include "taskgrasp/core/point_cloud_io.hpp"
+#include "taskgrasp/core/cloud_file_check.hpp"
 #include "taskgrasp/core/threads.hpp"
 
 namespace taskgrasp::bindings {
@@ -29,6 +30,8 @@ void bind_core(py::module_& m) {
 
     m.def("read_point_cloud", &read_point_cloud, py::arg("path"),
           "Read a .ply or .pcd point cloud (with normals when the file has them).");
+    m.def("check_ply_header", &check_ply_header, py::arg("path"),
+          "Check a PLY file's header against its size (before any parser allocates); the vertex count.");
     m.def("write_point_cloud", &write_point_cloud, py::arg("path"), py::arg("cloud"),
           py::arg("binary") = true, "Write a .ply or .pcd point cloud (with normals when present).");
     m.def("pose_from_matrix",

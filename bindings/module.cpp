@@ -2,6 +2,8 @@
 // raises InvalidInputError, a subclass of both TaskgraspError and ValueError.
 #include <Python.h>
 
+#include <cstring>
+
 #include "common.hpp"
 #include "taskgrasp/core/error.hpp"
 
@@ -27,21 +29,28 @@ PYBIND11_MODULE(_core, m) {
     static py::object io = make_exception(m, "FileIOError", py::make_tuple(base, py::handle(PyExc_OSError)),
                                           "A file that could not be opened, read or written.");
 
+    // A message may quote a file's bytes or a path that is not UTF-8: decoded with
+    // replacement characters, so that the typed error is raised and not a UnicodeDecodeError.
+    static const auto raise = [](const py::object& type, const char* what) {
+        PyObject* msg = PyUnicode_DecodeUTF8(what, static_cast<Py_ssize_t>(std::strlen(what)), "replace");
+        PyErr_SetObject(type.ptr(), msg);
+        Py_XDECREF(msg);
+    };
     py::register_exception_translator([](std::exception_ptr p) {
         try {
             if (p) std::rethrow_exception(p);
         } catch (const UnknownName& e) {
-            PyErr_SetString(unknown.ptr(), e.what());
+            raise(unknown, e.what());
         } catch (const MalformedFile& e) {
-            PyErr_SetString(malformed.ptr(), e.what());
+            raise(malformed, e.what());
         } catch (const ResourceLimit& e) {
-            PyErr_SetString(limit.ptr(), e.what());
+            raise(limit, e.what());
         } catch (const InvalidInput& e) {
-            PyErr_SetString(invalid.ptr(), e.what());
+            raise(invalid, e.what());
         } catch (const IoError& e) {
-            PyErr_SetString(io.ptr(), e.what());
+            raise(io, e.what());
         } catch (const Error& e) {
-            PyErr_SetString(base.ptr(), e.what());
+            raise(base, e.what());
         }
     });
 

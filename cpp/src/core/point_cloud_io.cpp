@@ -7,6 +7,7 @@
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
+#include <pcl/console/print.h>
 #include <pcl/io/ply_io.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <fstream>
 #include <optional>
 
+#include "taskgrasp/core/cloud_file_check.hpp"
 #include "taskgrasp/core/error.hpp"
 
 namespace taskgrasp {
@@ -135,42 +137,25 @@ void write_pcd(const std::string& path, const PointCloud& cloud, bool binary) {
     }
 }
 
-// PCL's PCD reader dereferences past the end on a file without a DATA line (it crashes on
-// arbitrary text), so the header is checked here first: the keywords that PCD v0.7 requires,
-// in the first 64 KiB.
-void check_pcd_header(const std::string& path) {
-    std::ifstream is(path, std::ios::binary);
-    if (!is) throw IoError("cannot open '" + path + "' for reading");
-    bool fields = false, size = false, type = false, width = false, data = false;
-    std::string line;
-    std::size_t read = 0;
-    while (!data && read < 65536 && std::getline(is, line)) {
-        read += line.size() + 1;
-        const std::string key = line.substr(0, line.find(' '));
-        fields |= key == "FIELDS";
-        size |= key == "SIZE";
-        type |= key == "TYPE";
-        width |= key == "WIDTH" || key == "POINTS";
-        if (key == "DATA") {
-            const std::string kind = line.size() > 5 ? line.substr(5) : "";
-            data = kind.rfind("ascii", 0) == 0 || kind.rfind("binary", 0) == 0;
-            if (!data) throw MalformedFile("'" + path + "': PCD DATA must be ascii, binary or binary_compressed");
-        }
-    }
-    if (!(fields && size && type && width && data)) {
-        throw MalformedFile("'" + path + "' is not a PCD file: its header lacks FIELDS, SIZE, TYPE, "
-                            "WIDTH/POINTS or DATA");
-    }
-}
+// PCL reports a bad file on its console (stderr) as well as by status; the typed error says it
+// in one line, so PCL's console is kept for nothing below an error that is never shown. Set once
+// when the library is loaded: the verbosity is PCL's global, shared by the perception module.
+const bool kPclQuiet = [] {
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+}();
 
 }  // namespace
 
 PointCloud read_point_cloud(const std::string& path) {
     const Format format = format_of(path);
-    if (!std::filesystem::is_regular_file(path)) {
-        throw IoError("cannot read '" + path + "': no such file");
+    (void)kPclQuiet;
+    // The header's counts against the file's size before PCL allocates what they say.
+    if (format == Format::kPly) {
+        check_ply_header(path);
+    } else {
+        check_pcd_header(path);
     }
-    if (format == Format::kPcd) check_pcd_header(path);
     pcl::PCLPointCloud2 blob;
     int status = -1;
     try {
