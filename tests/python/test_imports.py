@@ -18,7 +18,8 @@ PACKAGE = Path(__file__).resolve().parents[2] / "python" / "taskgrasp"
 #: ``viz`` and ``_core`` (the extension) import nothing of the package above the core, so any
 #: layer may use them; ``nbv`` wraps the core like perception does.
 LAYERS = {
-    "_core": 0, "errors": 0, "geometry": 0, "cloud": 0, "config": 0, "viz": 0,
+    "_core": 0, "errors": 0, "geometry": 0, "cloud": 0, "config": 0, "viz": 0, "inputs": 0, "files": 0,
+    "outputs": 0,
     "perception": 1, "registration": 1, "mapping": 1, "grasp": 1, "robot": 1, "planning": 1,
     "drivers": 1, "nbv": 1, "backend": 1,
     "sim": 2, "physics": 2,

@@ -8,7 +8,7 @@ from typing import Any
 
 import yaml
 
-from taskgrasp.errors import FileIOError, MalformedFileError
+from taskgrasp.files import load_yaml
 
 __all__ = ["raw_defaults", "read_yaml"]
 
@@ -20,17 +20,6 @@ def raw_defaults() -> dict[str, Any]:
 
 
 def read_yaml(path: str | Path) -> Any:
-    """A user's YAML file, or FileIOError / MalformedFileError that say what is wrong."""
-    p = Path(path)
-    if not p.exists():
-        raise FileIOError(f"config '{path}': no such file")
-    if not p.is_file():
-        raise FileIOError(f"config '{path}' is not a regular file")
-    try:
-        return yaml.safe_load(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise FileIOError(f"config '{path}' cannot be read: {exc.strerror}") from exc
-    except UnicodeDecodeError as exc:
-        raise MalformedFileError(f"config '{path}' is not UTF-8 text: {exc.reason}") from exc
-    except yaml.YAMLError as exc:
-        raise MalformedFileError(f"config '{path}' is not valid YAML: {exc}".splitlines()[0]) from exc
+    """A user's YAML file, or FileIOError / MalformedFileError that say what is wrong
+    (taskgrasp.files: safe_load, UTF-8, nesting and size bounded)."""
+    return load_yaml(Path(path), "config")

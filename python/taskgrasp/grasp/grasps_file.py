@@ -1,32 +1,83 @@
 """Reading the grasps.json that ``taskgrasp plan`` writes (``{"grasps": [{...}, ...]}``, or a
-bare list of grasp entries), for the commands that act on planned grasps (reach, trial)."""
+bare list of grasp entries), for the commands that act on planned grasps (reach, trial).
+
+Every entry is checked here, where the file enters, so that reach and trial refuse the same
+entries with the same message: ``type`` a non-empty name; ``T_W_Gf`` and ``T_W_Gp`` rigid 4x4
+transforms with positions within MAX_COORD m of W's origin and at most MAX_APPROACH m apart;
+``rank``, ``task_rank``, ``correlation`` and ``epsilon`` absent, null or finite numbers."""
 
 from __future__ import annotations
 
-import json
+import math
+import numbers
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
-from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
+import numpy as np
 
-__all__ = ["load_grasps"]
+from taskgrasp.errors import InvalidInputError, MalformedFileError, ResourceLimitError, UnknownNameError
+from taskgrasp.files import load_json
+from taskgrasp.geometry import as_pose
+
+__all__ = ["load_grasps", "check_grasp", "check_types", "MAX_GRASPS", "MAX_COORD", "MAX_APPROACH"]
+
+#: Grasps a file may hold: the planner writes a few hundred, a fine grid a few thousand.
+MAX_GRASPS = 100_000
+#: A grasp lies in the room the robot works in; no room is 1 km across (rooms: <= 100 m).
+MAX_COORD = 1000.0
+#: The pre-grasp G_p stands a hand's approach back from G_f (the SDH's 0.10 m); a gripper's
+#: approach distance is at most 0.5 m (gripper.REACH), so 1 m apart is no planned grasp.
+MAX_APPROACH = 1.0
+_NUMBERS = ("rank", "task_rank", "correlation", "epsilon")
+
+
+def check_grasp(g: Any, where: str) -> dict[str, Any]:
+    """``g`` (a grasp entry) if it passes the module's rules; InvalidInputError naming the key."""
+    if not isinstance(g, Mapping):
+        raise MalformedFileError(f"{where} must be a grasp object, got {type(g).__name__}")
+    for key in ("type", "T_W_Gf", "T_W_Gp"):
+        if key not in g:
+            raise InvalidInputError(f"{where}: '{key}' is missing (a grasp needs type, T_W_Gf and T_W_Gp)")
+    if not isinstance(g["type"], str) or not g["type"]:
+        raise InvalidInputError(f"{where}.type must be a grasp-type name, got {g['type']!r}")
+    Gf = as_pose(g["T_W_Gf"], f"{where}.T_W_Gf")
+    Gp = as_pose(g["T_W_Gp"], f"{where}.T_W_Gp")
+    for key, T in (("T_W_Gf", Gf), ("T_W_Gp", Gp)):
+        if np.any(np.abs(T[:3, 3]) > MAX_COORD):
+            raise InvalidInputError(f"{where}.{key} lies at {T[:3, 3].tolist()} m, more than {MAX_COORD:g} m from "
+                                    "W's origin: no room is that large")
+    gap = float(np.linalg.norm(Gp[:3, 3] - Gf[:3, 3]))
+    if gap > MAX_APPROACH:
+        raise InvalidInputError(f"{where}: T_W_Gp is {gap:.3g} m from T_W_Gf; a pre-grasp stands at most "
+                                f"{MAX_APPROACH:g} m back (the gripper's approach distance)")
+    for key in _NUMBERS:
+        v = g.get(key)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v)):
+            raise InvalidInputError(f"{where}.{key} must be a finite number or null, got {v!r}")
+    return dict(g)
 
 
 def load_grasps(path: str | Path, allow_empty: bool = True) -> list[dict[str, Any]]:
-    """The grasp entries of ``path``. Raises FileIOError (no such file), MalformedFileError (not
-    JSON, or not a list of grasp objects) and, unless ``allow_empty``, InvalidInputError for an
-    empty list."""
+    """The grasp entries of ``path``. Raises FileIOError (not a readable file), MalformedFileError
+    (not JSON, or not a list of grasp objects), InvalidInputError for an entry that breaks a rule
+    (module docstring) and, unless ``allow_empty``, for an empty list."""
     p = Path(path)
-    if not p.is_file():
-        raise FileIOError(f"grasps file '{p}': no such file")
-    try:
-        doc = json.loads(p.read_text())
-    except json.JSONDecodeError as exc:
-        raise MalformedFileError(f"grasps file '{p}' is not JSON: {exc}") from exc
+    doc = load_json(p, "grasps file")
     grasps = doc.get("grasps") if isinstance(doc, dict) else doc
     if not isinstance(grasps, list) or not all(isinstance(g, dict) for g in grasps):
         raise MalformedFileError(f"grasps file '{p}' must hold a list 'grasps' of grasp objects "
                                  "(the output of taskgrasp plan)")
+    if len(grasps) > MAX_GRASPS:
+        raise ResourceLimitError(f"grasps file '{p}' holds {len(grasps)} grasps; at most {MAX_GRASPS} are read")
     if not grasps and not allow_empty:
         raise InvalidInputError(f"grasps file '{p}': the grasp list is empty")
-    return grasps
+    return [check_grasp(g, f"grasps file '{p}': grasps[{i}]") for i, g in enumerate(grasps)]
+
+
+def check_types(grasps: list[dict[str, Any]], type_names: list[str], gripper: str, where: str) -> None:
+    """UnknownNameError for the first grasp whose type ``gripper`` lacks (every entry, not only
+    those a command would use, so that a file is refused or accepted whole)."""
+    for i, g in enumerate(grasps):
+        if g["type"] not in type_names:
+            raise UnknownNameError(f"{where}: grasps[{i}] has type '{g['type']}', which gripper '{gripper}' lacks "
+                                   f"(known: {', '.join(type_names)})")

@@ -11,13 +11,15 @@ YAML schema (see ``grippers/sdh.yaml``)::
     name: my_gripper
     types:
       pinch:
-        fingers:                      # one or more contact vectors
+        fingers:                      # 2 - 16 contact vectors (a grasp needs two opposing contacts)
           - {start: [x, y, z], direction: [dx, dy, dz], length: d_f, spacing: d_s,
              normal: [nx, ny, nz]}    # normal optional: defaults to direction
         palm: {start: ..., direction: ..., length: ..., spacing: ...}   # optional palm contact
         constraints:                  # boxes of g that must stay free (wrist, palm)
           - {min: [x, y, z], max: [x, y, z]}
         approach_distance: 0.10       # pre-grasp this far back along +z
+    # Every start, box corner and frame offset within 0.5 m of the grasp centre, every length
+    # 0 - 0.5 m (REACH): a hand of a mobile manipulator fits in a 1 m box.
         frame_offset: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}   # T_g_G, optional (4.6.7)
 """
 
@@ -33,24 +35,42 @@ import numpy as np
 import yaml
 
 from taskgrasp import _core
-from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError, UnknownNameError
+from taskgrasp.errors import InvalidInputError, MalformedFileError, UnknownNameError
+from taskgrasp.files import load_yaml
 from taskgrasp.geometry import as_pose, pose_from_xyz_rpy
 
 __all__ = ["ContactVector", "ConstraintBox", "GraspType", "GripperModel"]
 
 
-def _vec3(value: Any, where: str) -> np.ndarray:
+#: Bounds of a gripper description. A hand of a mobile manipulator fits in a 1 m box: every
+#: contact start, constraint-box corner and frame offset lies within REACH of the grasp centre,
+#: and lengths (d_f, d_s, the approach distance) are at most REACH. Beyond that the planner's
+#: voxel grids grow with the box (a +-1000 m box is a grid of 10^15 voxels).
+REACH = 0.5
+#: Fingers of a type: a grasp needs two opposing contacts at least (a one-finger "lateral" type
+#: can never close on an object); more than 16 is no hand.
+FINGERS = (2, 16)
+#: Grasp types of a gripper and constraint boxes of a type.
+MAX_TYPES, MAX_BOXES = 16, 16
+
+
+def _vec3(value: Any, where: str, bound: float | None = REACH) -> np.ndarray:
+    if not isinstance(value, (list, tuple, np.ndarray)) or any(isinstance(v, (bool, str)) for v in value):
+        raise InvalidInputError(f"{where} must be three numbers, got {value!r}")
     try:
         arr = np.asarray(value, dtype=np.float64).reshape(-1)
     except (TypeError, ValueError) as exc:
         raise InvalidInputError(f"{where} must be three numbers, got {value!r}") from exc
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise InvalidInputError(f"{where} must be three finite numbers, got {value!r}")
+    if bound is not None and np.any(np.abs(arr) > bound):
+        raise InvalidInputError(f"{where} must lie within {bound} m of the grasp centre (a hand's size), "
+                                f"got {value!r}")
     return arr
 
 
 def _unit(value: Any, where: str) -> np.ndarray:
-    v = _vec3(value, where)
+    v = _vec3(value, where, bound=None)
     n = float(np.linalg.norm(v))
     if n < 1e-9:
         raise InvalidInputError(f"{where} must be a non-zero direction, got {value!r}")
@@ -65,6 +85,8 @@ def _length(d: Mapping[str, Any], key: str, where: str, default: float | None = 
     value = d[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise InvalidInputError(f"{where}.{key} must be a finite length in m, got {value!r}")
+    if not 0 <= value <= REACH:
+        raise InvalidInputError(f"{where}.{key} must be a length in [0, {REACH}] m (a hand's size), got {value!r}")
     return float(value)
 
 
@@ -173,11 +195,13 @@ class GraspType:
         where = where or f"grasp type '{name}'"
         d = _check_keys(d, {"fingers", "palm", "constraints", "approach_distance", "frame_offset"}, where)
         fingers = d.get("fingers")
-        if not isinstance(fingers, list) or not fingers:
-            raise InvalidInputError(f"{where}.fingers must be a non-empty list of contact vectors")
+        if not isinstance(fingers, list) or not FINGERS[0] <= len(fingers) <= FINGERS[1]:
+            raise InvalidInputError(f"{where}.fingers must be a list of {FINGERS[0]} - {FINGERS[1]} contact vectors "
+                                    f"(a grasp needs two opposing contacts), got "
+                                    f"{len(fingers) if isinstance(fingers, list) else repr(fingers)}")
         constraints = d.get("constraints", []) or []
-        if not isinstance(constraints, list):
-            raise InvalidInputError(f"{where}.constraints must be a list of boxes")
+        if not isinstance(constraints, list) or len(constraints) > MAX_BOXES:
+            raise InvalidInputError(f"{where}.constraints must be a list of at most {MAX_BOXES} boxes")
         offset = np.eye(4)
         if "frame_offset" in d:
             fo = d["frame_offset"]
@@ -251,8 +275,8 @@ class GripperModel:
         if not isinstance(name, str) or not name:
             raise InvalidInputError(f"{where}.name must be a non-empty string")
         types = d.get("types")
-        if not isinstance(types, Mapping) or not types:
-            raise InvalidInputError(f"{where}.types must map grasp-type names to their models")
+        if not isinstance(types, Mapping) or not 1 <= len(types) <= MAX_TYPES:
+            raise InvalidInputError(f"{where}.types must map 1 - {MAX_TYPES} grasp-type names to their models")
         return cls(name=name, types={str(k): GraspType.from_dict(str(k), v) for k, v in types.items()})
 
     @classmethod
@@ -262,12 +286,7 @@ class GripperModel:
         Raises FileIOError when the file is missing, MalformedFileError when it is not a YAML
         mapping, InvalidInputError (naming the field) for a wrong or missing value."""
         p = Path(path)
-        if not p.is_file():
-            raise FileIOError(f"gripper file '{p}': no such file")
-        try:
-            data = yaml.safe_load(p.read_text())
-        except yaml.YAMLError as exc:
-            raise MalformedFileError(f"gripper file '{p}' is not valid YAML: {exc}") from exc
+        data = load_yaml(p, "gripper file")
         if not isinstance(data, Mapping):
             raise MalformedFileError(f"gripper file '{p}' must hold a mapping with name and types")
         return cls.from_dict(data, where=f"gripper file '{p}'")
