@@ -26,8 +26,10 @@ def _as_points(values: ArrayLike, what: str) -> np.ndarray:
         raise _core.InvalidInputError(f"{what}: expected an (N, 3) array of numbers: {exc}") from exc
     if arr.ndim != 2 or arr.shape[1] != 3:
         raise _core.InvalidInputError(f"{what}: expected an (N, 3) array, got shape {arr.shape}")
-    if not np.issubdtype(arr.dtype, np.number):
-        raise _core.InvalidInputError(f"{what}: expected numbers, got dtype {arr.dtype}")
+    # Real numbers only: complex values would lose their imaginary part silently, booleans are
+    # no coordinates.
+    if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+        raise _core.InvalidInputError(f"{what}: expected real numbers, got dtype {arr.dtype}")
     return np.ascontiguousarray(arr, dtype=np.float64)
 
 
@@ -124,8 +126,20 @@ class PointCloud:
         return PointCloud._from_core(self._core().transformed(as_pose(T_A_B, "T_A_B")))
 
     def select(self, indices: ArrayLike) -> "PointCloud":
-        """The rows ``indices`` (or a boolean mask)."""
+        """The rows ``indices`` (integers in [-N, N), or a boolean mask of length N)."""
         idx = np.asarray(indices)
+        n = len(self)
+        if idx.dtype == bool:
+            if idx.shape != (n,):
+                raise _core.InvalidInputError(f"select: a boolean mask needs shape ({n},), got {idx.shape}")
+        elif idx.size == 0:
+            idx = idx.astype(np.int64)
+        elif not np.issubdtype(idx.dtype, np.integer) or idx.ndim != 1:
+            raise _core.InvalidInputError(f"select: expected a 1-D array of integer indices or a mask, got "
+                                          f"dtype {idx.dtype}, shape {idx.shape}")
+        elif idx.min() < -n or idx.max() >= n:
+            raise _core.InvalidInputError(f"select: indices must lie in [{-n}, {n}) for {n} points, got "
+                                          f"{idx.min()} .. {idx.max()}")
         return PointCloud(self.points[idx], None if self.normals is None else self.normals[idx])
 
     def __repr__(self) -> str:

@@ -22,6 +22,7 @@ from taskgrasp.config import Config, default_config
 from taskgrasp.config.sections import Ik
 from taskgrasp.errors import FileIOError, InvalidInputError
 from taskgrasp.geometry import as_pose
+from taskgrasp.inputs import as_seed
 
 __all__ = ["Robot", "IkSolution", "IkStatus", "default_urdf_path", "ik_params"]
 
@@ -179,7 +180,7 @@ class Robot:
         random restarts within the attempts and time budget. Raises InvalidInputError for a
         non-rigid or non-finite goal."""
         T = as_pose(T_B_tip, "T_B_tip")
-        r = self.ik_solver(tip).solve(T, self._q(q_seed), int(seed))
+        r = self.ik_solver(tip).solve(T, self._q(q_seed), as_seed(seed))
         return IkSolution(bool(r.success), np.asarray(r.q), float(r.position_error), float(r.orientation_error),
                           r.status, int(r.attempts), int(r.iterations), float(r.seconds))
 

@@ -11,6 +11,7 @@ from typing import Any
 
 from taskgrasp.config import Config, Fault, default_config
 from taskgrasp.errors import InvalidInputError, UnknownNameError
+from taskgrasp.inputs import as_seed
 from taskgrasp.mission import Mission
 from taskgrasp.mission.machine import check_base_error
 from taskgrasp.robot import Robot
@@ -40,8 +41,7 @@ def simulated_mission(scene: Any, config: Config | None = None, *, seed: int = 0
         if f not in known:
             raise UnknownNameError(f"unknown fault {f!r} (known: {', '.join(known)})")
     err = check_base_error(cfg.mission.base_error if base_error is None else base_error)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:  # before the robot draws from it
-        raise InvalidInputError(f"seed must be an integer >= 0, got {seed!r}")
+    seed = as_seed(seed)  # before the robot draws from it
     cfg = cfg.replace(mission=cfg.mission.model_copy(update={"base_error": err}),
                       sim_robot=cfg.sim_robot.model_copy(update={"faults": tuple(Fault(f) for f in names)}))
     world = scene if isinstance(scene, Scene) else Scene.load(scene, cfg)

@@ -133,7 +133,7 @@ class SceneDefaults(Section):
 
 
 class Scan(Section):
-    view: tuple[float, Annotated[float, Field(gt=-90, lt=90)], Pos]  #: azimuth deg, elevation deg, m
+    view: tuple[float, Annotated[float, Field(gt=-90, lt=90)], Annotated[float, Field(ge=0.05, le=10)]]  #: az deg, el deg, m (Hokuyo: 0.02 - 5.6 m)
 
 
 _Range = Union[tuple[float, float], Annotated[Mapping[str, tuple[float, ...]], Field(min_length=1)]]

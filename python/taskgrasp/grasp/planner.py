@@ -22,6 +22,7 @@ from taskgrasp.config import Config, Grasp as GraspSection, Task, default_config
 from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
 from taskgrasp.geometry import as_pose
 from taskgrasp.grasp.gripper import GripperModel
+from taskgrasp.inputs import as_threads
 from taskgrasp.perception import segment_table_plane
 
 __all__ = ["Grasp", "GraspPlan", "GraspPlanner", "TASKS", "TablePlaneUsed"]
@@ -223,7 +224,7 @@ class GraspPlanner:
 
     def _core_params(self, threads: int | None, cloud: PointCloud) -> Any:
         p = self.params
-        cp = p.to_core(threads=self._config.threads if threads is None else int(threads))
+        cp = p.to_core(threads=self._config.threads if threads is None else as_threads(threads))
         search = _core.OrientationSearch()
         search.roll, search.pitch, search.yaw = list(p.roll), list(p.pitch), list(p.yaw)
         cp.search = search
@@ -305,8 +306,12 @@ class GraspPlanner:
         if task is not None and task not in TASKS:
             raise UnknownNameError(f"unknown task '{task}' (known: {', '.join(TASKS)}, or None)")
         if isinstance(types, str):
-            types = [t.strip() for t in types.split(",") if t.strip()]
+            types = [t.strip() for t in types.split(",")]
         names = list(types) if types is not None else list(self.params.types)
+        if types is not None and (not names or not all(isinstance(n, str) and n for n in names)):
+            # An empty selection would plan every type: refused, not taken as "all".
+            raise InvalidInputError(f"types must name at least one grasp type, none empty, got {types!r}; "
+                                    "give None for every type of the gripper")
         if not names:
             names = self.gripper.type_names
         for n in names:

@@ -115,6 +115,23 @@ def convex_pieces(scene, name: str, cfg: Coacd) -> list[ConvexPiece]:
             for i, p in enumerate(element.parts)
         ]
     merged = _core.merge_meshes(list(element.parts))
-    return coacd_pieces(
-        np.asarray(merged.vertices), np.asarray(merged.triangles), cfg, f"object '{name}'"
-    )
+    v, f = _closed(np.asarray(merged.vertices), np.asarray(merged.triangles), f"object '{name}'")
+    return coacd_pieces(v, f, cfg, f"object '{name}'")
+
+
+def _closed(vertices: np.ndarray, faces: np.ndarray, what: str) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh with coincident vertices welded (files that repeat a vertex per face are closed
+    all the same), if it is then watertight; else DecompositionError. CoACD on an open mesh has
+    no inside to split and can run for minutes, and MuJoCo's hull of it is not the object."""
+    scale = max(float(np.ptp(vertices, axis=0).max()), 1e-9)
+    key = np.round(vertices / (scale * 1e-7)).astype(np.int64)  # 0.1 ppm of the size: coincident
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    welded_v, welded_f = vertices[first], inverse.reshape(-1)[faces]
+    welded_f = welded_f[(welded_f[:, 0] != welded_f[:, 1]) & (welded_f[:, 1] != welded_f[:, 2])
+                        & (welded_f[:, 0] != welded_f[:, 2])]
+    if len(welded_f) == 0 or not _core.TriangleMesh(welded_v, welded_f.astype(np.int32)).is_watertight():
+        raise DecompositionError(
+            f"{what}: the mesh is not watertight (it has open edges), so it has no inside to simulate; "
+            "close it, or give its convex parts (convex_parts in the scene)"
+        )
+    return welded_v, welded_f

@@ -26,9 +26,11 @@ def parse_pose_error(pose_error: Sequence[float] | None) -> tuple[float, float]:
         raise InvalidInputError(
             f"pose_error must be (position_m, orientation_deg), got {pose_error!r}"
         ) from exc
-    if not (math.isfinite(m) and math.isfinite(deg)) or m < 0 or deg < 0:
+    # Beyond 1 m the hand is nowhere near the grasp it was to test; beyond 180 deg a rotation
+    # repeats.
+    if not (math.isfinite(m) and math.isfinite(deg)) or not (0 <= m <= 1.0 and 0 <= deg <= 180.0):
         raise InvalidInputError(
-            f"pose_error must be two finite numbers >= 0 (m, deg), got {pose_error!r}"
+            f"pose_error must be (m in [0, 1], deg in [0, 180]), got {pose_error!r}"
         )
     return m, deg
 

@@ -7,6 +7,7 @@ per finger and the reason for a failure. Poses are (4, 4) T_W_G in W; SI units."
 from __future__ import annotations
 
 import enum
+import logging
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
@@ -18,6 +19,7 @@ import numpy as np
 from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.geometry import as_pose
+from taskgrasp.inputs import as_seed
 from taskgrasp.grasp import Grasp, GripperModel
 from taskgrasp.physics.hand import FINGERS, T_P_G, HandPosture, hand_posture
 from taskgrasp.physics.model import PhysicsModel, build_model, quat_from_matrix
@@ -132,6 +134,28 @@ def _grasp_poses(grasp: Any) -> tuple[str, np.ndarray, np.ndarray]:
             f"T_W_Gp, got {type(grasp).__name__}"
         )
     return str(t), as_pose(Gf, "T_W_Gf"), as_pose(Gp, "T_W_Gp")
+
+
+_UNSTABLE = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC)
+_log = logging.getLogger(__name__)
+
+
+def _log_mujoco_warning(text: str) -> None:
+    # MuJoCo prints its warnings to stderr by default; here they go to the log, and the ones
+    # that mean the simulation diverged end the trial as a typed error (_check_stable).
+    _log.info("MuJoCo: %s", text)
+
+
+mujoco.set_mju_user_warning(_log_mujoco_warning)
+
+
+def _check_stable(d: mujoco.MjData, obj: str) -> None:
+    """InvalidInputError once MuJoCo found NaN, infinite or huge positions, velocities or
+    accelerations (it resets the state and would go on simulating a different scene): the model
+    (a mesh far too large or small, an extreme mass) is not one a trial can run on."""
+    if any(d.warning[w].number for w in _UNSTABLE):
+        raise InvalidInputError(f"the physics of the trial on '{obj}' went unstable at t = {d.time:.3f} s "
+                                "(NaN or huge accelerations): check the scene's mesh sizes and scales")
 
 
 def _tilt(R0: np.ndarray, R: np.ndarray) -> float:
@@ -347,11 +371,11 @@ class GraspTrial:
         UnknownNameError for a grasp type the gripper or the hand does not have, or an unknown
         target object."""
         grasp_type, Gf, Gp = _grasp_poses(grasp)
-        self.gripper.type(grasp_type)  # UnknownNameError for a type the gripper lacks
+        gtype = self.gripper.type(grasp_type)  # UnknownNameError for a type the gripper lacks
+        self._check_reachable(grasp_type, gtype.approach_distance, Gf, Gp)
         posture = hand_posture(self.cfg.hand, grasp_type)
         err = parse_pose_error(pose_error)
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-            raise InvalidInputError(f"seed must be an integer, got {seed!r}")
+        seed = as_seed(seed)
         Gf, Gp = perturb_grasp(Gf, Gp, err, np.random.default_rng(int(seed)))
         if target is None:
             target = self.target_for(Gf)
@@ -361,6 +385,27 @@ class GraspTrial:
                 f"(objects: {', '.join(self.object_names)})"
             )
         return self._simulate(grasp_type, posture, Gf, Gp, target, int(seed), err, bool(release))
+
+    def _check_reachable(self, name: str, approach: float, Gf: np.ndarray, Gp: np.ndarray) -> None:
+        """The simulated time is bounded by the grasp's geometry: G_f inside the scene's box
+        (every element, grown by a hand's reach) and G_p no further from G_f than twice the
+        type's approach distance (plus a 1 cm margin), so the straight-line approach lasts at
+        most that long at the approach speed."""
+        gap = float(np.linalg.norm(Gp[:3, 3] - Gf[:3, 3]))
+        if gap > 2 * approach + 0.01:
+            raise InvalidInputError(f"a '{name}' grasp with T_W_Gp {gap:.3g} m from T_W_Gf; the type approaches from "
+                                    f"{approach:g} m (at most {2 * approach + 0.01:.3g} m accepted)")
+        lo, hi = self._scene_box
+        if np.any(Gf[:3, 3] < lo) or np.any(Gf[:3, 3] > hi):
+            raise InvalidInputError(f"a grasp at {np.round(Gf[:3, 3], 3).tolist()} m lies outside scene "
+                                    f"'{self.scene.name}' ({np.round(lo, 2).tolist()} .. {np.round(hi, 2).tolist()} m)")
+
+    @property
+    def _scene_box(self) -> tuple[np.ndarray, np.ndarray]:
+        pts = [np.asarray(p.vertices) @ np.asarray(e.T_W_O)[:3, :3].T + np.asarray(e.T_W_O)[:3, 3]
+               for e in self.scene.core.elements for p in e.parts]
+        allp = np.vstack(pts)
+        return allp.min(axis=0) - 0.5, allp.max(axis=0) + 0.5
 
     def _simulate(
         self,
@@ -426,6 +471,7 @@ class GraspTrial:
             lead = self.cfg.hand.max_lead
             d.mocap_pos[self.physics.mocap] = target_pos if n <= lead else p + delta * (lead / n)
             mujoco.mj_step(m, d, nstep=self._steps)
+            _check_stable(d, obj)
 
         def ticks(duration: float) -> int:
             return max(1, int(math.ceil(duration / dt - 1e-9)))

@@ -16,6 +16,7 @@ from taskgrasp import _core
 from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config, default_config
 from taskgrasp.geometry import as_pose, view_pose_around
+from taskgrasp.inputs import SAMPLES_MAX, as_count, as_finite, as_seed, as_threads
 from taskgrasp.sim.lidar import Scan, hokuyo_params, velodyne_params
 from taskgrasp.sim.presets import preset_names, preset_spec
 from taskgrasp.sim.scene_yaml import build_core_scene, read_scene_spec
@@ -173,7 +174,8 @@ class Scene:
         """``count`` points uniformly on the true surfaces of the objects (or the named
         elements), in W with true outward normals, and the element id of each point."""
         ids = [] if names is None else [self._core.element_by_name(n).id for n in names]
-        cloud, element_ids = self._core.sample_surface(int(count), int(seed), ids)
+        n = as_count(count, "sample_surface count", 1, SAMPLES_MAX, "240 MB of points")
+        cloud, element_ids = self._core.sample_surface(n, as_seed(seed), ids)
         return PointCloud._from_core(cloud), np.asarray(element_ids, dtype=np.int64)
 
     def to_dict(self) -> dict[str, Any]:
@@ -232,25 +234,28 @@ class Scene:
             T_W_E = self.view_pose(az, el, dist)
         pose = as_pose(T_W_E, "T_W_E")
         return Scan._from_core(_core.hokuyo_sweep(
-            self.ray_caster, pose, hokuyo_params(self._config.sensors.hokuyo), int(seed), self._threads(threads)))
+            self.ray_caster, pose, hokuyo_params(self._config.sensors.hokuyo), as_seed(seed), self._threads(threads)))
 
     def velodyne_scan(self, T_W_V: ArrayLike, seed: int = 0, threads: int | None = None) -> Scan:
         """One full Velodyne turn from the sensor pose T_W_V (x forward, z up)."""
         pose = as_pose(T_W_V, "T_W_V")
         return Scan._from_core(_core.velodyne_scan(
-            self.ray_caster, pose, velodyne_params(self._config.sensors.velodyne), int(seed), self._threads(threads)))
+            self.ray_caster, pose, velodyne_params(self._config.sensors.velodyne), as_seed(seed), self._threads(threads)))
 
     def _threads(self, threads: int | None) -> int:
-        return self._config.threads if threads is None else int(threads)
+        return self._config.threads if threads is None else as_threads(threads)
 
     def __repr__(self) -> str:
         return f"Scene({self.name!r}, {len(self.objects)} objects, {len(self.elements)} elements)"
 
 
 def _view(view: Sequence[float]) -> tuple[float, float, float]:
+    """(azimuth deg, elevation deg in [-90, 90], distance in [0.05, 10] m: the wrist Hokuyo sees
+    0.02 - 5.6 m, and a view from inside the object or from another room sees nothing of it)."""
     try:
-        az, el, dist = (float(v) for v in view)
+        az, el, dist = view
     except (TypeError, ValueError) as exc:
         raise _core.InvalidInputError(
             f"view must be (azimuth_deg, elevation_deg, distance_m), got {view!r}") from exc
-    return az, el, dist
+    return (as_finite(az, "view azimuth_deg", -3600, 3600), as_finite(el, "view elevation_deg", -90, 90),
+            as_finite(dist, "view distance_m", 0.05, 10.0))
