@@ -12,14 +12,18 @@ from typing import Callable, Sequence
 import numpy as np
 
 from taskgrasp import _core
-from taskgrasp.cli_common import write_json
+from taskgrasp.cli_common import (SEED_HELP, OneLineParser, count_arg, error_pair_arg, finite_arg, names_arg,
+                                  png_arg, seed_arg, write_json)
 from taskgrasp.cli_lidar import add_lidar_parser
 from taskgrasp.cloud import PointCloud
 from taskgrasp.config import load_config
 from taskgrasp.grasp import GraspPlanner
-from taskgrasp.grasp.grasps_file import load_grasps
+from taskgrasp.grasp.grasps_file import check_types, load_grasps
+from taskgrasp.grasp.gripper import GripperModel
+from taskgrasp.inputs import SEED_MAX
 from taskgrasp.mission.report import write_report
 from taskgrasp.modelling import ObjectModeller
+from taskgrasp.outputs import Outputs, check_output_dir, check_output_path
 from taskgrasp.physics import GraspTrial
 from taskgrasp.physics.batch import run_trials, top_grasps
 from taskgrasp.planning import reach
@@ -30,19 +34,33 @@ from taskgrasp.viz import plot_grasps_png, plot_model_png, plot_scan_png, plot_t
 __all__ = ["main"]
 
 
+#: Bounds of the command line's counts, each a rule rather than a tuned number: what a run can
+#: use, with the reason (docs/security.md).
+MAX_VIEWS = 64             # scan --views: 8 azimuths 45 deg apart, 8 seeds each
+MAX_BASE_SAMPLES = 100_000  # reach --samples: the annulus holds ~10^4 distinct 5 cm / 5 deg poses
+MAX_RESERVOIR = 10_000     # reach --reservoir: clones of a 10 cm box at 1 cm spacing
+MAX_MODEL_VIEWS = 1000     # model --max-views: more than the NBV candidates of any config
+MAX_TOP = 100_000          # trial --top: more than any grasps file holds (grasps_file.MAX_GRASPS)
+#: A pose error (trial --pose-error, model --pose-error, mission --base-error): beyond 1 m the
+#: gripper or base is nowhere near where it was planned, beyond 180 deg a rotation repeats.
+MAX_ERROR_M, MAX_ERROR_DEG = 1.0, 180.0
+
+
 def _parse_view(text: str) -> tuple[float, float, float]:
-    try:
-        az, el, dist = (float(v) for v in text.split(","))
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(
-            f"--view takes AZ_DEG,EL_DEG,DIST_M (three numbers), got {text!r}") from exc
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"--view takes AZ_DEG,EL_DEG,DIST_M (three numbers), got {text!r}")
+    az = finite_arg("--view AZ_DEG", -3600.0, 3600.0)(parts[0])
+    el = finite_arg("--view EL_DEG", -90.0, 90.0)(parts[1])
+    dist = finite_arg("--view DIST_M", 0.05, 10.0)(parts[2])  # the Hokuyo sees 0.02 - 5.6 m
     return az, el, dist
 
 
-def _picture(png: Path | None, draw: Callable[[Path], None]) -> None:
-    """Draws the command's picture at ``png`` when one was asked for, and says where it went."""
+def _picture(out: Outputs, png: Path | None, draw: Callable[[Path], None]) -> None:
+    """Draws the command's picture at ``png`` (staged with the other outputs) when one was asked
+    for, and says where it goes."""
     if png:
-        draw(png)
+        draw(out.stage(png, (".png",)))
         print(f"picture -> {png}")
 
 
@@ -67,8 +85,6 @@ def _cmd_scan(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     scene = Scene.load(args.scene, config)
     view = args.view or config.scan.view
-    if args.views < 1:
-        raise _core.InvalidInputError(f"--views must be >= 1, got {args.views}")
     element_kind = {e.id: e.kind for e in scene.elements}
     clouds, kinds, sensors, lines = [], [], [], []
     for k in range(args.views):
@@ -98,20 +114,22 @@ def _cmd_scan(args: argparse.Namespace) -> int:
     merged = PointCloud(np.vstack([c.points for c in clouds]), np.vstack([c.normals for c in clouds]))
     if len(merged) == 0:
         raise _core.InvalidInputError("no point of the scan lies in the object region; choose another view")
-    merged.write(args.out)
+    T_region, size = scene.object_region
+    with Outputs() as out:
+        merged.write(out.stage(args.out, (".ply", ".pcd")))
+        _picture(out, args.png, lambda png: plot_scan_png(png, merged.points, kinds, T_region[:3, 3], size,
+                                                          np.array(sensors), scene.name, normals_W=merged.normals))
     print("\n".join(lines))
     if args.views > 1:
         print(f"scan {scene.name}: {args.views} views merged, {len(merged)} points with normals"
               f"{' in the object region' if args.crop else ''} -> {args.out}")
-    T_region, size = scene.object_region
-    _picture(args.png, lambda png: plot_scan_png(png, merged.points, kinds, T_region[:3, 3], size, np.array(sensors),
-                                                 scene.name, normals_W=merged.normals))
     return 0
 
 
 def _cmd_scene_export(args: argparse.Namespace) -> int:
     scene = Scene.load(args.scene, load_config(args.config))
-    scene.export_meshes(args.out)
+    with Outputs() as out:
+        scene.export_meshes(out.stage(args.out, (".ply", ".obj", ".stl")))
     print(f"scene {scene.name}: {len(scene.elements)} elements -> {args.out}")
     return 0
 
@@ -134,24 +152,17 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         table = None if args.table == "none" else ("auto" if args.table == "auto" else _parse_float(args.table, "--table"))
     task: object = "config" if args.task is None else (None if args.task == "none" else args.task)
     plan = planner.plan(cloud, types=args.types, task=task, table=table)
-    plan.to_json(args.out)
     st = plan.stats
     counts = ", ".join(f"{k} {v}" for k, v in plan.counts.items())
     print(f"plan {args.cloud}: {len(cloud)} points, gripper {planner.gripper.name}, voxel {st['voxel']:g} m, "
           f"bins {st['bin_deg']:g} deg, backend {st['backend']}: {st['orientations_searched']} orientations "
           f"searched per type, {st['orientations_kept']} kept, {st['correlations']} correlations; "
           f"grasps: {counts}; table {plan.table.source}; {st['timing_s']['total']:.3f} s -> {args.out}")
-    _picture(args.png, lambda png: plot_grasps_png(png, cloud.points, plan.grasps,
-                                                   f"{Path(args.cloud).name}: {counts} (task {plan.task or 'none'})"))
+    with Outputs() as out:
+        plan.to_json(out.stage(args.out))
+        _picture(out, args.png, lambda png: plot_grasps_png(
+            png, cloud.points, plan.grasps, f"{Path(args.cloud).name}: {counts} (task {plan.task or 'none'})"))
     return 0
-
-
-def _parse_pose_error(text: str) -> tuple[float, float]:
-    try:
-        m, deg = (float(v) for v in text.split(","))
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"--pose-error takes M,DEG (two numbers), got {text!r}") from exc
-    return m, deg
 
 
 def _cmd_model(args: argparse.Namespace) -> int:
@@ -160,19 +171,19 @@ def _cmd_model(args: argparse.Namespace) -> int:
     modeller = ObjectModeller(scene, config, omega=args.omega, selector=args.selector,
                               registration=args.registration, pose_error=args.pose_error, seed=args.seed)
     result = modeller.run(max_views=args.max_views, progress=True)
-    args.out.mkdir(parents=True, exist_ok=True)
-    if result.model is not None:
-        result.model.write(args.out / "model.ply")
     doc = result.to_dict()
     doc.update({"scene": scene.name, "omega": modeller.omega, "selector": modeller.selector,
                 "registration": modeller.registration, "seed": args.seed,
                 "pose_error": {"max_m": args.pose_error[0], "max_deg": args.pose_error[1]}})
-    write_json(args.out / "model.json", doc)
+    with Outputs() as out:
+        if result.model is not None:
+            result.model.write(out.stage(args.out / "model.ply"))
+        write_json(out.stage(args.out / "model.json"), doc)
+        _picture(out, args.png, lambda png: plot_model_png(
+            png, modeller, f"{scene.name}: {len(result.views)} views, coverage {result.coverage:.2f}"))
     print(f"model {scene.name}: {len(result.views)} views, coverage {result.coverage:.3f}, "
           f"terminated {result.terminated}, views to 90 % {result.views_to_90}, to 95 % {result.views_to_95} "
           f"-> {args.out}/model.ply, model.json")
-    _picture(args.png, lambda png: plot_model_png(
-        png, modeller, f"{scene.name}: {len(result.views)} views, coverage {result.coverage:.2f}"))
     return 0
 
 
@@ -180,13 +191,13 @@ def _cmd_mission(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     types = None
     if args.grasp_types is not None:
-        types = [t.strip() for part in args.grasp_types for t in part.split(",") if t.strip()]
+        types = [t for part in args.grasp_types for t in part]
     mission = simulated_mission(args.scene, config, task=args.task, grasp_types=types, base_error=args.base_error,
                                 seed=args.seed, target=args.object)
     result = mission.run(progress=True)
-    args.out.mkdir(parents=True, exist_ok=True)
-    result.write_json(args.out / "mission.json")
-    write_report(result, args.out / "report.html", mission.config)
+    with Outputs() as out:
+        result.write_json(out.stage(args.out / "mission.json"))
+        write_report(result, out.stage(args.out / "report.html"), mission.config)
     print(f"mission {mission.scene.name} (seed {args.seed}): {'success' if result.success else 'FAILED'}: "
           f"{result.reason}; {result.nbv_scans} NBV scans, grasp {result.grasp_type}, lift {result.lift_m:.3f} m, "
           f"run {result.total_run_s:.0f} s (motion {result.motion_execution_s:.0f} s, planning "
@@ -197,22 +208,27 @@ def _cmd_mission(args: argparse.Namespace) -> int:
 def _cmd_trial(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     scene = Scene.load(args.scene, config)
-    grasps = load_grasps(args.grasps)
-    chosen = top_grasps(grasps, args.top)
+    grasps = load_grasps(args.grasps, allow_empty=False)  # nothing to try: an error, as in reach
     trial = GraspTrial(scene, args.gripper or config.grasp.gripper, config)
+    check_types(grasps, trial.gripper.type_names, trial.gripper.name, f"grasps file '{args.grasps}'")
+    if args.seed + min(len(grasps), args.top or len(grasps)) - 1 > SEED_MAX:
+        raise _core.InvalidInputError(f"--seed {args.seed}: the trials' seeds SEED + k would pass {SEED_MAX}")
+    chosen = top_grasps(grasps, args.top)
     out = run_trials(trial, chosen, seed=args.seed, pose_error=args.pose_error, progress=True,
                      target=args.object)
     out.update({"scene": scene.name, "grasps_file": str(args.grasps), "grasps_in_file": len(grasps),
                 "top": args.top, "seed": args.seed,
                 "pose_error": {"position_m": args.pose_error[0], "orientation_deg": args.pose_error[1]}})
-    write_json(args.out, out)
+    with Outputs() as outputs:
+        write_json(outputs.stage(args.out), out)
+        _picture(outputs, args.png, lambda png: plot_trials_png(
+            png, out, f"{scene.name}: {out['summary']['successes']}/{out['summary']['trials']} lifted"))
     s = out["summary"]
     lo, hi = s["wilson_95"]
     rate = "n/a" if s["success_rate"] is None else f"{s['success_rate']:.2f}"
     fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items() if v) or "none"
     print(f"trial {scene.name}: {s['successes']}/{s['trials']} lifted (rate {rate}, Wilson 95 % "
           f"[{lo:.2f}, {hi:.2f}]), {s['pushed']} pushed; failures: {fails} -> {args.out}")
-    _picture(args.png, lambda png: plot_trials_png(png, out, f"{scene.name}: {s['successes']}/{s['trials']} lifted"))
     return 0
 
 
@@ -220,9 +236,12 @@ def _cmd_reach(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     scene = Scene.load(args.scene, config)
     grasps = reach.load_grasps(args.grasps)  # an empty list is an error here: nothing to reach
+    gripper = GripperModel.named(config.grasp.gripper)
+    check_types(grasps, gripper.type_names, gripper.name, f"grasps file '{args.grasps}'")
     report = reach.reach_report(scene, grasps, reservoir=args.reservoir, seed=args.seed, samples=args.samples,
                                 config=config)
-    write_json(args.out, report)
+    with Outputs() as out:
+        write_json(out.stage(args.out), report)
     best = report["base_poses"][0] if report["base_poses"] else None
     t = report["timing_s"]
     if best is None:
@@ -245,7 +264,7 @@ def _parse_float(text: str, what: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="taskgrasp", description=__doc__.split("\n")[0])
+    parser = OneLineParser(prog="taskgrasp", description=__doc__.split("\n")[0])
     parser.add_argument("--config", type=Path, default=None,
                         help="YAML file overlaid on defaults.yaml")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -257,15 +276,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("scan", help="one wrist-Hokuyo sweep of a scene, written as a PLY/PCD cloud")
     p.add_argument("--scene", required=True, help="preset name or scene YAML path")
-    p.add_argument("--seed", type=int, default=0, help="noise seed (same seed, same scan)")
+    p.add_argument("--seed", type=seed_arg, default=0, help="noise " + SEED_HELP)
     p.add_argument("--view", type=_parse_view, default=None, metavar="AZ_DEG,EL_DEG,DIST_M",
                    help="viewpoint around the object region (default: scan.view of the config)")
-    p.add_argument("--views", type=int, default=1, metavar="N",
+    p.add_argument("--views", type=count_arg(1, MAX_VIEWS, "--views", "8 azimuths x 8 seeds"), default=1, metavar="N",
                    help="merge N sweeps, the view's azimuth stepping 45 deg each (exact poses)")
     p.add_argument("--crop", action="store_true",
                    help="write only the points in the object region O (objects and the table top around them)")
     p.add_argument("--out", required=True, type=Path, help="output .ply or .pcd (world frame, normals)")
-    p.add_argument("--png", type=Path, default=None, help="also write a picture of the cloud")
+    p.add_argument("--png", type=png_arg, default=None, help="also write a picture of the cloud")
     p.set_defaults(func=_cmd_scan)
 
     p = sub.add_parser("scene-export", help="write the scene's true meshes (world frame)")
@@ -276,54 +295,56 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("plan", help="grasp poses for every grasp type on a point cloud (chapter 4)")
     p.add_argument("cloud", type=Path, help="input .ply or .pcd with normals, world frame")
     p.add_argument("--gripper", default=None, help="sdh, parallel or a gripper YAML file (default grasp.gripper)")
-    p.add_argument("--types", default=None, help="comma-separated grasp types (default: all of the gripper's)")
+    p.add_argument("--types", type=names_arg("--types"), default=None,
+                   help="comma-separated grasp types (default: all of the gripper's)")
     p.add_argument("--task", choices=["handover", "secure", "none"], default=None,
                    help="rank the grasps for this task (4.6.6); default grasp.task")
-    p.add_argument("--voxel", type=float, default=None, metavar="M", help="voxel size V_res in m")
-    p.add_argument("--bin-deg", type=float, default=None, metavar="D",
+    p.add_argument("--voxel", type=finite_arg("--voxel", 1e-4, 1.0), default=None, metavar="M", help="voxel size V_res in m")
+    p.add_argument("--bin-deg", type=finite_arg("--bin-deg", 1e-3, 90.0), default=None, metavar="D",
                    help="histogram bin and orientation step in degrees (must divide 180)")
     p.add_argument("--backend", choices=["auto", "fft", "sparse"], default=None,
                    help="correlation backend (same candidates either way)")
     p.add_argument("--table", default=None, metavar="auto|none|HEIGHT_M",
                    help="table plane: segmented from the cloud, none, or a height (default grasp.table)")
     p.add_argument("--out", required=True, type=Path, help="output grasps.json")
-    p.add_argument("--png", type=Path, default=None, help="also write a picture of the grasps")
+    p.add_argument("--png", type=png_arg, default=None, help="also write a picture of the grasps")
     p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("model", help="model the objects with the next-best-view loop (chapter 3)")
     p.add_argument("--scene", required=True, help="preset name or scene YAML path")
-    p.add_argument("--omega", type=float, default=None, help="desired frontier share (default nbv.omega)")
+    p.add_argument("--omega", type=finite_arg("--omega", 0.0, 1.0), default=None, help="desired frontier share (default nbv.omega)")
     p.add_argument("--selector", choices=["cr", "random", "frontier"], default=None,
                    help="next-view rule: composite rank, or a baseline")
     p.add_argument("--registration", choices=["gicp6p", "gicp3p", "none"], default="gicp6p",
                    help="scan registration (3.5); none merges scans at the believed poses")
-    p.add_argument("--pose-error", type=_parse_pose_error, default=(0.0, 0.0), metavar="M,DEG",
+    p.add_argument("--pose-error", type=error_pair_arg("--pose-error", MAX_ERROR_M, MAX_ERROR_DEG),
+                   default=(0.0, 0.0), metavar="M,DEG",
                    help="simulated base-pose error: max offset (m) and yaw (deg)")
-    p.add_argument("--max-views", type=int, default=10, help="stop after this many scans")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--max-views", type=count_arg(1, MAX_MODEL_VIEWS, "--max-views"), default=10, help="stop after this many scans")
+    p.add_argument("--seed", type=seed_arg, default=0, help=SEED_HELP)
     p.add_argument("--out", required=True, type=Path, help="output directory (model.ply, model.json)")
-    p.add_argument("--png", type=Path, default=None, help="also write the views (coloured by rank) and the model")
+    p.add_argument("--png", type=png_arg, default=None, help="also write the views (coloured by rank) and the model")
     p.set_defaults(func=_cmd_model)
 
     p = sub.add_parser("reach", help="rank grasping base poses for planned grasps (2.9.2, 3.6.1)")
     p.add_argument("--scene", required=True, help="preset name or scene YAML path")
     p.add_argument("--grasps", required=True, type=Path, help="grasps.json from taskgrasp plan")
-    p.add_argument("--reservoir", type=int, default=None, metavar="N",
+    p.add_argument("--reservoir", type=count_arg(0, MAX_RESERVOIR, "--reservoir"), default=None, metavar="N",
                    help="pre-grasp clones kept by reservoir sampling (default planning.reservoir.keep; 0: off)")
-    p.add_argument("--samples", type=int, default=None, metavar="N",
+    p.add_argument("--samples", type=count_arg(1, MAX_BASE_SAMPLES, "--samples"), default=None, metavar="N",
                    help="base poses sampled in the annulus (default planning.grasp_base.samples)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed_arg, default=0, help=SEED_HELP)
     p.add_argument("--out", required=True, type=Path, help="output reach.json")
     p.set_defaults(func=_cmd_reach)
 
     p = sub.add_parser("mission", help="the autonomous mission in simulation: map, model, pick, lift (chapter 2)")
     p.add_argument("--scene", required=True, help="preset name or scene YAML path")
-    p.add_argument("--task", default=None, help="handover or secure (default mission.task)")
-    p.add_argument("--grasp-types", nargs="+", default=None, metavar="TYPE",
+    p.add_argument("--task", choices=["handover", "secure"], default=None, help="handover or secure (default mission.task)")
+    p.add_argument("--grasp-types", nargs="+", type=names_arg("--grasp-types"), default=None, metavar="TYPE",
                    help="grasp types the mission may use (names or a comma-separated list; default all)")
-    p.add_argument("--base-error", type=_parse_pose_error, default=None, metavar="M,DEG",
+    p.add_argument("--base-error", type=error_pair_arg("--base-error", MAX_ERROR_M, MAX_ERROR_DEG), default=None, metavar="M,DEG",
                    help="bound of the base's error after every move (default mission.base_error)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=seed_arg, default=0, help=SEED_HELP)
     p.add_argument("--object", default=None, help="the object of interest (default: any object in the region O)")
     p.add_argument("--out", required=True, type=Path, help="output directory (mission.json, report.html)")
     p.set_defaults(func=_cmd_mission)
@@ -331,15 +352,16 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("trial", help="physics trials of planned grasps in MuJoCo: close, lift 10 cm, hold 2 s")
     p.add_argument("--scene", required=True, help="preset name or scene YAML path (the scene the grasps were planned in)")
     p.add_argument("--grasps", required=True, type=Path, help="grasps.json written by taskgrasp plan")
-    p.add_argument("--top", type=int, default=None, metavar="K",
+    p.add_argument("--top", type=count_arg(1, MAX_TOP, "--top"), default=None, metavar="K",
                    help="run the best K grasps (by task rank when the grasps have one; default all)")
-    p.add_argument("--pose-error", type=_parse_pose_error, default=(0.0, 0.0), metavar="M,DEG",
+    p.add_argument("--pose-error", type=error_pair_arg("--pose-error", MAX_ERROR_M, MAX_ERROR_DEG),
+                   default=(0.0, 0.0), metavar="M,DEG",
                    help="add a grasp-pose error: this offset (m) in a random direction and rotation (deg)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the k-th trial is SEED + k")
+    p.add_argument("--seed", type=seed_arg, default=0, help="seed of the k-th trial is SEED + k; " + SEED_HELP)
     p.add_argument("--object", default=None, help="the object to grasp (default: nearest each grasp centre)")
     p.add_argument("--gripper", default=None, help="gripper of the grasps (default grasp.gripper)")
     p.add_argument("--out", required=True, type=Path, help="output trials.json")
-    p.add_argument("--png", type=Path, default=None, help="also write a summary plot")
+    p.add_argument("--png", type=png_arg, default=None, help="also write a summary plot")
     p.set_defaults(func=_cmd_trial)
 
     add_lidar_parser(sub)
@@ -349,10 +371,33 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        _check_outputs(args)
         return int(args.func(args))
     except _core.TaskgraspError as exc:
-        print(f"taskgrasp {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return _error(args.command, str(exc))
+    # The last line of the boundary: a file operation or an allocation that no reader above
+    # turned into a typed error still ends in one line and status 2, not a traceback.
+    except OSError as exc:
+        return _error(args.command, f"{exc.strerror or exc}" + (f": '{exc.filename}'" if exc.filename else ""))
+    except MemoryError:
+        return _error(args.command, "out of memory: the input asks for more than this machine has")
+    except RecursionError:
+        return _error(args.command, "the input is nested too deeply")
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Before any work: each output can be written (a folder for model and mission, a file
+    otherwise); the writes themselves are staged and renamed at the end (Outputs)."""
+    out = getattr(args, "out", None)
+    if out is not None:
+        (check_output_dir if args.command in ("model", "mission") else check_output_path)(out)
+    if getattr(args, "png", None) is not None:
+        check_output_path(args.png)
+
+
+def _error(command: str, message: str) -> int:
+    print(f"taskgrasp {command}: error: {' '.join(message.split())}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":

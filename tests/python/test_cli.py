@@ -222,4 +222,6 @@ def test_scan_views_merge_and_crop_to_the_object_region(capsys, tmp_path):
     rel_full = (full.points - T[:3, 3]) @ T[:3, :3]
     inside = np.all(np.abs(rel_full) <= size / 2, axis=1)
     np.testing.assert_array_equal(cloud.points[: int(views[0]["points"])], full.points[inside])
-    assert _run(capsys, "scan", "--scene", "tin_can", "--views", "0", "--out", out_file)[0] == 2
+    with pytest.raises(SystemExit) as exc:  # refused by the parser, in one line
+        _run(capsys, "scan", "--scene", "tin_can", "--views", "0", "--out", out_file)
+    assert exc.value.code == 2
