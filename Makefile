@@ -17,7 +17,7 @@ export CCACHE_BASEDIR ?= $(CURDIR)
 export CMAKE_POLICY_VERSION_MINIMUM := 3.5
 export PATH := $(VENV)/bin:$(PATH)
 
-.PHONY: all bootstrap build cpp python test test-cpp test-python demo bench clean
+.PHONY: all bootstrap build cpp python test test-cpp test-python demo bench fuzz campaign clean
 
 all: build
 
@@ -44,6 +44,21 @@ test-cpp:
 
 test-python:
 	$(PY) -m pytest tests/python
+
+# Longer fuzzing than make test's bounded runs (issue 21, docs/security.md): ten minutes of
+# atheris on the PLY / PCD readers (findings in $(OUT)/fuzz/), then the Hypothesis properties
+# with 50 times the examples.
+FUZZ_SECONDS ?= 600
+fuzz: build
+	@mkdir -p $(OUT)/fuzz/corpus
+	$(PY) tests/fuzz/fuzz_cloud_reader.py $(OUT)/fuzz/corpus tests/fuzz/corpus/cloud -keep_seed=1 \
+	  -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -timeout=20 -artifact_prefix=$(OUT)/fuzz/
+	TASKGRASP_FUZZ_EXAMPLES=2000 $(PY) -m pytest tests/python/test_fuzz_properties.py -q
+
+# The campaign of hostile inputs against the CLI and the API (tests/fuzz/campaign.py): one line
+# per case that is not a typed error, and the counts per class (about 15 minutes).
+campaign: build
+	$(PY) tests/fuzz/campaign.py --json $(OUT)/campaign.json
 
 demo: build
 	$(VENV)/bin/taskgrasp scan --scene tin_can --seed 0 --views 4 --crop \
