@@ -170,7 +170,7 @@ def _cmd_model(args: argparse.Namespace) -> int:
     scene = Scene.load(args.scene, config)
     modeller = ObjectModeller(scene, config, omega=args.omega, selector=args.selector,
                               registration=args.registration, pose_error=args.pose_error, seed=args.seed)
-    result = modeller.run(max_views=args.max_views, progress=True)
+    result = modeller.run(max_views=args.max_views, progress=_progress())
     doc = result.to_dict()
     doc.update({"scene": scene.name, "omega": modeller.omega, "selector": modeller.selector,
                 "registration": modeller.registration, "seed": args.seed,
@@ -194,7 +194,7 @@ def _cmd_mission(args: argparse.Namespace) -> int:
         types = [t for part in args.grasp_types for t in part]
     mission = simulated_mission(args.scene, config, task=args.task, grasp_types=types, base_error=args.base_error,
                                 seed=args.seed, target=args.object)
-    result = mission.run(progress=True)
+    result = mission.run(progress=_progress())
     with Outputs() as out:
         result.write_json(out.stage(args.out / "mission.json"))
         write_report(result, out.stage(args.out / "report.html"), mission.config)
@@ -214,7 +214,12 @@ def _cmd_trial(args: argparse.Namespace) -> int:
     if args.seed + min(len(grasps), args.top or len(grasps)) - 1 > SEED_MAX:
         raise _core.InvalidInputError(f"--seed {args.seed}: the trials' seeds SEED + k would pass {SEED_MAX}")
     chosen = top_grasps(grasps, args.top)
-    out = run_trials(trial, chosen, seed=args.seed, pose_error=args.pose_error, progress=True,
+    for index, g in chosen:  # every chosen grasp before the first trial: no error after minutes of trials
+        try:
+            trial.check(g)
+        except _core.InvalidInputError as exc:
+            raise type(exc)(f"grasps file '{args.grasps}': grasps[{index}]: {exc}") from None
+    out = run_trials(trial, chosen, seed=args.seed, pose_error=args.pose_error, progress=_progress(),
                      target=args.object)
     out.update({"scene": scene.name, "grasps_file": str(args.grasps), "grasps_in_file": len(grasps),
                 "top": args.top, "seed": args.seed,
@@ -339,7 +344,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("mission", help="the autonomous mission in simulation: map, model, pick, lift (chapter 2)")
     p.add_argument("--scene", required=True, help="preset name or scene YAML path")
-    p.add_argument("--task", choices=["handover", "secure"], default=None, help="handover or secure (default mission.task)")
+    p.add_argument("--task", default=None, help="handover or secure (default mission.task)")
     p.add_argument("--grasp-types", nargs="+", type=names_arg("--grasp-types"), default=None, metavar="TYPE",
                    help="grasp types the mission may use (names or a comma-separated list; default all)")
     p.add_argument("--base-error", type=error_pair_arg("--base-error", MAX_ERROR_M, MAX_ERROR_DEG), default=None, metavar="M,DEG",
@@ -385,14 +390,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _error(args.command, "the input is nested too deeply")
 
 
+def _progress() -> bool:
+    """Progress bars only on a terminal: in a log or a pipe they are lines before the result
+    (or before the one error line)."""
+    return sys.stderr.isatty()
+
+
 def _check_outputs(args: argparse.Namespace) -> None:
     """Before any work: each output can be written (a folder for model and mission, a file
     otherwise); the writes themselves are staged and renamed at the end (Outputs)."""
     out = getattr(args, "out", None)
-    if out is not None:
-        (check_output_dir if args.command in ("model", "mission") else check_output_path)(out)
+    if out is not None and args.command in ("model", "mission"):
+        check_output_dir(out, create=False)
+    elif out is not None:
+        check_output_path(out, create=False)
     if getattr(args, "png", None) is not None:
-        check_output_path(args.png)
+        check_output_path(args.png, create=False)
 
 
 def _error(command: str, message: str) -> int:

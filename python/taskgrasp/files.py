@@ -18,7 +18,7 @@ from typing import Any, Callable
 
 import yaml
 
-from taskgrasp.errors import FileIOError, MalformedFileError, ResourceLimitError
+from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError, ResourceLimitError
 
 __all__ = ["MAX_TEXT_BYTES", "MAX_DEPTH", "MAX_VALUES", "kind_of", "check_readable", "read_text", "load_yaml",
            "load_json", "check_tree"]
@@ -51,6 +51,8 @@ def kind_of(mode: int) -> str | None:
 def check_readable(path: str | Path, what: str) -> Path:
     """``path`` if it is a regular file this process may read; else FileIOError saying what it
     is. Opening is left to the caller (a FIFO must never be opened: that would block)."""
+    if not isinstance(path, (str, os.PathLike)) or not str(path):
+        raise InvalidInputError(f"{what}: expected the path of a file, got {path!r}")
     p = Path(path)
     try:
         st = p.stat()
@@ -134,9 +136,28 @@ def _parse(path: str | Path, what: str, parse: Callable[[str], Any], error: type
     return check_tree(doc, where)
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """yaml.SafeLoader (plain data only) that refuses a key given twice in one mapping: PyYAML
+    keeps the last silently, so a typo'd overlay would drop the first value unseen."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        self.flatten_mapping(node)  # YAML merge keys (<<) first, as SafeLoader does
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if isinstance(key, (str, int, float, bool)) and key in seen:
+                raise yaml.constructor.ConstructorError(None, None, f"the key {key!r} is given twice",
+                                                        key_node.start_mark)
+            if isinstance(key, (str, int, float, bool)):
+                seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
 def load_yaml(path: str | Path, what: str) -> Any:
-    """A YAML file parsed with ``yaml.safe_load`` (plain data only), nesting and size bounded."""
-    return _parse(path, what, yaml.safe_load, yaml.YAMLError, "valid YAML", _first_line)
+    """A YAML file parsed safely (plain data only; a key given twice refused), nesting and size
+    bounded."""
+    return _parse(path, what, lambda text: yaml.load(text, Loader=_UniqueKeyLoader), yaml.YAMLError, "valid YAML",
+                  _first_line)
 
 
 def load_json(path: str | Path, what: str) -> Any:

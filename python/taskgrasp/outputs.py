@@ -32,11 +32,22 @@ def _existing_kind(p: Path) -> str | None:
     return kind_of(mode)
 
 
-def check_output_dir(folder: Path, what: str = "output folder") -> Path:
-    """``folder`` made (with its parents) if missing; FileIOError if it is not a writable directory."""
+def check_output_dir(folder: Path, what: str = "output folder", create: bool = True) -> Path:
+    """``folder`` made (with its parents) if missing; FileIOError if it is not a writable
+    directory. ``create=False`` only checks that it could be: it or its nearest existing
+    ancestor is a writable directory (a command checks before its work, and makes nothing)."""
     p = Path(folder)
     if p.exists() and not p.is_dir():
         raise FileIOError(f"{what} '{p}' exists and is not a directory")
+    if not create:
+        probe = p
+        while not probe.exists():
+            probe = probe.parent
+        if not probe.is_dir():
+            raise FileIOError(f"{what} '{p}': '{probe}' is not a directory")
+        if not os.access(probe, os.W_OK | os.X_OK):
+            raise FileIOError(f"{what} '{p}' cannot be created in '{probe}': permission denied")
+        return p
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -46,16 +57,17 @@ def check_output_dir(folder: Path, what: str = "output folder") -> Path:
     return p
 
 
-def check_output_path(path: str | Path, suffixes: tuple[str, ...] | None = None) -> Path:
+def check_output_path(path: str | Path, suffixes: tuple[str, ...] | None = None, create: bool = True) -> Path:
     """``path`` if a regular file may be written there (absent, or a regular file) with one of
-    ``suffixes``; its folder is made. FileIOError / InvalidInputError otherwise."""
+    ``suffixes``; its folder is made unless ``create`` is False. FileIOError / InvalidInputError
+    otherwise."""
     p = Path(path)
     if suffixes is not None and p.suffix.lower() not in suffixes:
         raise InvalidInputError(f"output '{p}' has extension '{p.suffix}'; accepted: {', '.join(suffixes)}")
     kind = _existing_kind(p)
     if kind is not None:
         raise FileIOError(f"output '{p}' is {kind}; give a file path")
-    check_output_dir(p.parent if str(p.parent) else Path("."), f"folder of output '{p}'")
+    check_output_dir(p.parent if str(p.parent) else Path("."), f"folder of output '{p}'", create)
     return p
 
 

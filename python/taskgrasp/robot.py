@@ -146,7 +146,15 @@ class Robot:
     def _q(self, q: ArrayLike | None) -> np.ndarray:
         if q is None:
             return self.configuration()
-        arr = np.asarray(q, dtype=np.float64)
+        try:
+            arr = np.asarray(q)
+            if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+                raise TypeError(f"dtype {arr.dtype}")
+            arr = arr.astype(np.float64)
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"configuration: expected real joint values (rad), got {q!r}: {exc}") from None
+        if not np.all(np.isfinite(arr)):
+            raise InvalidInputError(f"configuration: joint values must be finite, got {arr.tolist()}")
         if arr.shape == (len(self.arm_indices),):
             return self.configuration(arr)
         if arr.shape != (self.dof,):

@@ -134,7 +134,7 @@ def classify(case: Case, p: subprocess.CompletedProcess, work: Path) -> dict:
             return {"class": "silent", "detail": (p.stdout.strip().splitlines() or [""])[-1][:300]}
         if p.returncode != 2:
             return {"class": "traceback", "detail": f"exit {p.returncode}: {err[-300:]}"}
-        typed = [ln for ln in lines if re.match(r"taskgrasp( \S+)?: error: ", ln)]
+        typed = [ln for ln in lines if re.match(r"taskgrasp( \S+)*: error: ", ln)]
         if not typed:
             return {"class": "noisy", "detail": err[-300:]}
         if len(lines) > 1:
@@ -229,6 +229,19 @@ def make_fixtures(work: Path) -> None:
     w("ascii_huge.pcd", _pcd_header("3000000000", "ascii") + b"0 0 0\n")
     w("garbage.pcd", os.urandom(2000))
     w("cloud.txt", b"0 0 0\n")
+    w("one_point.ply", b"ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+      b"property double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n1.3 0 0.8 0 0 1\n")
+    w("far_cloud.ply", b"ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+      b"property double z\nproperty double nx\nproperty double ny\nproperty double nz\nend_header\n"
+      b"1e30 0 0 0 0 1\n-1e30 0 0 0 0 1\n")
+    w("no_normals.ply", _ply_header("3", "ascii") + b"0 0 0\n1 0 0\n0 1 0\n")
+    w("nan_cloud.ply", _ply_header("2", "ascii") + b"nan 0 0\n1 0 0\n")
+    w("no_width.pcd", b"0 1 0\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 4\nDATA ascii\n0 0 \n1 0 0\n0 1 0\n1 1 1\n")
+    w("short_rows.pcd", _pcd_header("3", "ascii").replace(b"SIZE 8 8 8", b"SIZE 4 4 4") + b"0 0\n1\n0 1 0\n")
+    w("compressed_bomb.pcd", _pcd_header("1000000", "binary_compressed") + b"\x10\x00\x00\x00\xff\xff\xff\x7f" + b"\0" * 16)
+    w("face_bomb.ply", b"ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      b"property float z\nelement face 1\nproperty list uint32 int vertex_indices\nend_header\n" + b"\0" * 12 +
+      b"\xff\xff\xff\xff")
     # text files that are not UTF-8 / nested / malformed
     bad_utf8 = b"name: \xff\xfe\xfa\n"
     for n in ("scene.yaml", "gripper.yaml", "config.yaml", "grasps.json"):
@@ -260,6 +273,7 @@ def make_fixtures(work: Path) -> None:
     os.mkfifo(work / "fifo.yaml")
     os.mkfifo(work / "fifo.ply")
     os.mkfifo(work / "fifo.json")
+    os.mkfifo(work / "fifo.obj")
     w("regular.txt", "x")
     for n in ("scene.yaml", "cloud.ply", "grasps.json", "config.yaml"):
         shutil.copy(work / ("cloud.ply" if n.endswith(".ply") else "one_grasp.json"), work / ("noread_" + n))
@@ -282,6 +296,8 @@ def make_fixtures(work: Path) -> None:
         "config_list.yaml": "- 1\n- 2\n",
         "config_bool_key.yaml": "true: 1\n",
         "iterations_huge.yaml": "perception: {table: {max_iterations: 1000000000000}}\n",
+        "dup_key.yaml": "threads: 1\nthreads: 2\n",
+        "unknown_key.yaml": "sensors: {hokuyo: {beamz: 10}}\n",
     }
     for n, t in cfgs.items():
         w(n, t)
@@ -314,6 +330,21 @@ def make_fixtures(work: Path) -> None:
         "region_huge.yaml": "objects: [{library: tin_can}]\nobject_region: {size: [1000, 1000, 1000]}\n",
         "name_weird.yaml": "name: [1, 2]\nobjects: [{library: tin_can}]\n",
         "many_objects.yaml": "objects: [" + ", ".join(["{library: tin_can}"] * 5000) + "]\n",
+        "obstacle_negative.yaml": "objects: [{library: tin_can}]\nobstacles: [{size: [-1, 1, 1], xy: [0.0, 2.0]}]\n",
+        "table_high.yaml": "table: {height: 100.0}\nobjects: [{library: tin_can}]\n",
+        "table_negative.yaml": "table: {height: -1.0}\nobjects: [{library: tin_can}]\n",
+        "region_outside.yaml": "objects: [{library: tin_can}]\nobject_region: {center: [100, 0, 1]}\n",
+        "scale_list2.yaml": "objects: [{mesh: cube.obj, scale: [1, 1]}]\n",
+        "scale_zero.yaml": "objects: [{mesh: cube.obj, scale: 0}]\n",
+        "rpy_nan.yaml": "objects: [{library: tin_can, rpy_deg: [.nan, 0, 0]}]\n",
+        "mesh_fifo.yaml": "objects: [{mesh: fifo.obj}]\n",
+        "mesh_device.yaml": "objects: [{mesh: /dev/zero}]\n",
+        "mesh_ply_bomb.yaml": "objects: [{mesh: huge_count.ply}]\n",
+        "convex_open.yaml": "objects: [{mesh: cube.obj, convex_parts: [open_box.obj]}]\n",
+        "obstacles_map.yaml": "objects: [{library: tin_can}]\nobstacles: {size: [1, 1, 1]}\n",
+        "room_list.yaml": "room: [1, 2]\nobjects: [{library: tin_can}]\n",
+        "wall_low.yaml": "room: {wall_height: 0.01}\nobjects: [{library: tin_can}]\n",
+        "mesh_number.yaml": "objects: [{mesh: 42}]\n",
     }
     for n, t in scenes.items():
         w("scene_" + n if n == "library_null.yaml" else n, t)
@@ -338,6 +369,8 @@ def make_fixtures(work: Path) -> None:
     gripper("g_start_far.yaml", lambda d: d["types"]["power"]["fingers"][0].__setitem__("start", [0, 50.0, 0]))
     gripper("g_many_fingers.yaml", lambda d: d["types"]["power"].__setitem__("fingers", d["types"]["power"]["fingers"] * 2000))
     gripper("g_no_types.yaml", lambda d: d.__setitem__("types", {}))
+    gripper("g_types_list.yaml", lambda d: d.__setitem__("types", [1, 2]))
+    gripper("g_offset_far.yaml", lambda d: d["types"]["power"].__setitem__("frame_offset", {"xyz": [0, 0, 3.0]}))
     gripper("g_neg_spacing.yaml", lambda d: d["types"]["power"]["fingers"][0].__setitem__("spacing", -1.0))
     # grasps files
     import numpy as np
@@ -363,6 +396,9 @@ def make_fixtures(work: Path) -> None:
         "g_missing_pose.json": {"grasps": [{"type": "lateral"}]},
         "g_string_pose.json": {"grasps": [_grasp(T_f="identity", T_p="identity")]},
         "g_many.json": {"grasps": [_grasp()] * 200000},
+        "g_5x5.json": {"grasps": [_grasp(T_f=np.eye(5), T_p=np.eye(5))]},
+        "g_gp_half.json": {"grasps": [_grasp(T_p=[[1, 0, 0, 1.3], [0, 1, 0, 0], [0, 0, 1, 1.3], [0, 0, 0, 1]])]},
+        "g_numbers.json": [1, 2, 3],
     }
     for n, d in grasps.items():
         w(n, d if isinstance(d, str) else json.dumps(d))
@@ -471,6 +507,65 @@ def cases() -> list[Case]:
                                              "--gripper", "nope", "--out", "t.json"]))
     add(Case("argparse: unknown option", ["scan", "--scene", "tin_can", "--bogus", "--out", "x.ply"]))
     add(Case("argparse: missing --out", ["scan", "--scene", "tin_can"]))
+    # new cases of the same kinds (not in the list)
+    add(Case("new: --out ''", [*scan, ""], mention="directory"))
+    add(Case("new: --out a very long name", [*scan, "x" * 5000 + ".ply"]))
+    add(Case("new: scene-export --out .xyz", ["scene-export", "--scene", "tin_can", "--out", "s.xyz"],
+             outputs=["s.xyz"], mention="extension"))
+    add(Case("new: mission --out /dev/null", ["mission", "--scene", "tin_can", "--out", "/dev/null"], mention="directory"))
+    add(Case("new: model --png into a directory", ["model", "--scene", "tin_can", "--max-views", "1", "--out", "m",
+                                                   "--png", "outdir.ply"]))
+    add(Case("new: no command", []))
+    add(Case("new: --scene a directory", ["scan", "--scene", "adir.yaml", "--out", "x.ply"], mention="directory"))
+    add(Case("new: --scene a FIFO without suffix", ["scan", "--scene", "fifo.yaml", "--out", "x.ply"], mention="FIFO"))
+    add(Case("new: --gripper /dev/zero", ["plan", "cloud.ply", "--gripper", "/dev/zero", "--out", "p.json"],
+             mention="device"))
+    add(Case("new: --gripper a directory", ["plan", "cloud.ply", "--gripper", "outdir.json", "--out", "p.json"],
+             mention="directory"))
+    add(Case("new: config with a duplicate key", ["--config", "dup_key.yaml", "scan", "--scene", "tin_can", "--out", "x.ply"],
+             mention="twice"))
+    add(Case("new: config with unknown key", ["--config", "unknown_key.yaml", "scan", "--scene", "tin_can", "--out", "x.ply"],
+             mention="unknown|extra|not permitted"))
+    add(Case("new: config octree 1e-6 on reach", ["--config", "octree_tiny.yaml", "reach", "--scene", "tin_can",
+                                                  "--grasps", "one_grasp.json", "--samples", "20", "--out", "r.json"]))
+    add(Case("new: plan a cloud of one point", ["plan", "one_point.ply", "--out", "p.json"], outputs=["p.json"]))
+    add(Case("new: plan a cloud far away", ["plan", "far_cloud.ply", "--out", "p.json"], outputs=["p.json"]))
+    add(Case("new: plan a cloud without normals", ["plan", "no_normals.ply", "--out", "p.json"], outputs=["p.json"],
+             mention="normal"))
+    add(Case("new: plan a cloud with NaN", ["plan", "nan_cloud.ply", "--out", "p.json"], outputs=["p.json"],
+             mention="finite"))
+    add(Case("new: PCD without WIDTH", ["plan", "no_width.pcd", "--out", "p.json"], outputs=["p.json"]))
+    add(Case("new: PCD with short ascii rows", ["plan", "short_rows.pcd", "--out", "p.json"], outputs=["p.json"]))
+    add(Case("new: PCD compressed bomb", ["plan", "compressed_bomb.pcd", "--out", "p.json"], outputs=["p.json"]))
+    add(Case("new: PLY face list bomb", ["plan", "face_bomb.ply", "--out", "p.json"], outputs=["p.json"]))
+    for n, mention in (("obstacle_negative.yaml", "size|obstacle"), ("table_high.yaml", "room"),
+                       ("table_negative.yaml", "floor|room|table"), ("region_outside.yaml", "region"),
+                       ("scale_list2.yaml", "scale"), ("scale_zero.yaml", "scale"), ("rpy_nan.yaml", "rpy"),
+                       ("mesh_fifo.yaml", "FIFO"), ("mesh_device.yaml", "device"), ("mesh_ply_bomb.yaml", None),
+                       ("convex_open.yaml", None), ("obstacles_map.yaml", "obstacles"), ("room_list.yaml", "room"),
+                       ("wall_low.yaml", "wall_height"), ("mesh_number.yaml", "mesh")):
+        add(Case(f"new: scene {n}", ["scan", "--scene", n, "--out", "x.ply"], mention=mention, outputs=["x.ply"],
+                 timeout=120))
+    add(Case("new: trial on convex_open", ["trial", "--scene", "convex_open.yaml", "--grasps", "one_grasp.json",
+                                           "--out", "t.json"], outputs=["t.json"], timeout=120))
+    add(Case("new: grasps with a 5x5 pose", ["trial", "--scene", "tin_can", "--grasps", "g_5x5.json", "--out", "t.json"],
+             outputs=["t.json"], mention="T_W_Gf"))
+    add(Case("new: grasps with G_p 0.5 m back", ["trial", "--scene", "tin_can", "--grasps", "g_gp_half.json",
+                                                 "--out", "t.json"], outputs=["t.json"], mention="approach"))
+    add(Case("new: grasps file a bare number list", ["reach", "--scene", "tin_can", "--grasps", "g_numbers.json",
+                                                     "--out", "r.json"], outputs=["r.json"]))
+    add(Case("new: gripper types a list", ["plan", "cloud.ply", "--gripper", "g_types_list.yaml", "--out", "p.json"],
+             outputs=["p.json"], mention="types"))
+    add(Case("new: gripper frame offset far", ["plan", "cloud.ply", "--gripper", "g_offset_far.yaml", "--out", "p.json"],
+             outputs=["p.json"], mention="frame_offset"))
+    add(Case("new: lidar velodyne pcap a directory", ["lidar", "velodyne", "--pcap", "outdir.json", "--out", "l.json"],
+             outputs=["l.json"]))
+    add(Case("new: lidar velodyne pcap garbage", ["lidar", "velodyne", "--pcap", "garbage.pcd", "--out", "l.json"],
+             outputs=["l.json"]))
+    add(Case("new: lidar hokuyo device a directory", ["lidar", "hokuyo", "--device", "outdir.json", "--out", "l.json"],
+             outputs=["l.json"]))
+    add(Case("new: lidar --timeout nan", ["lidar", "hokuyo", "--device", "/dev/null", "--timeout", "nan",
+                                          "--out", "l.json"], outputs=["l.json"]))
     # point-cloud files
     for n, mention in (("huge_count.ply", None), ("negative_count.ply", None), ("ascii_huge.ply", None),
                        ("truncated.ply", None), ("garbage.ply", None), ("empty.ply", "empty|PLY"),
@@ -601,8 +696,13 @@ def cases() -> list[Case]:
         ("gripper from_dict 1 finger lateral", "from taskgrasp import GripperModel; import yaml; "
          "d = GripperModel.sdh().to_dict(); d['types']['lateral']['fingers'] = d['types']['lateral']['fingers'][:1]; "
          "GripperModel.from_dict(d)", "InvalidInputError"),
-        ("load_config nested dict", "tg.load_config({'sensors': {'hokuyo': {'beams': [[[1]]]}}})", "InvalidInputError"),
-        ("load_config 1.5 threads", "tg.load_config({'threads': 1.5})", "InvalidInputError"),
+        ("load_config nested dict", "tg.load_config(overrides={'sensors': {'hokuyo': {'beams': [[[1]]]}}})",
+         "InvalidInputError"),
+        ("load_config 1.5 threads", "tg.load_config(overrides={'threads': 1.5})", "InvalidInputError"),
+        ("load_config given a dict as path", "tg.load_config({'threads': 1})", "InvalidInputError"),
+        ("Scene.from_yaml given a dict", "tg.Scene.from_yaml({'objects': []})", "InvalidInputError"),
+        ("load_grasps given None", "from taskgrasp.grasp.grasps_file import load_grasps; load_grasps(None)",
+         "InvalidInputError"),
         ("robot ik seed -1", "from taskgrasp.robot import Robot; r = Robot.load(); "
          "r.ik(r.fk([0, 0.8, 0.9, 0, 0.6, 0], 'G'), seed=-1)", "InvalidInputError"),
         ("robot fk complex", "from taskgrasp.robot import Robot; Robot.load().fk([0j]*6, 'G')", "InvalidInputError"),
@@ -617,8 +717,30 @@ def cases() -> list[Case]:
          "GraspTrial(tg.Scene.preset('tin_can'), 'sdh').run(g, pose_error=(1e9, 0))", "InvalidInputError"),
         ("simulated_mission seed 2**64", "from taskgrasp.simulation import simulated_mission; "
          "simulated_mission('tin_can', seed=2**64)", "InvalidInputError"),
-        ("world octree 1e-9 res", "from taskgrasp.mapping import WorldOctree; WorldOctree([-1,-1,-1],[1,1,1], resolution=1e-9)",
+        ("world octree 1e-9 res", "from taskgrasp.mapping import WorldOctree; "
+         "c = tg.load_config(overrides={'world_octree': {'resolution': 1e-9}}); WorldOctree([-1,-1,-1],[1,1,1], c.world_octree)",
          "InvalidInputError"),
+        ("world octree room nan", "from taskgrasp.mapping import WorldOctree; WorldOctree([np.nan,-1,-1],[1,1,1])",
+         "InvalidInputError"),
+        ("world octree room 1e6", "from taskgrasp.mapping import WorldOctree; WorldOctree([-1e6,-1e6,-1],[1e6,1e6,1])",
+         "InvalidInputError"),
+        ("object map 1e-9", "from taskgrasp.mapping import ObjectMap; "
+         "c = tg.load_config(overrides={'object_map': {'resolution': 1e-9}}); ObjectMap(np.eye(4), [1, 1, 1], c.object_map)",
+         "InvalidInputError"),
+        ("cloud 1e30 coordinates plan", "from taskgrasp import GraspPlanner, GripperModel; "
+         "p = np.random.default_rng(0).normal(size=(200, 3)) * 1e30; n = p / np.linalg.norm(p, axis=1)[:, None]; "
+         "GraspPlanner(GripperModel.sdh()).plan((p, n), table=None)", "InvalidInputError"),
+        ("cloud one point plan", "from taskgrasp import GraspPlanner, GripperModel; "
+         "GraspPlanner(GripperModel.sdh()).plan((np.zeros((1, 3)) + [1.3, 0, 0.8], [[0, 0, 1.0]]), table=None)",
+         "InvalidInputError"),
+        ("cloud identical points normals", "from taskgrasp.perception import estimate_normals; "
+         "estimate_normals(tg.PointCloud(np.ones((500, 3))), [0, 0, 0])", "InvalidInputError"),
+        ("move_objects nan pose", "s = tg.Scene.preset('tin_can'); T = np.eye(4); T[0, 3] = np.nan; "
+         "s.move_objects({'tin_can': T})", "InvalidInputError"),
+        ("view_pose distance -1", "tg.Scene.preset('tin_can').scan(view=(0, 30, -1))", "InvalidInputError"),
+        ("GraspTrial unknown gripper", "from taskgrasp.physics import GraspTrial; GraspTrial(tg.Scene.preset('tin_can'), 'nope')",
+         "UnknownNameError"),
+        ("Scene.load a directory", "import os; os.makedirs('sd', exist_ok=True); tg.Scene.load('sd')", "FileIOError"),
     ]
     for name, code, err in api:
         add(Case(f"api: {name}", code=code, error=err, timeout=120))
@@ -648,7 +770,7 @@ def main() -> int:
         i, case = ic
         work = root / f"case{i:04d}"
         shutil.copytree(fixtures, work, symlinks=True, ignore=lambda d, names: [n for n in names if n.startswith("fifo")])
-        for f in ("fifo.yaml", "fifo.ply", "fifo.json"):
+        for f in ("fifo.yaml", "fifo.ply", "fifo.json", "fifo.obj"):
             os.mkfifo(work / f)
         os.chmod(work, 0o777)
         for n in os.listdir(work):

@@ -22,4 +22,4 @@ def raw_defaults() -> dict[str, Any]:
 def read_yaml(path: str | Path) -> Any:
     """A user's YAML file, or FileIOError / MalformedFileError that say what is wrong
     (taskgrasp.files: safe_load, UTF-8, nesting and size bounded)."""
-    return load_yaml(Path(path), "config")
+    return load_yaml(path, "config")

@@ -56,7 +56,7 @@ class TableSegmentation(Section):
     """RANSAC table plane: inlier distance (m), iterations, max tilt from +z."""
     core_struct = "TableParams"
     distance_threshold: Pos
-    max_iterations: PosInt
+    max_iterations: Annotated[int, Field(ge=1, le=1_000_000)]   # RANSAC: 10^6 iterations are seconds
     max_tilt_deg: NonNeg
 
 
@@ -86,7 +86,7 @@ class Registration(Section):
     """GICP_3P / GICP_6P (3.5, appendix B): m; ``transformation_epsilon`` m^2 and 1 - cos."""
     core_struct = "GicpParams"
     method: Literal["gicp3p", "gicp6p"]
-    max_iterations: PosInt
+    max_iterations: Annotated[int, Field(ge=1, le=100_000)]   # GICP outer iterations
     max_correspondence_distance: Pos
     transformation_epsilon: NonNeg
     fitness_epsilon: NonNeg
@@ -224,7 +224,7 @@ class Grasp(Section):
 
 class _SensorModel(Section):
     """An occupancy map's cell edge (m), log-odds sensor model (probabilities), max range (m)."""
-    resolution: Pos
+    resolution: Annotated[float, Field(ge=0.001, le=1.0)]   # m: a finer cell than 1 mm is no map
     prob_hit: Prob
     prob_miss: Prob
     clamp_min: Prob
@@ -334,12 +334,12 @@ class Reach(Section):
 
 
 class ModellingBase(Section):
-    samples_per_view: PosInt
+    samples_per_view: Annotated[int, Field(ge=1, le=100_000)]   # as reach --samples
     keep_per_view: Count
 
 
 class GraspBase(Section):
-    samples: PosInt
+    samples: Annotated[int, Field(ge=1, le=100_000)]   # as reach --samples
     inner_radius: NonNeg                  #: m
     outer_radius: Pos                     #: m
 

@@ -61,8 +61,8 @@ def load_grasps(path: str | Path, allow_empty: bool = True) -> list[dict[str, An
     """The grasp entries of ``path``. Raises FileIOError (not a readable file), MalformedFileError
     (not JSON, or not a list of grasp objects), InvalidInputError for an entry that breaks a rule
     (module docstring) and, unless ``allow_empty``, for an empty list."""
+    doc = load_json(path, "grasps file")
     p = Path(path)
-    doc = load_json(p, "grasps file")
     grasps = doc.get("grasps") if isinstance(doc, dict) else doc
     if not isinstance(grasps, list) or not all(isinstance(g, dict) for g in grasps):
         raise MalformedFileError(f"grasps file '{p}' must hold a list 'grasps' of grasp objects "

@@ -208,10 +208,13 @@ class GraspType:
             if isinstance(fo, Mapping):
                 fo = _check_keys(fo, {"xyz", "rpy_deg"}, where + ".frame_offset")
                 xyz = _vec3(fo.get("xyz", [0, 0, 0]), where + ".frame_offset.xyz")
-                rpy = np.radians(_vec3(fo.get("rpy_deg", [0, 0, 0]), where + ".frame_offset.rpy_deg"))
+                rpy = np.radians(_vec3(fo.get("rpy_deg", [0, 0, 0]), where + ".frame_offset.rpy_deg", bound=None))
                 offset = pose_from_xyz_rpy(xyz, rpy)
             else:
                 offset = as_pose(fo, where + ".frame_offset")
+            if np.any(np.abs(offset[:3, 3]) > REACH):
+                raise InvalidInputError(f"{where}.frame_offset must move the frame by at most {REACH} m, got "
+                                        f"{offset[:3, 3].tolist()}")
         t = cls(
             name=name,
             fingers=tuple(ContactVector.from_dict(f, f"{where}.fingers[{i}]") for i, f in enumerate(fingers)),
@@ -285,8 +288,8 @@ class GripperModel:
 
         Raises FileIOError when the file is missing, MalformedFileError when it is not a YAML
         mapping, InvalidInputError (naming the field) for a wrong or missing value."""
+        data = load_yaml(path, "gripper file")
         p = Path(path)
-        data = load_yaml(p, "gripper file")
         if not isinstance(data, Mapping):
             raise MalformedFileError(f"gripper file '{p}' must hold a mapping with name and types")
         return cls.from_dict(data, where=f"gripper file '{p}'")

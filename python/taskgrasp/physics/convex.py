@@ -121,7 +121,7 @@ def convex_pieces(scene, name: str, cfg: Coacd) -> list[ConvexPiece]:
 
 def _closed(vertices: np.ndarray, faces: np.ndarray, what: str) -> tuple[np.ndarray, np.ndarray]:
     """The mesh with coincident vertices welded (files that repeat a vertex per face are closed
-    all the same), if it is then watertight; else DecompositionError. CoACD on an open mesh has
+    all the same), if it is then closed; else DecompositionError. CoACD on an open mesh has
     no inside to split and can run for minutes, and MuJoCo's hull of it is not the object."""
     scale = max(float(np.ptp(vertices, axis=0).max()), 1e-9)
     key = np.round(vertices / (scale * 1e-7)).astype(np.int64)  # 0.1 ppm of the size: coincident
@@ -129,7 +129,11 @@ def _closed(vertices: np.ndarray, faces: np.ndarray, what: str) -> tuple[np.ndar
     welded_v, welded_f = vertices[first], inverse.reshape(-1)[faces]
     welded_f = welded_f[(welded_f[:, 0] != welded_f[:, 1]) & (welded_f[:, 1] != welded_f[:, 2])
                         & (welded_f[:, 0] != welded_f[:, 2])]
-    if len(welded_f) == 0 or not _core.TriangleMesh(welded_v, welded_f.astype(np.int32)).is_watertight():
+    # Closed: every edge borders an even number of triangles (two for a manifold; four where two
+    # closed parts that overlap share an edge, as in a union of boxes). An edge of one is a hole.
+    edges = np.sort(np.concatenate([welded_f[:, [0, 1]], welded_f[:, [1, 2]], welded_f[:, [2, 0]]]), axis=1)
+    _, uses = np.unique(edges, axis=0, return_counts=True)
+    if len(welded_f) == 0 or np.any(uses % 2):
         raise DecompositionError(
             f"{what}: the mesh is not watertight (it has open edges), so it has no inside to simulate; "
             "close it, or give its convex parts (convex_parts in the scene)"

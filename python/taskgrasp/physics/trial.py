@@ -370,9 +370,7 @@ class GraspTrial:
         Raises InvalidInputError for poses that are not rigid transforms or a bad pose error,
         UnknownNameError for a grasp type the gripper or the hand does not have, or an unknown
         target object."""
-        grasp_type, Gf, Gp = _grasp_poses(grasp)
-        gtype = self.gripper.type(grasp_type)  # UnknownNameError for a type the gripper lacks
-        self._check_reachable(grasp_type, gtype.approach_distance, Gf, Gp)
+        grasp_type, Gf, Gp = self.check(grasp)
         posture = hand_posture(self.cfg.hand, grasp_type)
         err = parse_pose_error(pose_error)
         seed = as_seed(seed)
@@ -385,6 +383,14 @@ class GraspTrial:
                 f"(objects: {', '.join(self.object_names)})"
             )
         return self._simulate(grasp_type, posture, Gf, Gp, target, int(seed), err, bool(release))
+
+    def check(self, grasp: Grasp | Mapping[str, Any]) -> tuple[str, np.ndarray, np.ndarray]:
+        """(type, T_W_Gf, T_W_Gp) of a grasp that :meth:`run` can simulate; the errors ``run``
+        raises for it otherwise, without simulating (a batch checks every grasp first)."""
+        grasp_type, Gf, Gp = _grasp_poses(grasp)
+        gtype = self.gripper.type(grasp_type)  # UnknownNameError for a type the gripper lacks
+        self._check_reachable(grasp_type, gtype.approach_distance, Gf, Gp)
+        return grasp_type, Gf, Gp
 
     def _check_reachable(self, name: str, approach: float, Gf: np.ndarray, Gp: np.ndarray) -> None:
         """The simulated time is bounded by the grasp's geometry: G_f inside the scene's box

@@ -5,6 +5,7 @@ Lengths in m, angles in deg where a name ends in ``_deg``."""
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -97,7 +98,9 @@ class Scene:
     def load(cls, name_or_path: str | Path, config: Config | None = None) -> "Scene":
         """A preset name or a YAML path (what every ``--scene`` option accepts)."""
         s = str(name_or_path)
-        if s.endswith((".yaml", ".yml")) or Path(s).is_file():
+        # A path (a separator, a YAML suffix, or anything there) is read as a file, so that a
+        # directory, FIFO or device is reported as what it is, not as an unknown preset.
+        if s.endswith((".yaml", ".yml")) or "/" in s or os.path.lexists(s):
             return cls.from_yaml(s, config=config)
         return cls.preset(s, config=config)
 

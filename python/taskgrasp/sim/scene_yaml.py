@@ -68,9 +68,9 @@ def load_mesh_file(path: Path, scale: np.ndarray) -> _core.TriangleMesh:
     """
     import open3d  # deferred on purpose: a slow import (seconds) that only mesh files need
 
+    check_readable(path, "mesh")  # first: a directory or device is said to be one, whatever its name
     if path.suffix.lower() not in _MESH_SUFFIXES:
         raise _core.InvalidInputError(f"mesh '{path}': extension not supported; accepted: {_MESH_SUFFIXES}")
-    check_readable(path, "mesh")
     if path.suffix.lower() == ".ply":
         _core.check_ply_header(str(path))  # its counts against its size, before RPly allocates them
     # Open3D's readers (RPly for PLY) print their own warnings on a bad file; the typed error
@@ -242,6 +242,9 @@ def build_core_scene(spec: Mapping[str, Any], base_dir: Path | None = None, conf
         if "center" in region:
             T = np.eye(4)
             T[:3, 3] = _vec(region["center"], 3, "object_region.center")
+            if room is not None and np.any(np.abs(T[:2, 3] - np.asarray(room["center_xy"], float))
+                                           > np.asarray(room["size"], float) / 2):
+                raise _bad("object_region.center", f"{T[:3, 3].tolist()} lies outside the room")
             scene.set_object_region(_core.OrientedBox(T, size))
         else:
             _core.set_default_object_region(scene, size, 0.0)
@@ -257,8 +260,8 @@ def build_core_scene(spec: Mapping[str, Any], base_dir: Path | None = None, conf
 def read_scene_spec(path: str | Path) -> tuple[dict[str, Any], Path]:
     """The spec of a scene YAML file (named after the file unless it names itself) and the
     folder that its relative mesh paths are relative to."""
+    spec = load_yaml(path, "scene file")
     p = Path(path)
-    spec = load_yaml(p, "scene file")
     if not isinstance(spec, Mapping):
         raise _core.MalformedFileError(f"scene file '{p}' must hold a mapping (name, objects, ...)")
     return {"name": p.stem, **spec}, p.parent
