@@ -91,7 +91,8 @@ def read_text(path: str | Path, what: str, max_bytes: int = MAX_TEXT_BYTES) -> s
                                  f"{exc.start} ({exc.reason})") from None
 
 
-def check_tree(doc: Any, where: str, max_depth: int = MAX_DEPTH, max_values: int = MAX_VALUES) -> Any:
+def check_tree(doc: Any, where: str, max_depth: int = MAX_DEPTH, max_values: int = MAX_VALUES,
+               note: str = "") -> Any:
     """``doc`` if it nests at most ``max_depth`` deep and holds at most ``max_values`` values
     (iteratively: a deep document cannot exhaust the stack here)."""
     stack = [(doc, 1)]
@@ -100,7 +101,7 @@ def check_tree(doc: Any, where: str, max_depth: int = MAX_DEPTH, max_values: int
         node, depth = stack.pop()
         seen += 1
         if seen > max_values:
-            raise ResourceLimitError(f"{where} holds more than {max_values} values (YAML aliases count each use)")
+            raise ResourceLimitError(f"{where} holds more than {max_values} values{note}")
         if isinstance(node, (dict, list, tuple)):
             if depth > max_depth:
                 raise MalformedFileError(f"{where} is nested deeper than {max_depth} levels; no schema of "
@@ -133,7 +134,7 @@ def _parse(path: str | Path, what: str, parse: Callable[[str], Any], error: type
         raise MalformedFileError(f"{where} is nested deeper than {MAX_DEPTH} levels; no schema of taskgrasp is") from None
     except error as exc:
         raise MalformedFileError(f"{where} is not {language}: {where_in(exc)}") from None
-    return check_tree(doc, where)
+    return check_tree(doc, where, note=" (YAML aliases count each use)" if language == "valid YAML" else "")
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):

@@ -139,6 +139,8 @@ def classify(case: Case, p: subprocess.CompletedProcess, work: Path) -> dict:
             return {"class": "noisy", "detail": err[-300:]}
         if len(lines) > 1:
             return {"class": "noisy", "detail": " | ".join(lines)[:300]}
+        if re.search(r"out of memory", typed[0]):  # the CLI's last-resort line: still a runaway allocation
+            return {"class": "runaway", "detail": typed[0][:300]}
         part = _partial(case, work)
         if part:
             return {"class": "partial", "detail": f"{part} left behind; {typed[0][:200]}"}

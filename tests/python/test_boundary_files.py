@@ -156,3 +156,19 @@ def test_seeds_counts_and_threads_accept_their_whole_range():
         inputs.as_finite(1j, "x")
     with pytest.raises(InvalidInputError, match="finite"):
         inputs.as_finite(float("nan"), "x")
+
+
+def test_a_yaml_key_given_twice_is_refused_and_merge_keys_still_work(tmp_path):
+    """Silent acceptance before: PyYAML kept the last of two equal keys."""
+    p = tmp_path / "dup.yaml"
+    p.write_text("threads: 1\nthreads: 2\n")
+    with pytest.raises(MalformedFileError, match="'threads' is given twice at line 2"):
+        tg.load_config(p)
+    p.write_text("a: &x {b: 1}\nd: {<<: *x, e: 2}\n")
+    assert files.load_yaml(p, "config") == {"a": {"b": 1}, "d": {"b": 1, "e": 2}}
+
+
+@pytest.mark.parametrize("kind", ["config", "scene", "gripper", "grasps"])
+def test_a_value_that_is_not_a_path_is_invalid_input(kind):
+    with pytest.raises(InvalidInputError, match="expected the path of a file"):
+        LOADERS[kind]({"threads": 1})

@@ -222,3 +222,39 @@ def test_an_unknown_trial_target_is_still_an_unknown_name(tin_can_scene):
     from taskgrasp.physics.batch import run_trials
     with pytest.raises(UnknownNameError):
         run_trials(GraspTrial(tin_can_scene, "sdh"), [(0, _grasp())], target="teapot")
+
+
+def test_a_region_centre_outside_the_room_and_a_device_as_scene_are_refused():
+    with pytest.raises(InvalidInputError, match="object_region.center"):
+        tg.Scene.from_spec({"objects": [{"library": "tin_can"}], "object_region": {"center": [100, 0, 1]}})
+    with pytest.raises(tg.FileIOError, match="device"):
+        tg.Scene.load("/dev/zero")  # a path, not an unknown preset
+
+
+@pytest.mark.parametrize("q", [[0j] * 6, [float("nan")] * 6, ["a"] * 6])
+def test_robot_configurations_are_real_and_finite(q):
+    from taskgrasp.robot import Robot
+    with pytest.raises(InvalidInputError, match="configuration"):
+        Robot.load().fk(q, "G")
+
+
+@pytest.mark.parametrize("overlay", [
+    {"planning": {"grasp_base": {"samples": 10**9}}},          # reach hung on it
+    {"perception": {"table": {"max_iterations": 10**12}}},
+    {"world_octree": {"resolution": 1e-6}},
+    {"object_map": {"resolution": 1e-9}},
+    {"registration": {"max_iterations": 10**9}},
+    {"scan": {"view": [180, 30, 1e-9]}},
+    {"nbv": {"views": 10**9}},                                 # model ran out of memory on it
+    {"sensors": {"hokuyo": {"beams": 10**9}}},
+    {"sensors": {"hokuyo": {"sweep_step_deg": 1e-9}}},         # vector::reserve before
+])
+def test_config_values_that_would_allocate_or_run_without_bound_are_refused(overlay):
+    with pytest.raises(InvalidInputError):
+        tg.load_config(overrides=overlay)
+
+
+def test_a_mesh_scaled_a_million_times_is_refused_before_physics(tmp_path):
+    """Hang before: MuJoCo went unstable on a 50 km cube and ran on."""
+    with pytest.raises(InvalidInputError, match="outside the room"):
+        tg.Scene.from_spec({"objects": [{"mesh": str(_obj(tmp_path / "cube.obj", CUBE)), "scale": 1e6}]})

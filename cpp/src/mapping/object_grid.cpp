@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "taskgrasp/core/error.hpp"
@@ -100,8 +101,12 @@ ObjectGrid::ObjectGrid(const Pose& T_W_O, const Eigen::Vector3d& size, const Obj
     if (!(p.max_range > 0.0)) throw InvalidInput("object grid max_range must be > 0 m");
     const Eigen::Vector3d n = (size / p.resolution).array().ceil();
     if (n.prod() > double(1 << 28)) {
-        throw ResourceLimit("object grid of " + std::to_string(static_cast<long long>(n.prod())) +
-                            " cells exceeds 2^28; use a coarser resolution or a smaller box");
+        // The count as a double: beyond 2^63 the cast to an integer would overflow (negative).
+        std::ostringstream cells;
+        cells.precision(3);
+        cells << n.prod();
+        throw ResourceLimit("object grid of " + cells.str() + " cells exceeds 2^28; use a coarser resolution or a "
+                            "smaller box");
     }
     dims_ = n.cast<int>();
     lo_ = -size / 2;

@@ -241,7 +241,7 @@ class ObjectMap(_SensorModel):
 
 class Nbv(Section):
     """NBV candidates (ring radii and heights m) and ranking (3.3, 3.4.2, 3.7.1)."""
-    views: PosInt
+    views: Annotated[int, Field(ge=1, le=10_000)]   # NBV candidates: the thesis ranks 300
     inner_radius: NonNeg
     outer_radius: Pos
     height_range: Vec2
