@@ -76,7 +76,7 @@ TEST(CloudFileCheck, PcdCountsMustMatchAndFit) {
     const auto tail = [](const std::string& w, const std::string& points) {
         return "WIDTH " + w + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + points + "\nDATA binary\n";
     };
-    EXPECT_THROW(check_pcd_header(write_file("mismatch.pcd", head + tail("1000000000", "10") +
+    EXPECT_THROW(check_pcd_header(write_file("mismatch.pcd", head + tail("1000", "10") +
                                                                  std::string(240, '\0'))),
                  MalformedFile);
     EXPECT_THROW(check_pcd_header(write_file("short.pcd", head + tail("1000", "1000") + std::string(100, '\0'))),
