@@ -154,14 +154,14 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     plan = planner.plan(cloud, types=args.types, task=task, table=table)
     st = plan.stats
     counts = ", ".join(f"{k} {v}" for k, v in plan.counts.items())
-    print(f"plan {args.cloud}: {len(cloud)} points, gripper {planner.gripper.name}, voxel {st['voxel']:g} m, "
-          f"bins {st['bin_deg']:g} deg, backend {st['backend']}: {st['orientations_searched']} orientations "
-          f"searched per type, {st['orientations_kept']} kept, {st['correlations']} correlations; "
-          f"grasps: {counts}; table {plan.table.source}; {st['timing_s']['total']:.3f} s -> {args.out}")
     with Outputs() as out:
         plan.to_json(out.stage(args.out))
         _picture(out, args.png, lambda png: plot_grasps_png(
             png, cloud.points, plan.grasps, f"{Path(args.cloud).name}: {counts} (task {plan.task or 'none'})"))
+    print(f"plan {args.cloud}: {len(cloud)} points, gripper {planner.gripper.name}, voxel {st['voxel']:g} m, "
+          f"bins {st['bin_deg']:g} deg, backend {st['backend']}: {st['orientations_searched']} orientations "
+          f"searched per type, {st['orientations_kept']} kept, {st['correlations']} correlations; "
+          f"grasps: {counts}; table {plan.table.source}; {st['timing_s']['total']:.3f} s -> {args.out}")
     return 0
 
 
@@ -317,7 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("model", help="model the objects with the next-best-view loop (chapter 3)")
     p.add_argument("--scene", required=True, help="preset name or scene YAML path")
-    p.add_argument("--omega", type=finite_arg("--omega", 0.0, 1.0), default=None, help="desired frontier share (default nbv.omega)")
+    p.add_argument("--omega", type=float, default=None, help="desired frontier share (default nbv.omega)")
     p.add_argument("--selector", choices=["cr", "random", "frontier"], default=None,
                    help="next-view rule: composite rank, or a baseline")
     p.add_argument("--registration", choices=["gicp6p", "gicp3p", "none"], default="gicp6p",

@@ -552,8 +552,9 @@ def cases() -> list[Case]:
                                            "--out", "t.json"], outputs=["t.json"], timeout=120))
     add(Case("new: grasps with a 5x5 pose", ["trial", "--scene", "tin_can", "--grasps", "g_5x5.json", "--out", "t.json"],
              outputs=["t.json"], mention="T_W_Gf"))
-    add(Case("new: grasps with G_p 0.5 m back", ["trial", "--scene", "tin_can", "--grasps", "g_gp_half.json",
-                                                 "--out", "t.json"], outputs=["t.json"], mention="approach"))
+    add(Case("new: grasps with G_p 0.5 m back (accepted: a longer approach)", ["trial", "--scene", "tin_can",
+                                                                                "--grasps", "g_gp_half.json",
+                                                                                "--out", "t.json"], expect="ok"))
     add(Case("new: grasps file a bare number list", ["reach", "--scene", "tin_can", "--grasps", "g_numbers.json",
                                                      "--out", "r.json"], outputs=["r.json"]))
     add(Case("new: gripper types a list", ["plan", "cloud.ply", "--gripper", "g_types_list.yaml", "--out", "p.json"],

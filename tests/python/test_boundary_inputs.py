@@ -129,8 +129,8 @@ def test_a_grasps_file_with_nan_rank_is_refused_whole(tmp_path):
 def test_a_trial_refuses_a_pre_grasp_beyond_its_types_approach(tin_can_scene):
     from taskgrasp.physics import GraspTrial
     trial = GraspTrial(tin_can_scene, "sdh")
-    with pytest.raises(InvalidInputError, match="approaches from 0.1 m"):
-        trial.run(_grasp(T_W_Gp=_far(1.5)))
+    with pytest.raises(InvalidInputError, match="at most 1 m back"):
+        trial.run(_grasp(T_W_Gp=_far(2.3)))
     with pytest.raises(InvalidInputError, match="outside scene"):
         trial.run(_grasp(T_W_Gf=_far(40.0), T_W_Gp=_far(40.1)))
     with pytest.raises(InvalidInputError, match="seed"):

@@ -21,6 +21,7 @@ from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.geometry import as_pose
 from taskgrasp.inputs import as_seed
 from taskgrasp.grasp import Grasp, GripperModel
+from taskgrasp.grasp.grasps_file import MAX_APPROACH
 from taskgrasp.physics.hand import FINGERS, T_P_G, HandPosture, hand_posture
 from taskgrasp.physics.model import PhysicsModel, build_model, quat_from_matrix
 from taskgrasp.physics.noise import parse_pose_error, perturb_grasp
@@ -388,19 +389,19 @@ class GraspTrial:
         """(type, T_W_Gf, T_W_Gp) of a grasp that :meth:`run` can simulate; the errors ``run``
         raises for it otherwise, without simulating (a batch checks every grasp first)."""
         grasp_type, Gf, Gp = _grasp_poses(grasp)
-        gtype = self.gripper.type(grasp_type)  # UnknownNameError for a type the gripper lacks
-        self._check_reachable(grasp_type, gtype.approach_distance, Gf, Gp)
+        self.gripper.type(grasp_type)  # UnknownNameError for a type the gripper lacks
+        self._check_reachable(grasp_type, Gf, Gp)
         return grasp_type, Gf, Gp
 
-    def _check_reachable(self, name: str, approach: float, Gf: np.ndarray, Gp: np.ndarray) -> None:
+    def _check_reachable(self, name: str, Gf: np.ndarray, Gp: np.ndarray) -> None:
         """The simulated time is bounded by the grasp's geometry: G_f inside the scene's box
-        (every element, grown by a hand's reach) and G_p no further from G_f than twice the
-        type's approach distance (plus a 1 cm margin), so the straight-line approach lasts at
-        most that long at the approach speed."""
+        (every element, grown by a hand's reach) and G_p at most MAX_APPROACH (1 m) from G_f,
+        so the straight-line approach lasts at most that long at the approach speed (a test may
+        start further back than the type's approach distance, to push through an object)."""
         gap = float(np.linalg.norm(Gp[:3, 3] - Gf[:3, 3]))
-        if gap > 2 * approach + 0.01:
-            raise InvalidInputError(f"a '{name}' grasp with T_W_Gp {gap:.3g} m from T_W_Gf; the type approaches from "
-                                    f"{approach:g} m (at most {2 * approach + 0.01:.3g} m accepted)")
+        if gap > MAX_APPROACH:
+            raise InvalidInputError(f"a '{name}' grasp with T_W_Gp {gap:.3g} m from T_W_Gf; a pre-grasp stands at "
+                                    f"most {MAX_APPROACH:g} m back")
         lo, hi = self._scene_box
         if np.any(Gf[:3, 3] < lo) or np.any(Gf[:3, 3] > hi):
             raise InvalidInputError(f"a grasp at {np.round(Gf[:3, 3], 3).tolist()} m lies outside scene "

@@ -6,6 +6,7 @@ convex parts; :class:`taskgrasp.sim.scene.Scene` wraps them (the dependency goes
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -68,9 +69,11 @@ def load_mesh_file(path: Path, scale: np.ndarray) -> _core.TriangleMesh:
     """
     import open3d  # deferred on purpose: a slow import (seconds) that only mesh files need
 
-    check_readable(path, "mesh")  # first: a directory or device is said to be one, whatever its name
     if path.suffix.lower() not in _MESH_SUFFIXES:
+        if os.path.lexists(path):
+            check_readable(path, "mesh")  # a directory or device there is said to be one, whatever its name
         raise _core.InvalidInputError(f"mesh '{path}': extension not supported; accepted: {_MESH_SUFFIXES}")
+    check_readable(path, "mesh")
     if path.suffix.lower() == ".ply":
         _core.check_ply_header(str(path))  # its counts against its size, before RPly allocates them
     # Open3D's readers (RPly for PLY) print their own warnings on a bad file; the typed error
