@@ -51,7 +51,7 @@ test-python:
 FUZZ_SECONDS ?= 600
 fuzz: build
 	@mkdir -p $(OUT)/fuzz/corpus
-	$(PY) tests/fuzz/fuzz_cloud_reader.py $(OUT)/fuzz/corpus tests/fuzz/corpus/cloud -keep_seed=1 \
+	TASKGRASP_FUZZ_DIR=$(OUT)/fuzz $(PY) tests/fuzz/fuzz_cloud_reader.py $(OUT)/fuzz/corpus tests/fuzz/corpus/cloud -keep_seed=1 \
 	  -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -timeout=20 -artifact_prefix=$(OUT)/fuzz/
 	TASKGRASP_FUZZ_EXAMPLES=2000 $(PY) -m pytest tests/python/test_fuzz_properties.py -q
 

@@ -18,8 +18,10 @@ further. The seed corpus (valid files of both formats) is kept whole (``-keep_se
 
 from __future__ import annotations
 
+import atexit
 import os
 import resource
+import shutil
 import sys
 import tempfile
 
@@ -32,7 +34,13 @@ with atheris.instrument_imports(include=["taskgrasp.cloud"]):
 #: Address space of the fuzzing process: the package needs about 1.5 GiB mapped; a cloud file
 #: of a few KiB must never need more than a few MiB on top.
 AS_LIMIT = 4 * 1024**3
-_DIR = tempfile.mkdtemp(prefix="tg-fuzz-", dir="/dev/shm" if os.path.isdir("/dev/shm") else None)
+#: Where each input is written: TASKGRASP_FUZZ_DIR (the test's tmp_path, make fuzz's out/fuzz/),
+#: else a temporary folder in /dev/shm. libFuzzer may end the process without running atexit
+#: handlers, so callers that can give a folder they clean up do.
+_DIR = os.environ.get("TASKGRASP_FUZZ_DIR") or tempfile.mkdtemp(
+    prefix="tg-fuzz-", dir="/dev/shm" if os.path.isdir("/dev/shm") else None)
+if "TASKGRASP_FUZZ_DIR" not in os.environ:
+    atexit.register(shutil.rmtree, _DIR, ignore_errors=True)
 
 
 _KEYS = (b"ply", b"format", b"element", b"property", b"list", b"comment", b"end_header", b"FIELDS", b"SIZE",

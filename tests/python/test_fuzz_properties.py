@@ -7,9 +7,11 @@ fuzz`` runs the same tests with many more (TASKGRASP_FUZZ_EXAMPLES)."""
 from __future__ import annotations
 
 import argparse
+import atexit
 import json
 import math
 import os
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -31,6 +33,7 @@ EXAMPLES = int(os.environ.get("TASKGRASP_FUZZ_EXAMPLES", "40"))
 FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize="TASKGRASP_FUZZ_EXAMPLES" not in os.environ,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 _DIR = Path(tempfile.mkdtemp(prefix="tg-hypothesis-"))
+atexit.register(shutil.rmtree, _DIR, ignore_errors=True)
 
 # Plain data as YAML / JSON hold it, with the awkward values careless files have.
 scalars = st.one_of(st.none(), st.booleans(), st.integers(-2**70, 2**70), st.text(max_size=8),
