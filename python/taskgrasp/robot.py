@@ -22,6 +22,7 @@ from taskgrasp.config import Config, default_config
 from taskgrasp.config.sections import Ik
 from taskgrasp.errors import FileIOError, InvalidInputError
 from taskgrasp.geometry import as_pose
+from taskgrasp.inputs import as_seed
 
 __all__ = ["Robot", "IkSolution", "IkStatus", "default_urdf_path", "ik_params"]
 
@@ -145,7 +146,15 @@ class Robot:
     def _q(self, q: ArrayLike | None) -> np.ndarray:
         if q is None:
             return self.configuration()
-        arr = np.asarray(q, dtype=np.float64)
+        try:
+            arr = np.asarray(q)
+            if not (np.issubdtype(arr.dtype, np.floating) or np.issubdtype(arr.dtype, np.integer)):
+                raise TypeError(f"dtype {arr.dtype}")
+            arr = arr.astype(np.float64)
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"configuration: expected real joint values (rad), got {q!r}: {exc}") from None
+        if not np.all(np.isfinite(arr)):
+            raise InvalidInputError(f"configuration: joint values must be finite, got {arr.tolist()}")
         if arr.shape == (len(self.arm_indices),):
             return self.configuration(arr)
         if arr.shape != (self.dof,):
@@ -179,7 +188,7 @@ class Robot:
         random restarts within the attempts and time budget. Raises InvalidInputError for a
         non-rigid or non-finite goal."""
         T = as_pose(T_B_tip, "T_B_tip")
-        r = self.ik_solver(tip).solve(T, self._q(q_seed), int(seed))
+        r = self.ik_solver(tip).solve(T, self._q(q_seed), as_seed(seed))
         return IkSolution(bool(r.success), np.asarray(r.q), float(r.position_error), float(r.orientation_error),
                           r.status, int(r.attempts), int(r.iterations), float(r.seconds))
 

@@ -91,3 +91,28 @@ def test_failure_kinds_and_the_plot(tmp_path):
     path = tmp_path / "t.png"
     plot(_table(0, 3, [True, False, True]), path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_first_attempt_successes_are_counted_and_shown():
+    """A success with one Pick attempt counts as a first-attempt success, one with three does
+    not; a failure never does. The Markdown row shows both beside the successes."""
+    from taskgrasp.experiments.missions import markdown, summarise
+
+    t = _table(0, 3, [True, True, False])
+    runs = t["rows"][0]["runs"]
+    runs[1]["pick_attempts"] = 3
+    runs[2]["pick_attempts"] = 1  # failed on its one attempt: not a first-attempt success
+    s = summarise(runs)
+    assert s["first_attempt"] == 1 and s["pick_attempts"] == {"mean": 2.0, "min": 1.0, "max": 3.0}
+    t["rows"][0]["summary"] = s
+    row = next(line for line in markdown(t).splitlines() if line.startswith("| 4.4 | tin_can"))
+    assert "| 2/3 | 1 | 2.0 (1.0 - 3.0) |" in row
+
+
+def test_library_rows_with_the_thesis_rows_cover_the_whole_library_once():
+    from taskgrasp.experiments.missions import ROWS, library_rows
+    from taskgrasp.sim import library_object_names
+
+    default = [scene for _, scene, types in ROWS if types is None] + [scene for _, scene, _ in library_rows()]
+    assert sorted(default) == sorted(library_object_names()) and len(default) == 19
+    assert all(table == "library" and types is None for table, _, types in library_rows())

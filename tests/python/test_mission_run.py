@@ -10,6 +10,7 @@ import json
 import numpy as np
 import pytest
 
+from taskgrasp.grasp import GripperModel
 from taskgrasp.mission import JSON_KEYS, MissionEnd
 from taskgrasp.simulation import simulated_mission
 from taskgrasp.mission.report import write_report
@@ -116,7 +117,7 @@ def test_mission_json_and_report(tin_can_run, tmp_path):
     assert "<th>NBV scans</th>" in summary and f"{res.lift_m:.3f} m" in summary
     # The 3-D view: the last plan's grasps in Pick's order, the hand's shape, the chosen base.
     best = res.report["grasp_plans"][-1]["best"]
-    assert 0 < len(best) <= 20 and set(res.report["hand"]) == {"lateral", "tripodal", "power"}
+    assert 0 < len(best) <= 20 and set(res.report["hand"]) == set(GripperModel.sdh().type_names)
     assert "planned grasping base B0" in page and "room map W" in page
 
 

@@ -20,7 +20,8 @@ from taskgrasp.config.physics import Physics
 from taskgrasp.config.schema import Section, merge, validate
 from taskgrasp.config.sections import (Grasp, Nbv, ObjectMap, Perception, Planning, Registration,
                                        RobotSection, Scan, SceneDefaults, Sensors, WorldOctree)
-from taskgrasp.errors import FileIOError, InvalidInputError, MalformedFileError
+from taskgrasp.errors import InvalidInputError, MalformedFileError
+from taskgrasp.files import load_yaml
 
 __all__ = ["Config", "Section", "Grasp", "Registration", "Mission", "ClearRoom", "SimRobot", "Physics",
            "Task", "Fault", "load_config", "default_config", "raw_defaults"]
@@ -62,19 +63,9 @@ def raw_defaults() -> dict[str, Any]:
 
 
 def _read(path: str | Path) -> Any:
-    """A user's YAML file, or FileIOError / MalformedFileError that say what is wrong."""
-    if not Path(path).exists():
-        raise FileIOError(f"config '{path}': no such file")
-    if not Path(path).is_file():
-        raise FileIOError(f"config '{path}' is not a regular file")
-    try:
-        return yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise FileIOError(f"config '{path}' cannot be read: {exc.strerror}") from exc
-    except UnicodeDecodeError as exc:
-        raise MalformedFileError(f"config '{path}' is not UTF-8 text: {exc.reason}") from exc
-    except yaml.YAMLError as exc:
-        raise MalformedFileError(f"config '{path}' is not valid YAML: {exc}".splitlines()[0]) from exc
+    """A user's YAML file, or FileIOError / MalformedFileError that say what is wrong
+    (taskgrasp.files: safe_load, UTF-8, nesting and size bounded, keys given twice refused)."""
+    return load_yaml(path, "config")
 
 
 #: mappings a user may add keys to: mission.grasp sets any key of the grasp section (checked

@@ -19,6 +19,8 @@ __all__ = ["Hokuyo", "Velodyne", "Sensors", "Perception", "TableSegmentation", "
 
 Int3 = Annotated[int, Field(ge=3)]
 Pos2 = tuple[Pos, Pos]
+#: iterations and samples that allocate or loop: at most 10^5 (issue 21; reach --samples likewise)
+Bounded = Annotated[int, Field(ge=1, le=100_000)]
 
 
 class _Lidar(Section):
@@ -45,8 +47,8 @@ Velodyne = section("Velodyne", {float: "min_elevation_deg max_elevation_deg", py
                    "Mast HDL-32E: ``lasers`` between the elevations, ``azimuth_steps`` a turn; mast height m.",
                    "VelodyneParams", base=_Lidar)
 Sensors = section("Sensors", {Hokuyo: "hokuyo", Velodyne: "velodyne"})
-TableSegmentation = section("TableSegmentation", {Pos: "distance_threshold", PosInt: "max_iterations",
-                                                  NonNeg: "max_tilt_deg"},
+TableSegmentation = section("TableSegmentation", {Pos: "distance_threshold", NonNeg: "max_tilt_deg",
+                                                  Annotated[int, Field(ge=1, le=1_000_000)]: "max_iterations"},
                             "RANSAC table plane: inlier distance (m), iterations, max tilt from +z.", "TableParams")
 Perception = section("Perception", {Int3: "normals_k", Pos: "voxel_leaf outlier_std", PosInt: "outlier_k",
                                     py(TableSegmentation): "table"},
@@ -57,7 +59,7 @@ Coarse = section("Coarse", {py(bool): "enabled", Pos: "max_offset offset_step ya
                  "Correlative x / y / yaw search before GICP (m, deg); the C++ PlanarSearchParams.",
                  "PlanarSearchParams")
 Registration = section("Registration", {
-    PosInt: "max_iterations max_inner_iterations", Pos: "max_correspondence_distance",
+    Bounded: "max_iterations", PosInt: "max_inner_iterations", Pos: "max_correspondence_distance",
     NonNeg: "transformation_epsilon fitness_epsilon normal_scale", bool: "planar",
     Int3: "covariance_k min_points min_correspondences", py(Pos): "merge_leaf failure_ts",
     py(bool): "loop_planar exclude_table", py(NonNeg): "free_margin", py(Unit): "max_free_share",
@@ -72,7 +74,8 @@ SceneDefaults = section("SceneDefaults", {Room: "room", TableDefaults: "table", 
                                           PosVec3: "object_region"},
                         "Defaults of preset and YAML scenes (docs/scenes.md): room, table, object place, box O.")
 #: the default view: azimuth deg, elevation deg, distance m
-Scan = section("Scan", {tuple[float, Annotated[float, Field(gt=-90, lt=90)], Pos]: "view"})
+Scan = section("Scan", {tuple[float, Annotated[float, Field(gt=-90, lt=90)],
+                               Annotated[float, Field(ge=0.05, le=10)]]: "view"})  # the Hokuyo sees 0.02 - 5.6 m
 #: [start, stop) deg at ``bin_deg`` steps, or {values: [deg, ...]}
 _Range = Union[tuple[float, float], Annotated[Mapping[str, tuple[float, ...]], Field(min_length=1)]]
 Search = section("Search", {_Range: "roll_deg pitch_deg yaw_deg"}, "The orientation search's axes.")
@@ -131,12 +134,13 @@ class Grasp(Section):
     task_name = property(lambda self: None if self.task == "none" else self.task, doc="The task, None for none.")
 
 
-_SensorModel = section("_SensorModel", {Pos: "resolution max_range", Prob: "prob_hit prob_miss clamp_min clamp_max"},
+_SensorModel = section("_SensorModel", {Pos: "max_range", Prob: "prob_hit prob_miss clamp_min clamp_max",
+                                        Annotated[float, Field(ge=0.001, le=1.0)]: "resolution"},  # m
                        "An occupancy map's cell edge (m), log-odds sensor model (probabilities), max range (m).")
 ObjectMap = section("ObjectMap", {Prob: "free_below occupied_above"},
                     "Object map M (2.8, 3.4.1; appendix B): the free / occupied thresholds of 3.4.1.",
                     "ObjectGridParams", base=_SensorModel)
-Nbv = section("Nbv", {PosInt: "views beam_stride line_stride", NonNeg: "inner_radius", Pos: "outer_radius",
+Nbv = section("Nbv", {Annotated[int, Field(ge=1, le=10_000)]: "views", PosInt: "beam_stride line_stride", NonNeg: "inner_radius", Pos: "outer_radius",
                       Vec2: "height_range", Unit: "omega", Count: "min_count",
                       Literal["cr", "random", "frontier"]: "selector"},
               "NBV candidates (ring radii and heights m) and ranking (3.3, 3.4.2, 3.7.1).")
@@ -187,7 +191,7 @@ Arm = section("Arm", {Pos: "time_limit", NonNeg: "simplify_time fine_resolution"
 Cartesian = section("Cartesian", {Pos: "step angle_step_deg max_joint_step_deg"},
                     "The straight line G_p -> G_f: waypoint step (m, deg), IK continuity (deg).", "CartesianParams")
 Reach = section("Reach", {PosInt: "pregrasp_tries ik_attempts"}, "IK tries of the reach test.", "ReachParams")
-ModellingBase = section("ModellingBase", {PosInt: "samples_per_view", Count: "keep_per_view"},
+ModellingBase = section("ModellingBase", {Bounded: "samples_per_view", Count: "keep_per_view"},
                         "Modelling base poses (2.9.1).")
 Reservoir = section("Reservoir", {tuple[NonNeg, NonNeg, NonNeg]: "box", Pos: "spacing", PosInt: "keep"},
                     "Reservoir of base-pose clones: box (m), spacing (m), clones kept.", "ReservoirParams")
@@ -196,7 +200,7 @@ Costmap = section("Costmap", {Pos: "resolution max_height", NonNeg: "inflation_r
 Navigation = section("Navigation", {Pos: "max_speed max_turn_rate_deg grasp_max_speed grasp_max_turn_rate_deg",
                                     bool: "footprint", NonNeg: "clearance_cost approach"},
                      "Speed limits (m/s, deg/s; 3.7.1) and footprint planning (m, cost a step).")
-GraspBase = section("GraspBase", {PosInt: "samples", NonNeg: "inner_radius", Pos: "outer_radius"},
+GraspBase = section("GraspBase", {Bounded: "samples", NonNeg: "inner_radius", Pos: "outer_radius"},
                     "Grasping base poses (2.9.2): samples in the annulus between the radii (m) around the object.",
                     checks={"outer_radius must exceed inner_radius": lambda s: s.outer_radius > s.inner_radius})
 Planning = section("Planning", {NonNeg: "floor_clearance", Arm: "arm", Cartesian: "cartesian", Reach: "reach",

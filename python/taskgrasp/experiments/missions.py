@@ -5,8 +5,14 @@ cone with the power grasp only. Every row is ``--seeds`` missions (seeds 0 .. N-
 error of the thesis's experiments (up to 15 cm and 5 deg after every move). Reports per object
 the successes, NBV scans, final-pose reselections, every timing column (mean, min - max over
 the successful missions; planning over all), the compensated L2 error and the failure reasons,
-beside the thesis's numbers. Writes ``tables_4_4_4_5.json``, ``tables_4_4_4_5.md`` and
-``tables_4_4_4_5.png`` (successes and failure kinds per row, planning compute per mission).
+beside the thesis's numbers, and the successes on the first Pick attempt. Writes
+``tables_4_4_4_5.json``, ``tables_4_4_4_5.md`` and ``tables_4_4_4_5.png`` (successes and
+failure kinds per row, planning compute per mission). ``--library`` adds a row for every other
+library object (the whole library with the thesis's rows; ``--only`` still picks rows, and
+``--name`` names the files):
+
+    python -m taskgrasp.experiments.missions --out docs/experiments --library --seeds 10 \
+        --workers 2 --name missions_library
 
     python -m taskgrasp.experiments.missions --out docs/experiments --seeds 10
 
@@ -39,6 +45,7 @@ from taskgrasp.config import default_config, load_config
 from taskgrasp.errors import InvalidInputError
 from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
+from taskgrasp.sim import library_object_names
 from taskgrasp.simulation import simulated_mission
 from taskgrasp.viz import pyplot
 
@@ -52,6 +59,13 @@ THESIS = {
                       (4, "Yes", 1181, 1040, 0.001, 57.517, 71.790, 11.1)],
 }
 ROWS = [("4.4", "tin_can", None), ("4.4", "box", None), ("4.4", "cone", None), ("4.5", "cone", ("power",))]
+
+
+def library_rows() -> list[tuple[str, str, None]]:
+    """A row (table "library", default grasp types) for every library object that :data:`ROWS`
+    does not already run with the default types: with ROWS, the whole library."""
+    done = {scene for _, scene, types in ROWS if types is None}
+    return [("library", name, None) for name in library_object_names() if name not in done]
 COLUMNS = ("total_run_s", "motion_execution_s", "base_planning_s", "nbv_planning_s", "pick_planning_s")
 
 
@@ -107,6 +121,8 @@ def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
 
     return {
         "missions": len(runs), "successes": len(ok),
+        "first_attempt": sum(1 for r in ok if r["pick_attempts"] == 1),
+        "pick_attempts": stat("pick_attempts", ok),
         "nbv_scans": stat("nbv_scans", ok), "reselected": sum(bool(r["final_pose_reselected"]) for r in ok),
         **{c: stat(c, ok) for c in COLUMNS},
         "planning_s_all": stat("planning_s", runs), "grasp_planning_s_all": stat("grasp_planning_s", runs),
@@ -148,10 +164,12 @@ def markdown(result: dict[str, Any]) -> str:
         f"({result['elapsed_s']:.0f} s)." + (f" Configuration overlay: `{result['config']}`." if result.get("config")
                                              else ""),
         "",
-        "| table | object | grasp types | successes | NBV scans | reselected | total run | motion | base planning "
+        "| table | object | grasp types | successes | first attempt | Pick attempts | NBV scans | reselected "
+        "| total run | motion | base planning "
         "| NBV planning | pick planning | planning (all) | Clear Room planning (all) | L2 compensated (cm) "
         "| grasps used | failures | drive contacts |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
+        "| --- |",
     ]
     for row in result["rows"]:
         s = row["summary"]
@@ -159,7 +177,8 @@ def markdown(result: dict[str, Any]) -> str:
         used = ", ".join(f"{k} {v}" for k, v in s["grasp_types"].items()) or "-"
         lines.append(
             f"| {row['table']} | {row['scene']} | {row['types']} | {s['successes']}/{s['missions']} | "
-            f"{_fmt(s['nbv_scans'])} | {s['reselected']} | {_fmt(s['total_run_s'], 0)} | "
+            f"{s.get('first_attempt', '-')} | {_fmt(s.get('pick_attempts'))} | {_fmt(s['nbv_scans'])} | "
+            f"{s['reselected']} | {_fmt(s['total_run_s'], 0)} | "
             f"{_fmt(s['motion_execution_s'], 0)} | {_fmt(s['base_planning_s'], 3)} | {_fmt(s['nbv_planning_s'], 2)} | "
             f"{_fmt(s['pick_planning_s'], 2)} | {_fmt(s['planning_s_all'], 2)} | "
             f"{_fmt(s.get('clear_room_planning_s_all'), 2)} | {_fmt(s['l2_error_compensated_cm'])} | {used} | {fails} | "
@@ -262,6 +281,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--base-error", default=None, metavar="M,DEG",
                         help="default: mission.base_error")
     parser.add_argument("--only", default=None, help="comma-separated objects to run (default all rows)")
+    parser.add_argument("--library", action="store_true",
+                        help="rows for every library object besides the thesis's (default types)")
     parser.add_argument("--config", type=Path, default=None, help="a YAML file overlaid on defaults.yaml")
     parser.add_argument("--name", default="tables_4_4_4_5", help="base name of the JSON and Markdown files")
     parser.add_argument("--merge", type=Path, nargs="+", default=None, metavar="JSON",
@@ -281,7 +302,8 @@ def run_table(args: argparse.Namespace, client: Any = None) -> dict[str, Any]:
     config = load_config(args.config)
     err = config.mission.base_error if args.base_error is None else tuple(
         float(v) for v in args.base_error.split(","))
-    rows = [r for r in ROWS if args.only is None or r[1] in args.only.split(",")]
+    rows = [r for r in ROWS + (library_rows() if args.library else [])
+            if args.only is None or r[1] in args.only.split(",")]
     t0 = time.perf_counter()
     result: dict[str, Any] = {"seeds": args.seeds, "first_seed": args.first_seed, "base_error": list(err),
                               "config": None if args.config is None else str(args.config)}

@@ -25,6 +25,7 @@ from taskgrasp.geometry import as_pose
 from taskgrasp.grasp.gripper import GripperModel
 from taskgrasp.grasp.hand_clearance import hand_clearance
 from taskgrasp.grasp.sdh_hand import open_hand
+from taskgrasp.inputs import as_threads
 from taskgrasp.perception import segment_table_plane, voxel_downsample
 
 __all__ = ["Grasp", "GraspPlan", "GraspPlanner", "TASKS", "TablePlaneUsed", "hand_blocked"]
@@ -246,7 +247,7 @@ class GraspPlanner:
 
     def _core_params(self, threads: int | None, cloud: PointCloud) -> Any:
         p = self.params
-        cp = p.to_core(threads=self._config.threads if threads is None else int(threads))
+        cp = p.to_core(threads=self._config.threads if threads is None else as_threads(threads))
         search = _core.OrientationSearch()
         search.roll, search.pitch, search.yaw = list(p.roll), list(p.pitch), list(p.yaw)
         cp.search = search
@@ -328,8 +329,12 @@ class GraspPlanner:
         if task is not None and task not in TASKS:
             raise UnknownNameError(f"unknown task '{task}' (known: {', '.join(TASKS)}, or None)")
         if isinstance(types, str):
-            types = [t.strip() for t in types.split(",") if t.strip()]
+            types = [t.strip() for t in types.split(",")]
         names = list(types) if types is not None else list(self.params.types)
+        if types is not None and (not names or not all(isinstance(n, str) and n for n in names)):
+            # An empty selection would plan every type: refused, not taken as "all".
+            raise InvalidInputError(f"types must name at least one grasp type, none empty, got {types!r}; "
+                                    "give None for every type of the gripper")
         if not names:
             names = self.gripper.type_names
         for n in names:
