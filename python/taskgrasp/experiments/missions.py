@@ -148,8 +148,9 @@ def _fmt(s: dict[str, float] | None, digits: int = 1) -> str:
 def markdown(result: dict[str, Any]) -> str:
     m, deg = result["base_error"]
     first = result.get("first_seed", 0)
+    library = any(r["table"] == "library" for r in result["rows"])
     lines = [
-        "# Tables 4.4 and 4.5 in simulation: autonomous missions",
+        "# Missions in simulation: " + ("library objects" if library else "tables 4.4 and 4.5, autonomous missions"),
         "",
         f"Every row: {result['seeds']} missions (seeds {first} - {first + result['seeds'] - 1}) of `taskgrasp mission` on the "
         f"simulated robot, base error up to {m * 100:.0f} cm / {deg:.0f} deg after every move, the defaults of "
@@ -160,7 +161,9 @@ def markdown(result: dict[str, Any]) -> str:
         "over every mission; `drive contacts`: missions with a planned drive that touched the true scene (counted, "
         "not failed: `sim_robot.drive_contacts`). Thesis: the real robot, one mission per row. Regenerate with "
         f"`python -m taskgrasp.experiments.missions --out docs/experiments --seeds {result['seeds']}"
-        + (f" --first-seed {first}" if first else "") + "` "
+        + (f" --first-seed {first}" if first else "")
+        + (" --library --only " + ",".join(r["scene"] for r in result["rows"]) + " --name missions_library"
+           if library else "") + "` "
         f"({result['elapsed_s']:.0f} s)." + (f" Configuration overlay: `{result['config']}`." if result.get("config")
                                              else ""),
         "",
@@ -270,7 +273,8 @@ def plot(result: dict[str, Any], path: Path) -> None:
     b.set_xlabel("planning compute a mission, s (green lifted, red failed)")
     b.set_title("base + NBV + pick planning")
     b.legend(fontsize=8)
-    save_figure(fig, path, f"tables 4.4 / 4.5 in simulation, base error {result['base_error'][0]:g} m / "
+    what = "missions" if any(r["table"] == "library" for r in rows) else "tables 4.4 / 4.5"
+    save_figure(fig, path, f"{what} in simulation, base error {result['base_error'][0]:g} m / "
                  f"{result['base_error'][1]:g} deg")
 
 
