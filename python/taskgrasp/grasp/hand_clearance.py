@@ -4,9 +4,10 @@ straight approach G_p -> G_f, against the model's points and the table plane.
 
 The grasp planner's gripper model (chapter 4) sees the fingers only as contact vectors with
 1.5 cm of free space behind each and the wrist as a 12 cm box; the open SDH spreads its
-fingertips 8 cm from the hand axis and 7 cm past G. On short objects and tilted approaches
-those links reach into the table or through the object before the hand closes (the top grasp of
-5 of 19 library objects collided in MuJoCo, docs/experiments/table_4_3.md). The test is exact
+fingertips 8 cm from the hand axis along the closing axis and 5.4 - 6.9 cm past G. On short
+objects and tilted approaches those links reach into the table or through the object before the
+hand closes (the top grasp of 5 of 19 library objects collided in MuJoCo,
+docs/experiments/table_4_3.md; docs/grasp.md "The open hand"). The test is exact
 for the swept shapes (no sampling along the approach): a capsule swept along G_z meets a point
 when the point's own segment along G_z comes within the radius of the link's segment; the palm
 box and the wrist cylinder, whose axes are G's, grow along G_z by the approach distance.
