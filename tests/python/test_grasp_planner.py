@@ -808,9 +808,10 @@ def test_the_open_hand_test_ranks_grasps_that_dip_into_the_table_last():
     on = GraspPlanner("sdh", {"quality": False}).plan(cloud, table=h, task=None)
     off = GraspPlanner("sdh", {"quality": False, "hand_check": False}).plan(cloud, table=h, task=None)
     assert len(on.grasps) == len(off.grasps) > 10 and all(g.hand_dip_m is None for g in off.grasps)
-    keys = [hand_blocked(g, on_params := GraspPlanner("sdh").params) for g in on.grasps]
+    params = tg.default_config().grasp
+    keys = [hand_blocked(g, params) for g in on.grasps]
     assert keys == sorted(keys)
-    voxels = [int(g.hand_dip_m / on_params.voxel) for g in on.grasps]
+    voxels = [int(g.hand_dip_m / params.voxel) for g in on.grasps]
     assert voxels[0] == min(voxels) and max(voxels) >= voxels[0] + 2  # low grasps reach 2 cm deeper
     back = Grasp.from_dict(on.grasps[-1].to_dict())
     assert back.hand_dip_m == on.grasps[-1].hand_dip_m and back.hand_points == on.grasps[-1].hand_points

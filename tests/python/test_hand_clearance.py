@@ -154,7 +154,7 @@ def test_a_type_without_a_hand_is_not_judged():
     assert hand_clearance([g], np.empty((0, 3)), HANDS, PLANE) == [None]
 
 
-def test_the_box_test_is_one_grasp_and_two_others_are_too():
+def test_results_are_per_grasp_in_order():
     """The result is per grasp, in order, whatever the other grasps are."""
     gs = [_grasp("lateral", _side_on(h, True)) for h in (0.05, 0.20, 0.05)]
     r = hand_clearance(gs, np.empty((0, 3)), HANDS, PLANE)

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import yaml
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from taskgrasp.config.mission import ClearRoom, Fault, Mission, SimRobot, Task
 from taskgrasp.config.physics import Physics
@@ -45,8 +45,10 @@ class Config(Section):
     mission: Mission
     sim_robot: SimRobot
 
-    #: mission.grasp is validated with the rest (it raises its own error), not at the first plan
-    __checks__ = {"": lambda s: s.mission_grasp() is not None}
+    @model_validator(mode="after")
+    def _mission_grasp(self) -> "Config":
+        self.mission_grasp()  # validated with the rest (its own typed error), not at the first plan
+        return self
 
     def mission_grasp(self) -> Grasp:
         """The grasp section with the mission's overrides (``mission.grasp``) applied."""
