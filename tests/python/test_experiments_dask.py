@@ -93,6 +93,18 @@ def test_local_workers_run_single_threaded(two_workers):
     assert run_tasks([Task((0,), _worker_threads)], two_workers, progress=False) == ["1"]
 
 
+def _worker_memory_and_profiler() -> tuple[str | None, bool]:
+    import dask
+
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_"), bool(dask.config.get("distributed.worker.profile.enabled"))
+
+
+def test_local_workers_keep_glibc_trimming_and_run_no_profiler(two_workers):
+    # Dask's MALLOC_TRIM_THRESHOLD_=65536 cost each mission 15 % more CPU time and its profiler
+    # another 4 % (docs/dask.md): a LocalCluster of ours runs without either.
+    assert run_tasks([Task((0,), _worker_memory_and_profiler)], two_workers, progress=False) == [(None, False)]
+
+
 def _die_once(marker: str) -> int:
     """Kills its own worker process the first time (no marker yet), returns its pid after."""
     if not os.path.exists(marker):

@@ -45,6 +45,17 @@ class Task:
     kwargs: Mapping[str, Any] = field(default_factory=dict)
 
 
+#: Dask defaults a LocalCluster of ours overrides, each measured on two workers of this project's
+#: missions (6 missions, docs/dask.md): Dask spawns its workers with MALLOC_TRIM_THRESHOLD_=65536,
+#: which makes glibc hand freed memory back to the system so often that a mission spends 15 %
+#: more CPU time (14 times the minor page faults, 1.25 M against 86 k in 3 missions; the same in
+#: a plain process given that variable); and its
+#: statistical profiler stops the task's thread 100 times a second to read its Python stack
+#: (4 %). None unsets the variable (the glibc default, a threshold that adapts to the program).
+WORKER_SETTINGS = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                   "distributed.worker.profile.enabled": False}
+
+
 def _dask_key(task: Task) -> str:
     return "-".join([getattr(task.fn, "__name__", "task")] + [str(k) for k in task.key])
 
@@ -129,8 +140,9 @@ def cluster(workers: int = 1, scheduler: str | None = None, *, retries: int = DE
             yield client
         return
     env = {"TASKGRASP_THREADS": "1", "OMP_NUM_THREADS": "1"}
-    # The scheduler reads allowed-failures when it starts: the setting need not outlive that.
-    with dask.config.set({"distributed.scheduler.allowed-failures": retries}):
+    # The scheduler reads allowed-failures when it starts, the nannies their settings when they
+    # spawn: none of it need outlive the start. WORKER_SETTINGS say why the rest is changed.
+    with dask.config.set({"distributed.scheduler.allowed-failures": retries, **WORKER_SETTINGS}):
         local = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                              env=env)
     with local, Client(local) as client:
