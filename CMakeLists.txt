@@ -29,6 +29,9 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(embree 3 REQUIRED)
 # PCL's CMake config also looks for Boost, FLANN, VTK; only the components listed here are linked.
 find_package(Qhull 8 CONFIG REQUIRED)
+# COIN-OR Clp (Debian coinor-libclp-dev) ships only a pkg-config file.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 # FFTW 3 ships pkg-config files but no CMake config on Debian.
 find_path(FFTW3_INCLUDE_DIR fftw3.h REQUIRED)
 find_library(FFTW3_LIBRARY fftw3 REQUIRED)
@@ -84,7 +87,7 @@ taskgrasp_module(sim)
 target_link_libraries(taskgrasp_sim PUBLIC taskgrasp_core PRIVATE embree)
 
 taskgrasp_module(grasp)
-target_link_libraries(taskgrasp_grasp PUBLIC taskgrasp_perception PRIVATE ${FFTW3_LIBRARY} Qhull::qhull_r)
+target_link_libraries(taskgrasp_grasp PUBLIC taskgrasp_perception PRIVATE ${FFTW3_LIBRARY} Qhull::qhull_r PkgConfig::CLP)
 target_include_directories(taskgrasp_grasp SYSTEM PRIVATE ${FFTW3_INCLUDE_DIR})
 
 taskgrasp_module(mapping)

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "taskgrasp/grasp/force_closure.hpp"
 #include "taskgrasp/grasp/grasp_planner.hpp"
 #include "taskgrasp/sim/object_library.hpp"
 #include "taskgrasp/sim/scene_builder.hpp"
@@ -89,7 +90,44 @@ void BM_GraspSearch(benchmark::State& state) {
     state.counters["correlations"] = static_cast<double>(correlations);
 }
 
+// Three patch contacts around a sphere of radius 5 cm, 120 deg apart and tilted 10 deg off the
+// radial: a tripodal grasp in force closure, at the planner's defaults (6 edges, 3 patch points,
+// mu 0.8: 54 generator wrenches).
+struct Tripod {
+    Points contacts = Points(3, 3), normals = Points(3, 3);
+    ForceClosureParams params;
+    Tripod() {
+        params.cone_edges = 6;
+        params.patch_points = 3;
+        for (int i = 0; i < 3; ++i) {
+            const double a = 2.0 * kPi * i / 3.0;
+            const Eigen::Vector3d radial(std::cos(a), std::sin(a), 0.0);
+            normals.row(i) = (radial + Eigen::Vector3d(0, 0, std::tan(0.17))).normalized().transpose();
+            contacts.row(i) = 0.05 * radial.transpose();
+        }
+    }
+};
+
+// The hull (Qhull: force closure and epsilon) against the linear programme (Clp: force closure
+// alone), one call at a time on one thread.
+void BM_ForceClosureHull(benchmark::State& state) {
+    const Tripod t;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(evaluate_force_closure(t.contacts, t.normals, Eigen::Vector3d::Zero(), 0.05, t.params));
+    }
+}
+
+void BM_ForceClosureLp(benchmark::State& state) {
+    const Tripod t;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(in_force_closure(t.contacts, t.normals, Eigen::Vector3d::Zero(), 0.05, t.params));
+    }
+}
+
 }  // namespace
+
+BENCHMARK(BM_ForceClosureHull)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ForceClosureLp)->Unit(benchmark::kMicrosecond);
 
 // Arguments: pi / step (6 or 12), backend (0 sparse, 1 fft), threads.
 BENCHMARK(BM_GraspSearch)

@@ -3,6 +3,7 @@
 #include "taskgrasp/core/error.hpp"
 #include "taskgrasp/grasp/correlation.hpp"
 #include "taskgrasp/grasp/grasp_planner.hpp"
+#include "taskgrasp/grasp/hand_sweep.hpp"
 #include "taskgrasp/grasp/normal_histogram.hpp"
 
 namespace taskgrasp::bindings {
@@ -112,6 +113,7 @@ void bind_grasp(py::module_& m) {
         .def_readwrite("suppress_neighbours", &PlannerParams::suppress_neighbours)
         .def_readwrite("evaluate_quality", &PlannerParams::evaluate_quality)
         .def_readwrite("quality_limit", &PlannerParams::quality_limit)
+        .def_readwrite("epsilon_limit", &PlannerParams::epsilon_limit)
         .def_readwrite("force_closure", &PlannerParams::force_closure);
 
     py::class_<Grasp>(m, "Grasp")
@@ -128,6 +130,7 @@ void bind_grasp(py::module_& m) {
         .def_readonly("contact_normals", &Grasp::contact_normals)
         .def_readonly("quality_evaluated", &Grasp::quality_evaluated)
         .def_readonly("force_closure", &Grasp::force_closure)
+        .def_readonly("epsilon_evaluated", &Grasp::epsilon_evaluated)
         .def_readonly("epsilon", &Grasp::epsilon)
         .def_property_readonly("tips_box", [](const Grasp& g) { return py::make_tuple(g.tips_W.min, g.tips_W.max); })
         .def_property_readonly("wrist_box", [](const Grasp& g) { return py::make_tuple(g.wrist_W.min, g.wrist_W.max); })
@@ -170,6 +173,19 @@ void bind_grasp(py::module_& m) {
 
     m.def("plan_grasps", &plan_grasps, py::arg("cloud"), py::arg("gripper"), py::arg("types"),
           py::arg("params"), py::call_guard<py::gil_scoped_release>());
+    py::class_<SweptHand>(m, "SweptHand", "An open hand in the grasp frame G (m): palm box, wrist cylinder, capsule links.")
+        .def(py::init<>())
+        .def_readwrite("palm_center", &SweptHand::palm_center)
+        .def_readwrite("palm_half", &SweptHand::palm_half)
+        .def_readwrite("wrist_a", &SweptHand::wrist_a)
+        .def_readwrite("wrist_b", &SweptHand::wrist_b)
+        .def_readwrite("wrist_radius", &SweptHand::wrist_radius)
+        .def_readwrite("link_a", &SweptHand::link_a)
+        .def_readwrite("link_b", &SweptHand::link_b)
+        .def_readwrite("link_radius", &SweptHand::link_radius);
+    m.def("points_in_swept_hand", &points_in_swept_hand, py::arg("points"), py::arg("poses"), py::arg("depths"),
+          py::arg("hand"), py::arg("threads") = 0, py::call_guard<py::gil_scoped_release>(),
+          "Per grasp pose T_W_Gf (4x4), the points (N, 3, W, m) inside the hand swept back along G_z by its depth (m).");
     m.def("default_search", &default_search, py::arg("step"));
     m.def("angle_range", &angle_range, py::arg("start"), py::arg("stop"), py::arg("step"));
     m.def("search_rotation", &search_rotation, py::arg("roll"), py::arg("pitch"), py::arg("yaw"));

@@ -9,12 +9,13 @@ cd "$(dirname "$0")/.."
 
 # Exactly the libraries the core links (DESIGN.md), plus the compiler cache and the test browser.
 APT_PACKAGES=(
-  g++ ccache
+  g++ ccache pkgconf  # pkgconf: pkg-config, for Clp, which ships no CMake config
   libeigen3-dev   # core: poses, clouds
   libpcl-dev      # core io, perception filters/normals/segmentation
   libembree-dev   # sim: ray caster
   libfftw3-dev    # grasp: FFT cross-correlation
-  libqhull-dev    # grasp: force closure (grasp wrench space hull)
+  libqhull-dev    # grasp: epsilon quality (grasp wrench space hull)
+  coinor-libclp-dev  # grasp: force-closure test (a linear programme, COIN-OR Clp)
   liboctomap-dev  # mapping: world octree W (OctoMap 1.9)
   libfcl-dev      # mapping/planning: collision against W (FCL 0.7, built with OctoMap)
   liburdfdom-dev  # robot: the URDF of the mobile manipulator

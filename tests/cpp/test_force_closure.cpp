@@ -454,6 +454,77 @@ TEST(ForceClosure, ConcurrentCallsAgreeWithSerialOnes) {
     for (int t = 0; t < kThreads; ++t) EXPECT_EQ(mismatches[static_cast<std::size_t>(t)], 0);
 }
 
+// ---- the linear-programme test (in_force_closure) against the hull (evaluate_force_closure) ----
+
+TEST(ForceClosureLp, KnownAnswers) {
+    Points eq_c, eq_n;
+    equator(eq_c, eq_n);
+    const Eigen::Vector3d o = Eigen::Vector3d::Zero();
+    EXPECT_TRUE(in_force_closure(box_contacts(), box_normals(), o, kTorqueScale));           // patches
+    EXPECT_FALSE(in_force_closure(box_contacts(), box_normals(), o, kTorqueScale, point_contacts(0.8, 8)));
+    EXPECT_TRUE(in_force_closure(eq_c, eq_n, o, kHalf, point_contacts(0.5, 6)));
+    EXPECT_FALSE(in_force_closure(eq_c, eq_n, o, kHalf, point_contacts(0.0, 6)));           // frictionless
+    // Three contacts on one face push the same way: nothing holds the object against them.
+    const Points face = rows({{kHalf, 0.02, 0}, {kHalf, -0.02, 0.01}, {kHalf, 0, -0.02}});
+    const Points up = rows({{1, 0, 0}, {1, 0, 0}, {1, 0, 0}});
+    EXPECT_FALSE(in_force_closure(face, up, o, kTorqueScale));
+}
+
+TEST(ForceClosureLp, AgreesWithTheHullOnRandomGrasps) {
+    // Two or three contacts on a sphere of radius kHalf, normals tilted off the radial by up to
+    // ~35 deg, friction 0.2 - 1.0, point and patch contacts: in and out of force closure both.
+    int inside = 0, outside = 0, disagree = 0, boundary = 0;
+    for (std::uint64_t k = 0; k < 400; ++k) {
+        const int contacts = 2 + static_cast<int>(k % 2);
+        Points c(contacts, 3), n(contacts, 3);
+        for (int i = 0; i < contacts; ++i) {
+            const Eigen::Vector3d r = random_unit(17, 10 * k + i);
+            c.row(i) = kHalf * r.transpose();
+            n.row(i) = (r + 0.7 * random_unit(29, 10 * k + i) * uniform01(31, k)).normalized().transpose();
+        }
+        ForceClosureParams p;
+        p.friction = 0.2 + 0.8 * uniform01(37, k);
+        p.cone_edges = 6;
+        p.patch_points = 3;
+        if (k % 3 == 0) p.patch_radius = 0.0;
+        const GraspQuality hull = evaluate_force_closure(c, n, Eigen::Vector3d::Zero(), kTorqueScale, p);
+        const bool lp = in_force_closure(c, n, Eigen::Vector3d::Zero(), kTorqueScale, p);
+        if (hull.force_closure && hull.epsilon < 1e-6) {
+            ++boundary;  // within rounding of the boundary either answer is right
+            continue;
+        }
+        (hull.force_closure ? inside : outside) += 1;
+        disagree += lp != hull.force_closure;
+    }
+    EXPECT_EQ(disagree, 0);
+    EXPECT_GT(inside, 40);   // both outcomes are exercised
+    EXPECT_GT(outside, 40);
+    EXPECT_LT(boundary, 10);
+}
+
+TEST(ForceClosureLp, ConcurrentCallsAgreeWithSerialOnes) {
+    Points eq_c, eq_n;
+    equator(eq_c, eq_n);
+    const bool a = in_force_closure(eq_c, eq_n, Eigen::Vector3d::Zero(), kHalf);
+    const bool b = in_force_closure(box_contacts(), box_normals(), Eigen::Vector3d::Zero(), kHalf,
+                                    point_contacts(0.8, 8));
+    std::vector<int> wrong(4, 0);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t) {
+        threads.emplace_back([&, t] {
+            for (int r = 0; r < 20; ++r) {
+                wrong[static_cast<std::size_t>(t)] +=
+                    in_force_closure(eq_c, eq_n, Eigen::Vector3d::Zero(), kHalf) != a;
+                wrong[static_cast<std::size_t>(t)] +=
+                    in_force_closure(box_contacts(), box_normals(), Eigen::Vector3d::Zero(), kHalf,
+                                     point_contacts(0.8, 8)) != b;
+            }
+        });
+    }
+    for (auto& th : threads) th.join();
+    for (int w : wrong) EXPECT_EQ(w, 0);
+}
+
 TEST(ForceClosure, AcceptsNearlyUnitNormalsAndIgnoresPatchPointsOfPointContacts) {
     ForceClosureParams p = point_contacts(0.8, 8);
     p.patch_points = 0;  // unused with patch_radius 0
@@ -471,6 +542,7 @@ namespace {
 void expect_invalid(const Points& c, const Points& n, const Eigen::Vector3d& com, double ts,
                     const ForceClosureParams& p) {
     EXPECT_THROW(evaluate_force_closure(c, n, com, ts, p), InvalidInput);
+    EXPECT_THROW(in_force_closure(c, n, com, ts, p), InvalidInput);
 }
 }  // namespace
 

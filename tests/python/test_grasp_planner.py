@@ -380,9 +380,41 @@ def test_box_opposite_face_lateral_grasps_are_mostly_force_closure(box_scene, bo
     assert len(evaluated) > 20
     assert sum(g.force_closure for g in evaluated) > 0.75 * len(evaluated)
     for g in box_plan.grasps:
-        assert (g.force_closure is None) == (g.epsilon is None)
-        if g.force_closure:
-            assert g.epsilon > 0
+        if g.force_closure is None:
+            assert g.epsilon is None
+        elif not g.force_closure:
+            assert g.epsilon == 0.0  # out of closure epsilon is 0 by definition, no hull needed
+        else:
+            assert g.epsilon is None or g.epsilon > 0
+
+
+def _contact_key(g, gripper) -> tuple:
+    fingers = len(gripper.type(g.type).fingers)  # the fingers' contacts come first, the palm's last
+    return tuple(np.round(g.contacts[:fingers], 9).ravel())
+
+
+def test_epsilon_goes_to_the_best_sets_in_closure_only(box_scene, box_surface):
+    # The default tests every contact set (a linear programme each) and gives the hull's
+    # epsilon to the first epsilon_limit sets in closure, best correlation per contact first.
+    cloud, _ = box_surface
+    planner = GraspPlanner("sdh", {"epsilon_limit": 5})
+    plan = planner.plan(cloud, table=box_scene.table_height)
+    assert all(g.force_closure is not None for g in plan.grasps)
+    closed = [g for g in plan.grasps if g.force_closure]
+    key = lambda g: _contact_key(g, planner.gripper)  # noqa: E731
+    with_eps = {key(g) for g in closed if g.epsilon is not None}
+    assert 1 <= len(with_eps) <= 5
+    assert all(g.epsilon > 0 for g in closed if g.epsilon is not None)
+    # A set's score is the best correlation per contact among its grasps (types differ in contacts).
+    score: dict = {}
+    for g in closed:
+        score[key(g)] = max(score.get(key(g), -1.0), g.correlation / planner.gripper.type(g.type).contact_count)
+    best_without = max((v for k, v in score.items() if k not in with_eps), default=-1.0)
+    worst_with = min(score[k] for k in with_eps)
+    assert worst_with >= best_without
+    none = GraspPlanner("sdh", {"epsilon_limit": 0}).plan(cloud, table=box_scene.table_height)
+    assert [g.force_closure for g in none.grasps] == [g.force_closure for g in plan.grasps]
+    assert all(g.epsilon is None for g in none.grasps if g.force_closure)
 
 
 def test_contacts_on_one_face_are_not_force_closure(box_scene, box_surface):

@@ -159,3 +159,60 @@ def test_results_are_per_grasp_in_order():
     gs = [_grasp("lateral", _side_on(h, True)) for h in (0.05, 0.20, 0.05)]
     r = hand_clearance(gs, np.empty((0, 3)), HANDS, PLANE)
     assert [x.clear for x in r] == [False, True, False]
+
+
+def _inside_static(hand, q: np.ndarray) -> np.ndarray:
+    """Points q (M, 3, in G) inside the open hand standing still: box, cylinder, capsules."""
+    half = np.abs(hand.palm_rotation) @ hand.palm_half
+    hit = np.all(np.abs(q - hand.palm_center) <= half, axis=1)
+    w0, w1 = hand.wrist_ends
+    hit |= ((np.hypot(q[:, 0] - w0[0], q[:, 1] - w0[1]) <= hand.wrist_radius)
+            & (q[:, 2] >= min(w0[2], w1[2])) & (q[:, 2] <= max(w0[2], w1[2])))
+    for a, b in hand.links:
+        ab = b - a
+        s = np.clip((q - a) @ ab / (ab @ ab), 0.0, 1.0)
+        hit |= np.linalg.norm(q - (a + s[:, None] * ab), axis=1) <= hand.link_radius
+    return hit
+
+
+@pytest.mark.parametrize("kind", TYPES)
+def test_the_exact_sweep_matches_the_hand_sampled_along_the_approach(kind):
+    # An independent answer: the hand stood at 200 steps along the approach. Every point the
+    # samples catch is inside the exact sweep, and the sweep adds only points between samples.
+    rng = np.random.default_rng(3)
+    hand = HANDS[kind]
+    points = rng.uniform([-0.15, -0.15, -0.05], [0.15, 0.15, 0.45], size=(2000, 3))
+    grasps, sampled = [], []
+    for k in range(8):
+        R = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        R *= np.sign(np.linalg.det(R))
+        T = _pose(R, rng.uniform(-0.05, 0.05, 3) + [0, 0, 0.2])
+        depth = float(rng.uniform(0.0, 0.12))
+        grasps.append(_grasp(kind, T, depth))
+        q = (points - T[:3, 3]) @ T[:3, :3]  # in G_f
+        caught = np.zeros(len(points), bool)
+        for s in np.linspace(0.0, 1.0, 200):
+            caught |= _inside_static(hand, q + [0.0, 0.0, s * depth])
+        sampled.append(int(caught.sum()))
+    exact = [r.points for r in hand_clearance(grasps, points, HANDS, None)]
+    assert sum(sampled) > 300  # the points do meet the hands
+    for e, s in zip(exact, sampled):
+        assert s <= e <= s + max(2, 0.03 * s)
+
+
+def test_the_swept_hand_count_refuses_bad_input():
+    from taskgrasp import _core
+    from taskgrasp.errors import InvalidInputError
+    from taskgrasp.grasp.hand_clearance import _swept
+
+    hand = _swept(HANDS["lateral"])
+    P, T = np.zeros((4, 3)), [np.eye(4)]
+    assert _core.points_in_swept_hand(P, T, [0.1], hand) == [4 * int(_inside_static(HANDS["lateral"], P[:1])[0])]
+    with pytest.raises(InvalidInputError, match="depths for"):
+        _core.points_in_swept_hand(P, T, [0.1, 0.2], hand)
+    with pytest.raises(InvalidInputError, match="finite and >= 0"):
+        _core.points_in_swept_hand(P, T, [-0.1], hand)
+    with pytest.raises(InvalidInputError, match="pose 0"):
+        _core.points_in_swept_hand(P, [2 * np.eye(4)], [0.1], hand)
+    with pytest.raises(InvalidInputError, match="points"):
+        _core.points_in_swept_hand(np.full((2, 3), np.nan), T, [0.1], hand)

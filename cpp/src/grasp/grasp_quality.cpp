@@ -55,39 +55,68 @@ QualitySummary evaluate_grasp_quality(std::vector<Grasp>& grasps, const std::vec
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return set_score[a] > set_score[b]; });
     const std::size_t evaluated = params.quality_limit == 0 ? order.size() : std::min(order.size(), params.quality_limit);
     std::vector<char> done(unique_sets.size(), 0);
-    std::vector<GraspQuality> quality(unique_sets.size());
+    std::vector<char> closure(unique_sets.size(), 0);
     const double patch = params.force_closure.patch_radius;
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
-    for (std::size_t oi = 0; oi < evaluated; ++oi) {
-        const int u = order[oi];
-        done[u] = 1;
+    // The contacts of set u as the force-closure functions take them: points, patch normals
+    // (the mean cloud normal within the patch radius), the touched object's centroid and reach.
+    struct Contacts {
+        Points pts, nrm;
+        int cluster;
+    };
+    const auto contacts_of_set = [&](int u) {
         const auto& ids = *unique_sets[u];
         const int k = static_cast<int>(ids.size());
-        Points pts(k, 3), nrm(k, 3);
+        Contacts c{Points(k, 3), Points(k, 3), 0};
         std::map<int, int> votes;
-        for (int c = 0; c < k; ++c) {
-            const Eigen::Vector3d p = ds.points.row(ids[c]).transpose();
-            pts.row(c) = p.transpose();
+        for (int i = 0; i < k; ++i) {
+            const Eigen::Vector3d p = ds.points.row(ids[i]).transpose();
+            c.pts.row(i) = p.transpose();
             Eigen::Vector3d n = Eigen::Vector3d::Zero();
             if (patch > 0) {
-                for (int i : nn.within(p, patch)) n += ds.normals.row(i).transpose();
+                for (int j : nn.within(p, patch)) n += ds.normals.row(j).transpose();
             }
-            if (n.norm() < 1e-9) n = ds.normals.row(ids[c]).transpose();
-            nrm.row(c) = n.normalized().transpose();
-            ++votes[labels[ids[c]]];
+            if (n.norm() < 1e-9) n = ds.normals.row(ids[i]).transpose();
+            c.nrm.row(i) = n.normalized().transpose();
+            ++votes[labels[ids[i]]];
         }
-        int cluster = votes.begin()->first;
+        c.cluster = votes.begin()->first;
         for (const auto& [label, count] : votes) {
-            if (count > votes.at(cluster)) cluster = label;
+            if (count > votes.at(c.cluster)) c.cluster = label;
         }
-        quality[u] = evaluate_force_closure(pts, nrm, com[cluster], std::max(reach[cluster], res),
-                                            params.force_closure);
+        return c;
+    };
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+    for (std::size_t oi = 0; oi < evaluated; ++oi) {
+        const int u = order[oi];
+        const Contacts c = contacts_of_set(u);
+        done[u] = 1;
+        closure[u] = in_force_closure(c.pts, c.nrm, com[c.cluster], std::max(reach[c.cluster], res),
+                                      params.force_closure);
+    }
+    // Epsilon, the hull's, only for the best sets in closure: it orders nothing in the planner
+    // and costs a hundred times the test.
+    std::vector<int> ranked;
+    for (std::size_t oi = 0; oi < evaluated && ranked.size() < params.epsilon_limit; ++oi) {
+        if (closure[order[oi]]) ranked.push_back(order[oi]);
+    }
+    std::vector<double> epsilon(unique_sets.size(), 0.0);
+    std::vector<char> has_epsilon(unique_sets.size(), 0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (std::size_t r = 0; r < ranked.size(); ++r) {
+        const int u = ranked[r];
+        const Contacts c = contacts_of_set(u);
+        // Within rounding of the boundary the hull may find the origin on it: epsilon 0.
+        epsilon[u] = evaluate_force_closure(c.pts, c.nrm, com[c.cluster], std::max(reach[c.cluster], res),
+                                            params.force_closure).epsilon;
+        has_epsilon[u] = 1;
     }
     for (std::size_t gi = 0; gi < grasps.size(); ++gi) {
         const int u = set_of[gi];
         grasps[gi].quality_evaluated = done[u] != 0;
-        grasps[gi].force_closure = quality[u].force_closure;
-        grasps[gi].epsilon = quality[u].epsilon;
+        grasps[gi].force_closure = closure[u] != 0;
+        // Out of closure, epsilon is 0 by definition: known without the hull.
+        grasps[gi].epsilon_evaluated = has_epsilon[u] != 0 || (done[u] != 0 && closure[u] == 0);
+        grasps[gi].epsilon = epsilon[u];
     }
     return {evaluated, unique_sets.size()};
 }

@@ -85,7 +85,7 @@ class Grasp(Section):
     """Grasp planner (chapter 4, table 4.1; appendix A): m, deg; the C++ PlannerParams."""
     core_struct = "PlannerParams"
     __keys__ = {py(Names): "types", float: "normal_threshold", NonNeg: "box_margin", bool: "suppress_neighbours",
-                Count: "quality_limit", py(NonNeg): "table_tolerance", py(Search): "search", py(bool): "hand_check",
+                Count: "quality_limit epsilon_limit", py(NonNeg): "table_tolerance", py(Search): "search", py(bool): "hand_check",
                 py(float): "hand_table_margin", py(Count): "hand_max_points",
                 Literal["auto", "fft", "sparse"]: "backend", Annotated[int, Field(lt=0)]: "penalty"}
     __checks__ = {"bin_deg must divide 180 (30, 15, 10, ...), got {s.bin_deg}":

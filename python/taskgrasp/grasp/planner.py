@@ -42,8 +42,10 @@ class Grasp:
     ``correlation`` is the stage-2a value, ``rank`` the stage-1 histogram rank of its
     orientation, ``handover_rank`` / ``secure_rank`` the 4.6.6 counts of non-overlapping /
     overlapping collision boxes with every other grasp, ``task_rank`` the one of the planned
-    task (None without a task). ``force_closure`` / ``epsilon`` (appendix A) are None for grasps
-    beyond ``grasp.quality_limit`` that were not evaluated. ``contacts`` / ``contact_normals`` (k, 3) are the touched object
+    task (None without a task). ``force_closure`` (appendix A) is None for grasps
+    beyond ``grasp.quality_limit`` that were not tested; ``epsilon`` (its units: a unit normal
+    force, torques over the object's reach) is 0 out of closure and None in closure beyond the
+    first ``grasp.epsilon_limit`` sets in closure. ``contacts`` / ``contact_normals`` (k, 3) are the touched object
     points and their outward normals, fingers first, then the palm contact. The open-hand test
     (grasp/hand_clearance.py; None when not run: ``grasp.hand_check`` off, another gripper):
     ``hand_dip_m`` how far the open SDH swept along the approach comes below ``grasp.hand_table_margin`` (m, 0:
@@ -364,7 +366,7 @@ class GraspPlanner:
                 secure_rank=secure,
                 task_rank=None if task is None else (handover if task == "handover" else secure),
                 force_closure=bool(g.force_closure) if g.quality_evaluated else None,
-                epsilon=float(g.epsilon) if g.quality_evaluated else None,
+                epsilon=float(g.epsilon) if g.epsilon_evaluated else None,
                 contacts=np.asarray(g.contacts),
                 contact_normals=np.asarray(g.contact_normals),
                 angles=tuple(float(a) for a in g.angles),  # type: ignore[arg-type]

@@ -56,4 +56,13 @@ GraspQuality evaluate_force_closure(const Points& contacts, const Points& normal
                                     const Eigen::Vector3d& center_of_mass, double torque_scale,
                                     const ForceClosureParams& params = {});
 
+/// The force-closure test of evaluate_force_closure alone, without epsilon: whether the origin
+/// lies strictly inside the GWS, decided by a linear programme (COIN-OR Clp) instead of the
+/// hull, so much faster (docs/grasp_benchmarks.md). Same inputs, frames, units and contact
+/// model as evaluate_force_closure; agrees with its force_closure but on grasps within
+/// rounding of the boundary (a test compares the two). Throws InvalidInput for the same bad
+/// inputs, Error only if Clp fails on a full-rank wrench set (not expected). Thread-safe.
+bool in_force_closure(const Points& contacts, const Points& normals, const Eigen::Vector3d& center_of_mass,
+                      double torque_scale, const ForceClosureParams& params = {});
+
 }  // namespace taskgrasp::grasp

@@ -51,10 +51,13 @@ struct PlannerParams {
     /// resolution, and counting each would flood the task ranking with copies.
     bool suppress_neighbours = true;
     bool evaluate_quality = true;      ///< run the force-closure test
-    /// The test costs milliseconds per grasp (a 6-D convex hull), so it runs on at most this
-    /// many distinct finger-contact sets, those of the grasps with the highest correlation per
-    /// contact first; 0 evaluates all. Grasps left out have quality_evaluated = false.
-    std::size_t quality_limit = 200;
+    /// The force-closure test (a linear programme, tens of microseconds a set) runs on at most
+    /// this many distinct finger-contact sets, those of the grasps with the highest correlation
+    /// per contact first; 0 tests all. Grasps left out have quality_evaluated = false.
+    std::size_t quality_limit = 0;
+    /// Epsilon (a 6-D convex hull, milliseconds a set) is computed for the first this many of
+    /// those sets that are in force closure (0: none); the others have epsilon_evaluated = false.
+    std::size_t epsilon_limit = 20;
     ForceClosureParams force_closure;
 };
 
@@ -70,8 +73,9 @@ struct Grasp {
     /// Per contact (fingers, then the palm contact): the object point it touches and that
     /// point's outward normal, in W.
     Points contacts, contact_normals;
-    bool quality_evaluated = false;  ///< whether force_closure / epsilon were computed
+    bool quality_evaluated = false;  ///< whether force_closure was computed
     bool force_closure = false;
+    bool epsilon_evaluated = false;  ///< whether epsilon was computed (PlannerParams::epsilon_limit)
     double epsilon = 0.0;
     AlignedBox tips_W, wrist_W;      ///< collision boxes in W
     /// Tips-tips plus wrist-wrist box overlaps with every other grasp of the result (all
