@@ -19,6 +19,7 @@ import argparse
 import json
 import platform
 import statistics
+import time
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -101,6 +102,29 @@ def voxel_runs(cloud, table, center, reps: int) -> list[dict]:
     return rows
 
 
+def quality_runs(cloud, table, center, reps: int) -> dict:
+    """The whole plan at the defaults (pi/6, force closure on every contact set, epsilon for
+    the best 20 in closure, the open-hand test) on 2 threads: its steps and its wall time
+    (search + scoring + ranking, what `plan` waits for), medians of ``reps`` runs; and the
+    same without epsilon."""
+    out = {}
+    for name, overrides in (("defaults", {}), ("no_epsilon", {"epsilon_limit": 0})):
+        p = planner(center, **overrides)
+        runs = []
+        for _ in range(reps):
+            t0 = time.perf_counter()
+            plan = p.plan(cloud, table=table, threads=2)
+            runs.append((time.perf_counter() - t0, plan.stats["timing_s"]))
+        med = {k: statistics.median(t[k] for _, t in runs) for k in runs[0][1]}
+        med["search"] = statistics.median(sum(t[k] for k in SEARCH_STAGES) for _, t in runs)
+        out[name] = {"wall_s": statistics.median(w for w, _ in runs), "timing_s": med,
+                     "evaluated": plan.stats["force_closure_evaluations"],
+                     "contact_sets": plan.stats["contact_sets"], "grasps": len(plan.grasps),
+                     "epsilon_limit": p.params.epsilon_limit}
+    out["cone_edges"], out["patch_points"] = p.params.cone_edges, p.params.patch_points
+    return out
+
+
 def write_doc(result: dict, doc: Path, img_dir: Path) -> None:
     import matplotlib
 
@@ -136,11 +160,25 @@ def write_doc(result: dict, doc: Path, img_dir: Path) -> None:
             f"{t['stage2b_verification']:.4f} | **{t['search']:.3f}** | {g.get('lateral', 0)} / "
             f"{g.get('tripodal', 0)} / {g.get('power', 0)} | {same} |")
     q = result["quality"]
+    d, ne = q["defaults"], q["no_epsilon"]
     lines += [
         "",
-        f"Force closure (appendix A, {q['cone_edges']}-edge cones, {q['patch_points']}-point patches) on the "
-        f"{q['evaluated']} best distinct contact sets of the pi/6 run: {q['seconds']:.3f} s on 2 threads "
-        f"({1000 * q['seconds'] / max(1, q['evaluated']):.1f} ms a set).",
+        "## The whole plan: search, force closure, epsilon, the open-hand test",
+        "",
+        f"At the defaults on 2 threads ({d['grasps']} grasps, {d['contact_sets']} distinct contact sets, "
+        f"{q['cone_edges']}-edge cones, {q['patch_points']}-point patches), median of {result['repetitions']} runs. "
+        "Force closure is a linear programme per contact set (COIN-OR Clp), every set; epsilon is the 6-D "
+        f"hull (Qhull) for the best {d['epsilon_limit']} sets in closure; the C++ micro-benchmarks "
+        "`BM_ForceClosureLp` / `BM_ForceClosureHull` in `bench_grasp_planner` time one set of each.",
+        "",
+        "| run | search s | force closure + epsilon s | open-hand test s | task ranking s | plan wall time s |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for name, r in (("defaults", d), ("epsilon_limit 0", ne)):
+        t = r["timing_s"]
+        lines.append(f"| {name} | {t['search']:.3f} | {t['force_closure']:.3f} | {t['hand_check']:.3f} | "
+                     f"{t['task_ranking']:.3f} | **{r['wall_s']:.3f}** |")
+    lines += [
         "",
         "## Correlation time against grid size (figure 4.11)",
         "",
@@ -217,12 +255,7 @@ def main() -> None:
         "stages": stage_runs(cloud, table, center, args.repetitions),
         "voxels": voxel_runs(cloud, table, center, args.repetitions),
     }
-    p = planner(center)
-    plan = p.plan(cloud, table=table, threads=2)
-    result["quality"] = {"seconds": plan.stats["timing_s"]["force_closure"],
-                         "evaluated": plan.stats["force_closure_evaluations"],
-                         "contact_sets": plan.stats["contact_sets"],
-                         "cone_edges": p.params.cone_edges, "patch_points": p.params.patch_points}
+    result["quality"] = quality_runs(cloud, table, center, args.repetitions)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=1))
     write_doc(result, ROOT / "docs" / "grasp_benchmarks.md", ROOT / "docs" / "img")
