@@ -17,6 +17,7 @@ import pytest
 import taskgrasp as tg
 from taskgrasp import _core
 from taskgrasp.errors import InvalidInputError, ResourceLimitError, UnknownNameError
+from taskgrasp.cloud import PointCloud
 from taskgrasp.grasp import Grasp, GraspPlanner, GripperModel
 from taskgrasp.grasp.planner import hand_blocked
 
@@ -847,3 +848,51 @@ def test_the_open_hand_test_ranks_grasps_that_dip_into_the_table_last():
     assert voxels[0] == min(voxels) and max(voxels) >= voxels[0] + 2  # low grasps reach 2 cm deeper
     back = Grasp.from_dict(on.grasps[-1].to_dict())
     assert back.hand_dip_m == on.grasps[-1].hand_dip_m and back.hand_points == on.grasps[-1].hand_points
+
+
+@pytest.fixture(scope="module")
+def tuna_can_view():
+    # Four wrist sweeps of the 3.4 cm tall tuna can, as table 4.3's models: the Hokuyo's table
+    # returns spread 1.5 cm above the table top, and the RANSAC band (2 cm) holds most of the can.
+    from taskgrasp.experiments.grasp_trials import make_scene, partial_model
+
+    scene = make_scene("tuna_can")
+    return scene, partial_model(scene, seed=0)
+
+
+def test_a_short_object_the_table_band_swallows_is_cut_at_the_tables_noise(tuna_can_view):
+    scene, cloud = tuna_can_view
+    planner = GraspPlanner("sdh", {"hand_check": False})
+    ransac, used = planner._table(PointCloud.from_any(cloud), "auto")
+    assert not planner._search(ransac, used, ["lateral"], None).grasps  # the RANSAC cut leaves none
+    plan = planner.plan(cloud, types=["lateral"], table="auto", task=None)
+    assert plan.grasps and plan.table.source == "segmented"
+    assert plan.table.removed_points < len(cloud) - len(ransac)  # the noise cut kept more of the can
+    (can,) = scene.objects
+    centre, radius = can.T_W_O[:3, 3], can.dimensions[0] / 2
+    for g in plan.grasps:  # contacts on the can: above the table, on or within its wall
+        assert np.all(g.contacts[:, 2] > scene.table_height)
+        assert np.all(np.linalg.norm(g.contacts[:, :2] - centre[:2], axis=1) < radius + 0.01)
+
+
+def test_the_noise_cut_is_only_a_fallback():
+    # An object the RANSAC band leaves grasps on (the 9 cm box, scanned like the tuna can) keeps
+    # the RANSAC cut.
+    from taskgrasp.experiments.grasp_trials import make_scene, partial_model
+
+    cloud = partial_model(make_scene("box"), seed=0)
+    planner = GraspPlanner("sdh", {"hand_check": False, "quality": False})
+    pc = PointCloud.from_any(cloud)
+    objects, _ = planner._table(pc, "auto")
+    plan = planner.plan(cloud, types=["lateral"], table="auto", task=None)
+    assert plan.table.source == "segmented"
+    assert plan.grasps and plan.table.removed_points == len(pc) - len(objects)
+
+
+def test_the_table_noise_band_is_median_plus_four_robust_sigmas():
+    from taskgrasp.grasp.planner import table_band_top
+
+    r = np.random.default_rng(0).normal(0.003, 0.002, 200_000)
+    assert table_band_top(r, 0.02) == pytest.approx(0.003 + 4 * 0.002, abs=2e-4)
+    assert table_band_top(r, 0.005) == 0.005   # never above the RANSAC band
+    assert table_band_top(np.empty(0), 0.02) == 0.02

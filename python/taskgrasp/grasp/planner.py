@@ -220,6 +220,24 @@ def hand_blocked(g: Grasp, params: GraspSection) -> tuple[int, bool]:
     return int(g.hand_dip_m / params.voxel), (g.hand_points or 0) > params.hand_max_points
 
 
+#: How many robust standard deviations of the table's own points above their median height the
+#: object points begin when the RANSAC band left no grasp (docs/grasp.md "The table cut"): at 4,
+#: a Gaussian table leaves 3 in 100,000 of its points above the cut.
+TABLE_BAND_SIGMAS = 4.0
+
+
+def table_band_top(inlier_dist: np.ndarray, ransac_band: float) -> float:
+    """Height (m) above the fitted table plane where the objects begin, measured on the table:
+    median + TABLE_BAND_SIGMAS robust sigmas (1.4826 MAD) of the plane's inliers' signed
+    distances ``inlier_dist`` (m), never above ``ransac_band`` (the RANSAC inlier distance)."""
+    r = np.asarray(inlier_dist, dtype=float)
+    if len(r) == 0:
+        return float(ransac_band)
+    med = float(np.median(r))
+    sigma = 1.4826 * float(np.median(np.abs(r - med)))
+    return float(min(ransac_band, med + TABLE_BAND_SIGMAS * sigma))
+
+
 class GraspPlanner:
     """Plans grasps for a gripper. ``params`` is a ``grasp`` section (``taskgrasp.config.Grasp``)
     or a mapping of overrides of the ``grasp`` section of defaults.yaml (e.g.
@@ -260,8 +278,19 @@ class GraspPlanner:
             cp.box_center = np.asarray(p.box_center, float) if p.box_center != "auto" else center
         return cp
 
-    def _table(self, cloud: PointCloud, table: Any) -> tuple[PointCloud, TablePlaneUsed]:
-        """The object points and the table plane to filter against."""
+    def _search(self, objects: PointCloud, used: TablePlaneUsed, names: list[str], threads: int | None):
+        """The core's grasp search on ``objects`` against the table plane ``used`` (if any)."""
+        cp = self._core_params(threads, objects)
+        if used.plane is not None:
+            cp.has_table = True
+            cp.table_plane = np.asarray(used.plane, float)
+            cp.table_tolerance = self.params.table_tolerance
+        return _core.plan_grasps(objects._core(), self._core_gripper, names, cp)
+
+    def _table(self, cloud: PointCloud, table: Any, band: str = "ransac") -> tuple[PointCloud, TablePlaneUsed]:
+        """The object points and the table plane to filter against. A segmented table's points
+        are those within its RANSAC inlier band (``band`` "ransac") or, with "noise", below
+        :func:`table_band_top`: the top of its measured noise band."""
         if table is None or (isinstance(table, str) and table == "none"):
             return cloud, TablePlaneUsed(None, "none")
         if isinstance(table, str):
@@ -282,6 +311,10 @@ class GraspPlanner:
             off_plane = max(1, len(dist) - len(seg.inliers))
             if below > 0.02 * off_plane or len(seg.above.points) == 0:
                 return cloud, TablePlaneUsed(None, "none")
+            if band == "noise":
+                keep = dist > table_band_top(dist[seg.inliers], thr)
+                return cloud.select(keep), TablePlaneUsed(np.asarray(seg.plane, float), "segmented",
+                                                          int(len(keep) - keep.sum()))
             return seg.above, TablePlaneUsed(np.asarray(seg.plane, float), "segmented",
                                              len(cloud.points) - len(seg.above.points))
         arr = np.asarray(table, dtype=float).reshape(-1)
@@ -344,12 +377,16 @@ class GraspPlanner:
         if table == "config":
             table = self.params.table_height
         objects, used = self._table(pc, table)
-        cp = self._core_params(threads, objects)
-        if used.plane is not None:
-            cp.has_table = True
-            cp.table_plane = np.asarray(used.plane, float)
-            cp.table_tolerance = self.params.table_tolerance
-        result = _core.plan_grasps(objects._core(), self._core_gripper, names, cp)
+        result = self._search(objects, used, names, threads)
+        if not result.grasps and used.source == "segmented":
+            # Nothing found above the RANSAC band: the object may be short enough that the band
+            # held most of it (a 3.4 cm tuna can kept 6 mm). Cut at the table's measured noise
+            # instead. Only then: as the first cut on every object it lost 7 of 15 lifts
+            # (docs/grasp.md "The table cut").
+            low = self._table(pc, table, band="noise")
+            if low[1].source == "segmented" and len(low[0]) > len(objects):
+                objects, used = low
+                result = self._search(objects, used, names, threads)
 
         n = len(result.grasps)
         grasps = []
