@@ -101,6 +101,11 @@ target_link_libraries(taskgrasp_registration PUBLIC taskgrasp_perception)
 target_include_directories(taskgrasp_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(taskgrasp_registration PRIVATE ${PCL_DEFINITIONS})
 target_link_libraries(taskgrasp_registration PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES})
+# scan_to_map.cpp (base localisation): PCL's ICP, normal estimation and voxel filter.
+target_link_libraries(taskgrasp_registration PRIVATE ${PCL_REGISTRATION_LIBRARIES} ${PCL_FEATURES_LIBRARIES}
+  ${PCL_FILTERS_LIBRARIES})
+# GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads as PCL's ICP instantiates them.
+set_source_files_properties(cpp/src/registration/scan_to_map.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
 
 taskgrasp_module(robot)
 # urdfdom only in urdf_loader.cpp; FCL behind the pimpl of robot_collision.cpp.

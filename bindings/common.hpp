@@ -73,5 +73,6 @@ void bind_mapping(py::module_& m);
 void bind_robot(py::module_& m);
 void bind_planning(py::module_& m);
 void bind_drivers(py::module_& m);
+void bind_localisation(py::module_& m);
 
 }  // namespace taskgrasp::bindings

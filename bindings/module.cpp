@@ -64,4 +64,5 @@ PYBIND11_MODULE(_core, m) {
     bindings::bind_robot(m);
     bindings::bind_planning(m);
     bindings::bind_drivers(m);
+    bindings::bind_localisation(m);
 }

@@ -17,10 +17,16 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from taskgrasp.errors import TaskgraspError
 from taskgrasp.names import NameEnum
 
 __all__ = ["BaseStatus", "ArmStatus", "GripFailure", "BaseMove", "ArmMove", "GripResult", "LidarScan", "RobotBackend",
-           "GroundTruth", "SceneTruth", "SceneObjectTruth"]
+           "GroundTruth", "SceneTruth", "SceneObjectTruth", "SensorUnavailableError"]
+
+
+class SensorUnavailableError(TaskgraspError):
+    """The backend has no such sensor (e.g. no base laser): the message names it. The mission
+    asks ``has_base_laser`` first and then does without."""
 
 
 class BaseStatus(NameEnum):
@@ -104,7 +110,8 @@ class GripResult:
 @dataclass(frozen=True)
 class LidarScan:
     """Returns ``points_W`` (N, 3) and their ray origins ``origins_W`` (N, 3) in W as the robot
-    believes it, from ``lidar`` (velodyne or eye_in_hand), taking ``duration_s``."""
+    believes it, from ``lidar`` (velodyne, eye_in_hand or sick: the base laser), taking
+    ``duration_s``."""
 
     lidar: str
     points_W: np.ndarray
@@ -145,6 +152,23 @@ class RobotBackend(ABC):
     @abstractmethod
     def velodyne_scan(self) -> LidarScan:
         """One Velodyne turn from the mast at the current base pose."""
+
+    @abstractmethod
+    def correct_base_pose(self, T_W_B: np.ndarray) -> None:
+        """Tells the base its localised pose T_W_B (4, 4, W): from now on the believed pose, so
+        :meth:`base_pose`, every later scan and every motion are expressed from it (on a real
+        robot: the localisation's pose estimate reset, e.g. an ``initialpose``). Raises
+        InvalidInputError for a non-rigid or non-finite pose."""
+
+    @property
+    def has_base_laser(self) -> bool:
+        """Whether :meth:`base_laser_scan` works (a 2-D laser on the base, the SICK LMS100)."""
+        return False
+
+    def base_laser_scan(self) -> LidarScan:
+        """One scan of the base's 2-D laser (``lidar`` "sick") from the current base pose.
+        Raises :class:`SensorUnavailableError` when the backend has none (the default)."""
+        raise SensorUnavailableError(f"{type(self).__name__} has no base laser: localise with the Velodyne turn")
 
     @abstractmethod
     def grasp_and_lift(self, grasp_type: str, T_W_Gp: np.ndarray, T_W_Gf: np.ndarray,

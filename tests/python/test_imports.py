@@ -21,7 +21,7 @@ LAYERS = {
     "_core": 0, "errors": 0, "names": 0, "geometry": 0, "cloud": 0, "config": 0, "viz": 0, "viz3d": 0,
     "inputs": 0, "files": 0, "outputs": 0,
     "perception": 1, "registration": 1, "mapping": 1, "grasp": 1, "robot": 1, "planning": 1,
-    "drivers": 1, "nbv": 1, "backend": 1,
+    "drivers": 1, "nbv": 1, "backend": 1, "localisation": 1,
     "sim": 2, "physics": 2,
     "modelling": 3,
     "mission": 4,

@@ -48,6 +48,9 @@ class SpyBackend(RobotBackend):
     def velodyne_scan(self):
         return self._rec("velodyne_scan")
 
+    def correct_base_pose(self, T_W_B):
+        return self._rec("correct_base_pose")
+
     def true_sensor_pose(self, T_W_E):
         return self._rec("true_sensor_pose")
 
@@ -135,7 +138,7 @@ def test_cli_bad_task_exits_2(tmp_path, capsys):
 def test_json_keys_are_exactly_the_issues():
     assert set(JSON_KEYS) == {"success", "end", "lift_m", "grasp_type", "task", "nbv_scans", "final_pose_reselected",
                               "total_run_s", "motion_execution_s", "base_planning_s", "nbv_planning_s",
-                              "pick_planning_s", "l2_error_compensated_cm", "collisions", "events"}
+                              "pick_planning_s", "l2_error_compensated_cm", "collisions", "localisation", "events"}
 
 
 def test_clock_books_buckets_and_motion():

@@ -53,6 +53,10 @@ class OpaqueRobot(RobotBackend):
         self._count("velodyne_scan")
         return self._sim.velodyne_scan()
 
+    def correct_base_pose(self, T_W_B):
+        self._count("correct_base_pose")
+        return self._sim.correct_base_pose(T_W_B)
+
     def true_sensor_pose(self, T_W_E):
         return None
 

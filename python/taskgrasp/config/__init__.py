@@ -15,6 +15,7 @@ from typing import Annotated, Any
 import yaml
 from pydantic import Field, model_validator
 
+from taskgrasp.config.localisation import Localisation, Sick
 from taskgrasp.config.mission import ClearRoom, Fault, Mission, SimRobot, Task
 from taskgrasp.config.physics import Physics
 from taskgrasp.config.schema import Section, merge, validate
@@ -24,7 +25,7 @@ from taskgrasp.errors import InvalidInputError, MalformedFileError
 from taskgrasp.files import load_yaml
 
 __all__ = ["Config", "Section", "Grasp", "Registration", "Mission", "ClearRoom", "SimRobot", "Physics",
-           "Task", "Fault", "load_config", "default_config", "raw_defaults"]
+           "Task", "Fault", "Localisation", "Sick", "load_config", "default_config", "raw_defaults"]
 
 
 class Config(Section):
@@ -44,6 +45,7 @@ class Config(Section):
     physics: Physics
     mission: Mission
     sim_robot: SimRobot
+    localisation: Localisation
 
     @model_validator(mode="after")
     def _mission_grasp(self) -> "Config":

@@ -24,6 +24,16 @@ sensors:
     range_sigma: 0.02
     max_incidence_deg: 85.0
     mast_height: 1.80         # above the base footprint frame B
+  sick:               # SICK LMS100 on the base front, for 2-D localisation (DESIGN.md; docs/localisation.md)
+    fov_deg: 270.0
+    resolution_deg: 0.5       # 541 beams
+    min_range: 0.5            # the LMS100's 0.5 - 20 m
+    max_range: 20.0
+    range_sigma: 0.012        # the data sheet's statistical error (1 sigma)
+    max_incidence_deg: 85.0
+    scan_rate_hz: 50.0
+    mount: [0.30, 0.0, 0.25]  # in B (m): behind the PowerBot's front bumper (x 0.37), below the table tops
+    mount_yaw_deg: 0.0
 
 perception:
   normals_k: 16               # neighbours of the PCA normal estimate
@@ -411,3 +421,26 @@ sim_robot:                    # the simulated robot only (taskgrasp.sim.robot; d
   bad_scan_yaw_deg: 30.0      # bad_registration: the wrist encoder reads this much yaw ...
   bad_scan_shift: 0.25        # ... and the scan is shifted this far (m, along the base's y axis)
   fault_grip_scale: 0.05      # slipped_lift: the fingers' torque limits scaled by this for one lift
+
+localisation:                 # base localisation at every stop (issue 19; docs/localisation.md)
+  enabled: true               # off: the robot keeps believing it reached its goal
+  lidars: [velodyne, sick]    # the scans matched: the Velodyne turn, the base SICK's (when the backend has one)
+  map_min_probability: 0.75   # W leaves at or above this (hit at least once: above initial_occupancy) are the map
+  min_height: 0.10            # the floor says nothing about x, y, yaw
+  max_height: 2.30            # below the walls' top (2.5 m)
+  source_leaf: 0.05           # the scan is thinned to this voxel leaf, m
+  coarse: true                # the correlative search before ICP
+  max_offset: 0.25            # x / y half-window, m: covers mission.base_error (0.15 m) with margin
+  max_yaw_deg: 7.0            # covers the 5 deg of mission.base_error
+  grid_cell: 0.02             # likelihood grid cell and offset step, m
+  yaw_step_deg: 0.5
+  sigma: 0.05                 # likelihood Gaussian about a map leaf centre, m (half W's leaf)
+  normals_k: 12               # neighbours of a map leaf's normal
+  max_correspondence: 0.30    # first ICP stage, m (halved per stage)
+  min_correspondence: 0.10    # last ICP stage, m: one W leaf
+  max_iterations: 30          # per stage
+  transformation_epsilon: 1.0e-8
+  inlier_distance: 0.05       # point-to-plane distance of an inlier, m (half W's leaf)
+  min_points: 100             # fewer matched scan points: not trusted
+  min_inlier_fraction: 0.4    # inliers / scan points in the band
+  min_information: 0.02       # smallest per-inlier information eigenvalue in (x, y, yaw * 1 m)

@@ -10,6 +10,7 @@ from typing import Annotated, Literal, Union
 
 from pydantic import Field, model_validator
 
+from taskgrasp.config.localisation import Sick
 from taskgrasp.config.schema import (Core, Count, Names, NonNeg, Pos, PosInt, PosVec3, Prob, Section, Unit,
                                      Vec2, Vec3, py, section)
 
@@ -46,7 +47,7 @@ Velodyne = section("Velodyne", {float: "min_elevation_deg max_elevation_deg", py
                                 Annotated[int, Field(ge=1, le=100_000)]: "azimuth_steps"},
                    "Mast HDL-32E: ``lasers`` between the elevations, ``azimuth_steps`` a turn; mast height m.",
                    "VelodyneParams", base=_Lidar)
-Sensors = section("Sensors", {Hokuyo: "hokuyo", Velodyne: "velodyne"})
+Sensors = section("Sensors", {Hokuyo: "hokuyo", Velodyne: "velodyne", Sick: "sick"})
 TableSegmentation = section("TableSegmentation", {Pos: "distance_threshold", NonNeg: "max_tilt_deg",
                                                   Annotated[int, Field(ge=1, le=1_000_000)]: "max_iterations"},
                             "RANSAC table plane: inlier distance (m), iterations, max tilt from +z.", "TableParams")

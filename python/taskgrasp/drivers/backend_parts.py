@@ -4,8 +4,11 @@
 the mission (docs/architecture.md), so the composition lives with the drivers: they return their
 own :class:`~taskgrasp.drivers.LidarCloud`, converted here. A robot subclasses it,
 passes a :class:`~taskgrasp.drivers.LidarRig`, and implements only its base, arm and hand
-(``base_pose``, ``arm_configuration``, ``move_base``, ``execute_arm``, ``grasp_and_lift``) and
-the wrist motion of a sweep (:meth:`sweep_wrist`).
+(``base_pose``, ``correct_base_pose``, ``arm_configuration``, ``move_base``, ``execute_arm``,
+``grasp_and_lift``) and the wrist motion of a sweep (:meth:`sweep_wrist`). The drivers have no
+base laser (no SICK LMS100 driver yet): ``has_base_laser`` is False and ``base_laser_scan``
+raises :class:`~taskgrasp.backend.SensorUnavailableError`, so the mission localises with the
+Velodyne turn alone.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ from abc import abstractmethod
 
 import numpy as np
 
-from taskgrasp.backend import LidarScan, RobotBackend
+from taskgrasp.backend import LidarScan, RobotBackend, SensorUnavailableError
 from taskgrasp.drivers.rig import LidarCloud, LidarRig
 from taskgrasp.drivers.sweep import JointStates
 
@@ -45,3 +48,13 @@ class LidarBackendParts(RobotBackend):
 
     def velodyne_scan(self) -> LidarScan:
         return _scan(self.rig.turn(self.base_pose()))
+
+    @property
+    def has_base_laser(self) -> bool:
+        """False: the drivers have no base laser (SICK LMS100) yet."""
+        return False
+
+    def base_laser_scan(self) -> LidarScan:
+        """Raises SensorUnavailableError: no base-laser driver (the mission uses the Velodyne)."""
+        raise SensorUnavailableError("the drivers have no base laser (SICK LMS100) driver: localise with the "
+                                     "Velodyne turn")

@@ -13,6 +13,7 @@ import numpy as np
 from taskgrasp.backend import RobotBackend, SceneTruth
 from taskgrasp.config import Config, Task
 from taskgrasp.grasp import Grasp, GraspPlanner
+from taskgrasp.localisation import LeafCentroids
 from taskgrasp.mapping import WorldOctree
 from taskgrasp.mission.log import EventLog, MissionClock
 from taskgrasp.mission.table import TableTop, table_top
@@ -61,6 +62,7 @@ class MissionContext:
     _table: TableTop | None = None                      #: the table top, once found (table())
     arm_world: WorldOctree | None = None                #: W as the arm planner sees it (notch())
     _arm: ArmPlanner | None = None                      #: ArmPlanner on arm_world, moved per base
+    leaf_centroids: LeafCentroids | None = None         #: the returns' centroid per W leaf (localisation's map)
 
     def next_seed(self) -> int:
         """A fresh, deterministic seed for the next randomised planner call."""

@@ -1,7 +1,8 @@
 """Navigation state (thesis 2.5.4): fold the arm over the footprint, accept the goal only if
 the footprint and the volume above it are free in W, plan the drive on W's costmap and drive;
-when the base stands still again with the arm homed, a Velodyne turn updates W (table 2.1,
-"navigation ended"). Poses (4, 4) T_W_B in W; s."""
+when the base stands still again with the arm homed, a Velodyne turn localises the base against
+W (:mod:`taskgrasp.mission.localise`: the believed pose is corrected first) and then updates W
+(table 2.1, "navigation ended"). Poses (4, 4) T_W_B in W; s."""
 
 from __future__ import annotations
 
@@ -10,8 +11,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from taskgrasp.backend import ArmStatus, BaseStatus
+from taskgrasp.localisation import LeafCentroids
 from taskgrasp.mapping import lidar_gate
 from taskgrasp.mission.context import MissionAbort, MissionContext
+from taskgrasp.mission.localise import localise_stop
 from taskgrasp.planning import Navigator, base_pose_free
 
 __all__ = ["NavOutcome", "fold_arm", "navigate", "move_arm", "feed_world"]
@@ -41,6 +44,10 @@ def feed_world(ctx: MissionContext, scan, base_stationary: bool, manipulator_mov
         st = ctx.world.insert_scan(scan.origins_W, scan.points_W, ignore_boxes=[ctx.world.base_box(T_B)],
                                    lidar=scan.lidar, gate=gate)
         ctx.notch()
+        if not st.gated_off:  # the returns W took, for the localisation's map (sub-leaf positions)
+            if ctx.leaf_centroids is None:
+                ctx.leaf_centroids = LeafCentroids(ctx.world.resolution)
+            ctx.leaf_centroids.add(scan.points_W)
     ctx.log.note("world update", lidar=scan.lidar, gate=gate.comment, inserted=not st.gated_off,
                  rays=int(st.rays))
 
@@ -106,6 +113,9 @@ def navigate(ctx: MissionContext, goal: np.ndarray, grasping: bool, bucket: str,
     with ctx.clock.measure("simulation"):
         turn = ctx.backend.velodyne_scan()
     ctx.clock.add_motion(turn.duration_s)
+    # Localise against W before the turn enters it: inserted from the drive's believed pose, a
+    # turn would smear W by the base error; inserted from the corrected pose, it agrees with W.
+    turn = localise_stop(ctx, turn)
     feed_world(ctx, turn, base_stationary=True, manipulator_moving=False)
     return _done(ctx, back_to, NavOutcome(True, "arrived", path.duration))
 

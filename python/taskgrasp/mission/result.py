@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from taskgrasp.mission.localise import summarise_localisation
 from taskgrasp.names import NameEnum
 
 __all__ = ["MissionResult", "MissionEnd", "JSON_KEYS"]
@@ -15,7 +16,7 @@ __all__ = ["MissionResult", "MissionEnd", "JSON_KEYS"]
 #: Exactly the keys of mission.json.
 JSON_KEYS = ("success", "end", "lift_m", "grasp_type", "task", "nbv_scans", "final_pose_reselected", "total_run_s",
              "motion_execution_s", "base_planning_s", "nbv_planning_s", "pick_planning_s",
-             "l2_error_compensated_cm", "collisions", "events")
+             "l2_error_compensated_cm", "collisions", "localisation", "events")
 
 
 class MissionEnd(NameEnum):
@@ -60,6 +61,9 @@ class MissionResult:
     seed: int = 0
     drive_contacts: int = 0
     world: Any = field(default=None, repr=False)
+    #: base localisation over the stops (mission/localise.py): counts by status and, in
+    #: simulation, the median / p95 planar error before and after the correction (m, deg)
+    localisation: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def from_run(cls, ctx: Any, end: MissionEnd, reason: str, outcome: Any, attempts: int) -> "MissionResult":
@@ -92,6 +96,7 @@ class MissionResult:
             seed=ctx.seed,
             drive_contacts=int(ctx.drive_contacts),
             world=ctx.world,
+            localisation=summarise_localisation(ctx.report.get("localisation", [])),
         )
 
     @property

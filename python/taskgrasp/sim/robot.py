@@ -16,8 +16,12 @@
 - Arm: follows the planned joint path exactly; every state (densified to
   ``sim_robot.path_step_deg``) is probed against the true scene (:mod:`taskgrasp.sim.contact`);
   a contact stops the arm there and is reported as a collision.
-- Lidars: the scene's Hokuyo sweep and Velodyne turn from the true sensor pose, the returns
-  expressed from the believed one (as a real robot's would be).
+- Lidars: the scene's Hokuyo sweep, Velodyne turn and the base's SICK LMS100 scan
+  (:mod:`taskgrasp.sim.sick`) from the true sensor pose, the returns expressed from the believed
+  one (as a real robot's would be).
+- Localisation: ``correct_base_pose`` makes the given pose the believed one; the true pose
+  stays where the move left it, so what remains is the localisation's error (true minus
+  estimate), seen in every later scan and motion until the next move.
 - Gripper: approach, closing, lift and hold run in MuJoCo (:class:`taskgrasp.physics.
   GraspTrial`) at the true grasp poses; another object pushed more than
   ``sim_robot.others_push`` is a collision.
@@ -46,10 +50,11 @@ import numpy as np
 from taskgrasp.backend import (ArmMove, ArmStatus, BaseMove, BaseStatus, GripFailure, GripResult, LidarScan,
                                RobotBackend)
 from taskgrasp.config import Config, Fault
-from taskgrasp.geometry import perturb_planar
+from taskgrasp.geometry import as_pose, perturb_planar
 from taskgrasp.physics import GraspTrial
 from taskgrasp.robot import Robot
 from taskgrasp.sim.contact import ArmContactChecker, BaseContactChecker, densify_path
+from taskgrasp.sim.sick import sick_scan
 
 __all__ = ["SimulatedRobot", "planar_pose", "sweep_duration", "drive_samples"]
 
@@ -154,6 +159,10 @@ class SimulatedRobot(RobotBackend):
 
     def arm_configuration(self) -> np.ndarray:
         return self._q.copy()
+
+    def correct_base_pose(self, T_W_B: np.ndarray) -> None:
+        """The localised pose T_W_B (4, 4, W) becomes the believed one; the base does not move."""
+        self._believed = as_pose(T_W_B, "T_W_B").copy()
 
     def _true_from_believed(self) -> np.ndarray:
         """T_Wtrue_Wbelieved: maps what the robot believes into the truth."""
@@ -281,6 +290,18 @@ class SimulatedRobot(RobotBackend):
         T[2, 3] = self.config.sensors.velodyne.mast_height
         scan = self.scene.velodyne_scan(T, seed=self._seed + 50000 + self._scans)
         return self._believed_scan("velodyne", scan.points_W, scan.origins_W, self.config.mission.scan_turn_s)
+
+    @property
+    def has_base_laser(self) -> bool:
+        return True
+
+    def base_laser_scan(self) -> LidarScan:
+        """One SICK LMS100 scan (``sensors.sick``) from the true base pose, expressed from the
+        believed one."""
+        self._scans += 1
+        cfg = self.config.sensors.sick
+        scan = sick_scan(self.scene, self._true, cfg, seed=self._seed + 50000 + self._scans)
+        return self._believed_scan("sick", scan.points_W, scan.origins_W, scan.duration_s)
 
     # -- gripper ------------------------------------------------------------------------------
     def _grasp_trial(self, weak: bool = False):
