@@ -9,6 +9,7 @@ before and after. Poses (4, 4) T_W_B in W; m, deg in the records."""
 from __future__ import annotations
 
 import math
+from collections import Counter
 from typing import Any
 
 import numpy as np
@@ -90,9 +91,11 @@ def summarise_localisation(records: list[dict[str, Any]]) -> dict[str, Any]:
     """The mission's figures over its stops: counts by status and, where the truth was known,
     the median and 95th percentile of the planar error before and after (m, deg)."""
     out: dict[str, Any] = {"stops": len(records), "trusted": sum(r["status"] == "trusted" for r in records)}
+    out["statuses"] = dict(sorted(Counter(r["status"] for r in records).items()))
     for key in ("error_before_m", "error_before_deg", "error_after_m", "error_after_deg"):
         v = [r[key] for r in records if key in r]
         if v:
             out[key.replace("error_", "median_")] = round(float(np.median(v)), 4)
             out[key.replace("error_", "p95_")] = round(float(np.percentile(v, 95)), 4)
+            out[key.replace("error_", "stops_")] = v  # per stop, for figures pooled over missions
     return out
