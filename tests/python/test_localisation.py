@@ -14,17 +14,10 @@ from taskgrasp.config import default_config
 from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.localisation import (BaseLocaliser, LeafCentroids, LocalisationStatus, planar_error,
                                     region_box)
+from taskgrasp.sim.robot import planar_pose
 
 ROOM = 3.0          # walls at x, y = +-3 m (a 6 x 6 m room about the origin)
 HEIGHT = 2.5
-
-
-def _pose(x: float, y: float, yaw: float) -> np.ndarray:
-    T = np.eye(4)
-    c, s = math.cos(yaw), math.sin(yaw)
-    T[:2, :2] = [[c, -s], [s, c]]
-    T[:2, 3] = [x, y]
-    return T
 
 
 def _plane(rng, n, origin, u, v):
@@ -69,9 +62,9 @@ def localiser():
 def test_recovers_a_known_offset_in_a_room_with_a_table(localiser, offset):
     rng = np.random.default_rng(3)
     world = _room(rng)
-    T_true = _pose(0.4, 0.3, 0.7)
+    T_true = planar_pose(0.4, 0.3, 0.7)
     dx, dy, dyaw = offset
-    T_bel = _pose(0.4 + dx, 0.3 + dy, 0.7 + math.radians(dyaw))
+    T_bel = planar_pose(0.4 + dx, 0.3 + dy, 0.7 + math.radians(dyaw))
     scan = _as_believed(_room(rng), T_true, T_bel)
     r = localiser.localise(scan, world, T_bel)
     assert r.status is LocalisationStatus.trusted, r.to_dict()
@@ -85,7 +78,7 @@ def test_recovers_a_known_offset_in_a_room_with_a_table(localiser, offset):
 def test_zero_offset_stays_zero(localiser):
     rng = np.random.default_rng(4)
     world = _room(rng)
-    T = _pose(-0.5, 0.8, -2.0)
+    T = planar_pose(-0.5, 0.8, -2.0)
     r = localiser.localise(_room(rng), world, T)
     assert r.trusted
     d, a = planar_error(T, r.T_W_B)
@@ -96,8 +89,8 @@ def test_zero_offset_stays_zero(localiser):
 def test_a_scene_that_leaves_a_direction_free_is_untrusted(localiser, walls):
     rng = np.random.default_rng(5)
     world = _room(rng, walls=walls, table=False)
-    T_true = _pose(0.0, 0.0, 0.0)
-    T_bel = _pose(0.1, 0.08, math.radians(3.0))
+    T_true = planar_pose(0.0, 0.0, 0.0)
+    T_bel = planar_pose(0.1, 0.08, math.radians(3.0))
     r = localiser.localise(_as_believed(_room(rng, walls=walls, table=False), T_true, T_bel), world, T_bel)
     assert r.status is LocalisationStatus.degenerate, r.to_dict()
     # Untrusted: the believed pose is handed back unchanged, not a guess along the wall.
@@ -129,7 +122,7 @@ def test_the_excluded_region_is_left_out(localiser):
     box = _plane(rng, 3000, [1.0, 0.0, 0.8], [0.3, 0, 0], [0, 0, 0.3])
     world = np.concatenate([_room(rng), box])
     moved = box + np.array([0.0, 0.15, 0.0])
-    T = _pose(0.0, 0.0, 0.0)
+    T = planar_pose(0.0, 0.0, 0.0)
     scan = np.concatenate([_room(rng), moved])
     region = [(np.array([0.8, -0.3, 0.76]), np.array([1.5, 0.4, 1.3]))]
     r = localiser.localise(scan, world, T, exclude=region)
@@ -187,7 +180,7 @@ def test_leaf_centroids_lie_on_the_surface_and_leaf_centres_do_not():
 
 
 def test_region_box_holds_the_rotated_box():
-    T = _pose(1.0, 2.0, math.radians(45))
+    T = planar_pose(1.0, 2.0, math.radians(45))
     lo, hi = region_box(T, [1.0, 1.0, 0.5], pad=0.1)
     h = math.sqrt(0.5) + 0.1
     np.testing.assert_allclose(lo, [1 - h, 2 - h, -0.35], atol=1e-12)
