@@ -66,6 +66,8 @@ inline constexpr EnumNames<LocalisationStatus, 5> kLocalisationStatusNames{{
 }};
 static_assert(names_complete(kLocalisationStatusNames));
 
+inline const char* to_string(LocalisationStatus status) { return enum_name(kLocalisationStatusNames, status); }
+
 /// The estimate, whatever the status (the caller applies it only when trusted).
 struct ScanToMapResult {
     LocalisationStatus status = LocalisationStatus::kTooFewPoints;
