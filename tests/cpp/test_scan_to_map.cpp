@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "taskgrasp/core/error.hpp"
+#include "taskgrasp/core/pose.hpp"
 #include "taskgrasp/registration/scan_to_map.hpp"
 
 using namespace taskgrasp;
@@ -46,12 +47,7 @@ Points room(std::uint64_t seed, int walls = 0xf, bool table = true) {
     return P;
 }
 
-Pose planar(double x, double y, double yaw) {
-    Pose T = Pose::Identity();
-    T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    T.translation() = Eigen::Vector3d(x, y, 0);
-    return T;
-}
+Pose planar(double x, double y, double yaw) { return pose_from_xyz_rpy({x, y, 0.0}, {0.0, 0.0, yaw}); }
 
 // The returns as a robot believing itself at `believed` expresses them.
 Points as_believed(const Points& P, const Pose& truth, const Pose& believed) {
