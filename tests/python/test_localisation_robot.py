@@ -138,3 +138,27 @@ def test_localisation_comes_before_the_turn_enters_w(mission_run):
     for i, what in enumerate(ev):
         if what == "localisation":
             assert ev[i + 1] == "world update"
+
+
+def _missions_doc(success: bool, after: list[float]) -> dict:
+    run = {"success": success, "pick_attempts": 1, "localisation": {
+        "stops": len(after), "trusted": len(after), "stops_before_m": [0.1] * len(after), "stops_before_deg": [3.0] * len(after),
+        "stops_after_m": after, "stops_after_deg": [0.01] * len(after)}}
+    return {"base_error": [0.15, 5.0], "seeds": 1, "first_seed": 0,
+            "rows": [{"scene": "box", "types": "default", "runs": [run]}]}
+
+
+def test_the_localisation_experiment_pools_stops_and_compares_successes(tmp_path):
+    from taskgrasp.experiments.localisation import compare, markdown, plot
+
+    res = compare(_missions_doc(True, [0.001, 0.003, 0.002]), _missions_doc(False, []))
+    row = res["total"]
+    assert row["stops"] == 3 and row["median_after_cm"] == 0.2 and row["median_before_cm"] == 10.0
+    assert (row["successes_on"], row["successes_off"]) == (1, 0)
+    assert "| box | 3 | 3 / 3 |" in markdown(res)
+    plot(res, tmp_path / "p.png")
+    assert (tmp_path / "p.png").stat().st_size > 0
+    other = _missions_doc(True, [])
+    other["rows"][0]["scene"] = "cone"
+    with pytest.raises(InvalidInputError, match="same rows"):
+        compare(_missions_doc(True, [0.001]), other)
