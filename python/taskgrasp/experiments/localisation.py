@@ -62,6 +62,8 @@ def _row(scene: str, on: list[dict[str, Any]], off: list[dict[str, Any]]) -> dic
         row[f"successes_{name}"] = len(ok)
         row[f"first_attempt_{name}"] = sum(1 for r in ok if r["pick_attempts"] == 1)
         row[f"missions_{name}"] = len(runs)
+        l2 = [r["l2_error_compensated_cm"] for r in ok if r.get("l2_error_compensated_cm") is not None]
+        row[f"l2_cm_{name}"] = round(float(np.mean(l2)), 2) if l2 else None
     return row
 
 
@@ -93,12 +95,14 @@ def markdown(result: dict[str, Any]) -> str:
         "after every move. Error: the planar distance of the base origin and the yaw between the true base "
         "pose and the believed one, at every stop where the mission localised (the Velodyne turn and the "
         "SICK scan against W), before and after the correction; median (p95) over the stops. Successes and "
-        "first-attempt successes with localisation on and off (the same seeds). Regenerate: "
+        "first-attempt successes with localisation on and off (the same seeds), and the mean L2 "
+        "compensated error of the successful ones (the base-pose correction Pick's object scan still "
+        "had to make, thesis 3.6). Regenerate: "
         "`python -m taskgrasp.experiments.localisation` (docs/localisation.md).",
         "",
         "| object | stops | trusted | before (cm) | before (deg) | after (cm) | after (deg) | successes on / off "
-        "| first attempt on / off |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| first attempt on / off | L2 compensated on / off (cm) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in result["rows"] + [result["total"]]:
         name = f"**{r['scene']}**" if r["scene"] == "all" else r["scene"]
@@ -107,7 +111,7 @@ def markdown(result: dict[str, Any]) -> str:
             f"| {r['median_before_cm']} ({r['p95_before_cm']}) | {r['median_before_deg']} ({r['p95_before_deg']}) "
             f"| {r['median_after_cm']} ({r['p95_after_cm']}) | {r['median_after_deg']} ({r['p95_after_deg']}) "
             f"| {r['successes_on']} / {r['successes_off']} of {r['missions_on']} "
-            f"| {r['first_attempt_on']} / {r['first_attempt_off']} |")
+            f"| {r['first_attempt_on']} / {r['first_attempt_off']} | {r['l2_cm_on']} / {r['l2_cm_off']} |")
     return "\n".join(lines) + "\n"
 
 
