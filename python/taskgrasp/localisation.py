@@ -19,19 +19,15 @@ from taskgrasp import _core
 from taskgrasp.config import Config, Localisation as LocalisationSection, default_config
 from taskgrasp.errors import InvalidInputError
 from taskgrasp.geometry import as_pose
-from taskgrasp.names import NameEnum
 
 __all__ = ["LocalisationStatus", "Localisation", "BaseLocaliser", "map_points", "planar_error", "region_box", "LeafCentroids"]
 
 
-class LocalisationStatus(NameEnum):
-    """Whether a localisation can be trusted, and why not (the C++ LocalisationStatus)."""
-
-    trusted = "trusted"
-    too_few_points = "too_few_points"    #: too few scan or map points to match
-    poor_fit = "poor_fit"                #: too few scan points lie on the map
-    degenerate = "degenerate"            #: x, y or yaw barely constrained (one wall, a corridor)
-    outside_window = "outside_window"    #: the correction left the search window
+#: Whether a localisation can be trusted, and why not (the C++ enum): trusted, too_few_points
+#: (too few scan or map points to match), poor_fit (too few scan points lie on the map),
+#: degenerate (x, y or yaw barely constrained: one wall, a corridor), outside_window (the
+#: correction left the search window).
+LocalisationStatus = _core.LocalisationStatus
 
 
 @dataclass(frozen=True)
@@ -66,7 +62,7 @@ class Localisation:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: the status, the correction (m, deg), the trust figures."""
-        return {"status": self.status.value, "lidars": list(self.lidars),
+        return {"status": self.status.name, "lidars": list(self.lidars),
                 "dx_m": round(float(self.delta[0]), 4), "dy_m": round(float(self.delta[1]), 4),
                 "dyaw_deg": round(math.degrees(float(self.delta[2])), 3),
                 "coarse_score": round(self.coarse_score, 3), "rmse_m": round(self.rmse, 4),
@@ -208,7 +204,7 @@ class BaseLocaliser:
         T = as_pose(T_W_B, "T_W_B")
         r = _core.localise_scan(scan, world, T, _boxes(exclude), self._params)
         return Localisation(
-            status=LocalisationStatus(r.status.name), T_W_B_believed=T.copy(), T_W_B=np.asarray(r.T_W_B),
+            status=r.status, T_W_B_believed=T.copy(), T_W_B=np.asarray(r.T_W_B),
             delta=np.asarray(r.delta, float), coarse=np.asarray(r.coarse, float), coarse_score=float(r.coarse_score),
             rmse=float(r.rmse), inlier_fraction=float(r.inlier_fraction), information=np.asarray(r.information, float),
             weakest=np.asarray(r.weakest, float), source_points=int(r.source_points),

@@ -39,6 +39,7 @@ BOUND = {
     "RegistrationGate": ["xyz", "feature"],
     "BackendChoice": ["auto", "fft", "sparse"],
     "ZeroReason": ["none", "blocked", "no_information", "below_threshold"],
+    "LocalisationStatus": ["trusted", "too_few_points", "poor_fit", "degenerate", "outside_window"],
 }
 
 

@@ -81,7 +81,7 @@ def _stops(scene_name: str, seed: int, stops: int, bar: Any) -> list[dict[str, A
                 continue
             r = loc.localise(scans[s], maps[m], T_b, exclude)
             d, a = planar_error(T_true, r.T_W_B)
-            rec[f"{m} / {s}"] = {"status": r.status.value, "cm": 100 * d, "deg": math.degrees(a)}
+            rec[f"{m} / {s}"] = {"status": r.status.name, "cm": 100 * d, "deg": math.degrees(a)}
             best = r if best is None else best
         if best is not None and best.trusted:
             C = best.T_W_B @ np.linalg.inv(T_b)
