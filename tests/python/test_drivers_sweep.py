@@ -114,6 +114,9 @@ class DriverRobot(LidarBackendParts):
     def base_pose(self):
         return T_W_B
 
+    def correct_base_pose(self, T_W_B):
+        pytest.fail("the lidar test drives no base, arm or hand")
+
     def arm_configuration(self):
         return Q_VIEW
 
