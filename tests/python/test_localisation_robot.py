@@ -162,3 +162,15 @@ def test_the_localisation_experiment_pools_stops_and_compares_successes(tmp_path
     other["rows"][0]["scene"] = "cone"
     with pytest.raises(InvalidInputError, match="same rows"):
         compare(_missions_doc(True, [0.001]), other)
+
+
+def test_no_localisation_against_a_map_the_room_tour_built():
+    """The simulation-only room tour fills W without the returns' centroids; leaf centres alone
+    are half a leaf off, so the mission does not localise against them (docs/localisation.md)."""
+    cfg = default_config()
+    cr = cfg.mission.clear_room.model_copy(update={"mode": "tour"})
+    cfg = cfg.replace(mission=cfg.mission.model_copy(update={"clear_room": cr}))
+    res = simulated_mission("box", cfg, seed=0).run()
+    notes = [e for e in res.events if e.get("what") == "localisation"]
+    assert notes and all(e["status"] == "skipped" for e in notes)
+    assert res.localisation["stops"] == 0

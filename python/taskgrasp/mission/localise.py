@@ -63,10 +63,14 @@ def localise_stop(ctx: MissionContext, turn: LidarScan) -> LidarScan:
     record: dict[str, Any] = {"stop": len(ctx.report.setdefault("localisation", []))}
     with ctx.clock.measure("other"):
         loc = BaseLocaliser(ctx.config)
-        # W's leaves with the returns' centroid; the leaf centres when W was not built from
-        # scans the mission inserted (the simulation-only room tour)
-        lc_map = ctx.leaf_centroids if ctx.leaf_centroids is not None and len(ctx.leaf_centroids) else None
-        world_pts = loc.map_points(ctx.world, lc_map)
+        # W's leaves at the centroid of their returns. W built outside the mission's inserts (the
+        # simulation-only room tour) has none for most of its leaves, and leaf centres are half a
+        # leaf (5 cm) off the walls: no better than the base error, so no localisation then
+        # (docs/localisation.md).
+        if ctx.config.mission.clear_room.mode == "tour" or ctx.leaf_centroids is None:
+            ctx.log.note("localisation", status="skipped", reason="W holds no returns (the room tour built it)")
+            return turn
+        world_pts = loc.map_points(ctx.world, ctx.leaf_centroids)
         if not scans or len(world_pts) == 0:
             ctx.log.note("localisation", status="skipped", reason="no returns" if not scans else "W has no structure yet")
             return turn
