@@ -20,7 +20,8 @@ from taskgrasp.config import Config, Localisation as LocalisationSection, defaul
 from taskgrasp.errors import InvalidInputError
 from taskgrasp.geometry import as_pose
 
-__all__ = ["LocalisationStatus", "Localisation", "BaseLocaliser", "map_points", "planar_error", "region_box", "LeafCentroids"]
+__all__ = ["LocalisationStatus", "Localisation", "BaseLocaliser", "LeafCentroids", "map_points", "planar_error",
+           "region_box"]
 
 
 #: Whether a localisation can be trusted, and why not (the C++ enum): trusted, too_few_points

@@ -142,7 +142,8 @@ def test_localisation_comes_before_the_turn_enters_w(mission_run):
 
 def _missions_doc(success: bool, after: list[float]) -> dict:
     run = {"success": success, "pick_attempts": 1, "localisation": {
-        "stops": len(after), "trusted": len(after), "stops_before_m": [0.1] * len(after), "stops_before_deg": [3.0] * len(after),
+        "stops": len(after), "trusted": len(after), "stops_before_m": [0.1] * len(after),
+        "stops_before_deg": [3.0] * len(after),
         "stops_after_m": after, "stops_after_deg": [0.01] * len(after)}}
     return {"base_error": [0.15, 5.0], "seeds": 1, "first_seed": 0,
             "rows": [{"scene": "box", "types": "default", "runs": [run]}]}

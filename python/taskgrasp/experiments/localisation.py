@@ -56,7 +56,8 @@ def _figures(stops: dict[str, list[float]]) -> dict[str, Any]:
 def _row(scene: str, on: list[dict[str, Any]], off: list[dict[str, Any]]) -> dict[str, Any]:
     loc = [r.get("localisation") or {} for r in on]
     row = {"scene": scene, "missions": len(on), **_figures(_stops(on)),
-           "trusted": int(sum(x.get("trusted", 0) for x in loc)), "localisations": int(sum(x.get("stops", 0) for x in loc))}
+           "trusted": int(sum(x.get("trusted", 0) for x in loc)),
+           "localisations": int(sum(x.get("stops", 0) for x in loc))}
     for name, runs in (("on", on), ("off", off)):
         ok = [r for r in runs if r["success"]]
         row[f"successes_{name}"] = len(ok)

@@ -72,7 +72,8 @@ def localise_stop(ctx: MissionContext, turn: LidarScan) -> LidarScan:
             return turn
         world_pts = loc.map_points(ctx.world, ctx.leaf_centroids)
         if not scans or len(world_pts) == 0:
-            ctx.log.note("localisation", status="skipped", reason="no returns" if not scans else "W has no structure yet")
+            ctx.log.note("localisation", status="skipped",
+                         reason="no returns" if not scans else "W has no structure yet")
             return turn
         pts = np.concatenate([s.points_W for s in scans])
         res = loc.localise(pts, world_pts, T_b, _exclusion(ctx), lidars=tuple(s.lidar for s in scans))
