@@ -1,6 +1,7 @@
 #include "common.hpp"
 #include "taskgrasp/core/point_cloud.hpp"
 #include "taskgrasp/core/point_cloud_io.hpp"
+#include "taskgrasp/core/raw_cloud_io.hpp"
 #include "taskgrasp/core/cloud_file_check.hpp"
 #include "taskgrasp/core/threads.hpp"
 
@@ -30,6 +31,23 @@ void bind_core(py::module_& m) {
 
     m.def("read_point_cloud", &read_point_cloud, py::arg("path"),
           "Read a .ply or .pcd point cloud (with normals when the file has them).");
+    py::class_<RawCloudFile>(m, "RawCloudFile",
+                             "A cloud file's content as written (NaN kept; organised when height > 1).")
+        .def_readonly("points", &RawCloudFile::points, "(N,3) m, file frame, NaN as written")
+        .def_readonly("normals", &RawCloudFile::normals, "(N,3) or (0,3) without normal fields")
+        .def_readonly("width", &RawCloudFile::width, "points per row")
+        .def_readonly("height", &RawCloudFile::height, "rows (1: unorganised)")
+        .def_readonly("has_viewpoint", &RawCloudFile::has_viewpoint, "the PCD header has a VIEWPOINT")
+        .def_readonly("viewpoint_origin", &RawCloudFile::viewpoint_origin, "sensor origin (3,), m")
+        .def_readonly("viewpoint_orientation", &RawCloudFile::viewpoint_orientation,
+                      "sensor rotation (w, x, y, z)")
+        .def_readonly("xyz_type", &RawCloudFile::xyz_type, "type of the x field (float32, ...)");
+    m.def("read_raw_point_cloud", &read_raw_point_cloud, py::arg("path"),
+          "Read a .ply or .pcd cloud as written: NaN kept, width x height, VIEWPOINT.");
+    m.def("write_raw_pcd", &write_raw_pcd, py::arg("path"), py::arg("points"), py::arg("width"),
+          py::arg("height"), py::arg("viewpoint_origin"), py::arg("viewpoint_orientation"),
+          py::arg("float32") = true,
+          "Write (width*height,3) points (NaN allowed) as a binary, organised PCD with a VIEWPOINT.");
     m.def("check_ply_header", &check_ply_header, py::arg("path"),
           "Check a PLY file's header against its size (before any parser allocates); the vertex count.");
     m.def("write_point_cloud", &write_point_cloud, py::arg("path"), py::arg("cloud"),

@@ -1,4 +1,5 @@
 #include "common.hpp"
+#include "taskgrasp/perception/clusters.hpp"
 #include "taskgrasp/perception/filters.hpp"
 #include "taskgrasp/perception/normals.hpp"
 #include "taskgrasp/perception/table.hpp"
@@ -25,6 +26,10 @@ void bind_perception(py::module_& m) {
           },
           py::arg("cloud"), py::arg("viewpoints"), py::arg("k"), py::arg("threads") = 0,
           "Returns (cloud with normals, kept indices, dropped count).");
+    m.def("euclidean_cluster_labels", &euclidean_cluster_labels, py::arg("cloud"), py::arg("tolerance_m"),
+          release(),
+          "Label (N,) of every point, 0, 1, ... by decreasing cluster size (PCL Euclidean clustering: "
+          "points chained less than tolerance_m apart share one).");
     m.def("crop_box",
           [](const PointCloud& c, const Eigen::Matrix4d& T_W_O, const Eigen::Vector3d& size) {
               return crop_box(c, to_pose(T_W_O, "crop box pose"), size);

@@ -15,7 +15,9 @@ from taskgrasp import _core
 from taskgrasp.cli_common import (SEED_HELP, OneLineParser, count_arg, error_pair_arg, finite_arg, names_arg,
                                   html_arg, png_arg, seed_arg, write_json)
 from taskgrasp.cli_lidar import add_lidar_parser
+from taskgrasp.cli_raw import add_raw_plan_arguments, add_raw_scan_parser, plan_raw, wants_raw
 from taskgrasp.cloud import PointCloud
+from taskgrasp.raw_cloud import RawCloud
 from taskgrasp.config import load_config
 from taskgrasp.grasp import GraspPlanner
 from taskgrasp.grasp.grasps_file import check_types, load_grasps
@@ -149,12 +151,22 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.gripper is not None:
         overrides["gripper"] = args.gripper
     planner = GraspPlanner(None, overrides, config)
-    cloud = PointCloud.read(args.cloud)
+    task: object = "config" if args.task is None else (None if args.task == "none" else args.task)
+    raw = RawCloud.read(args.cloud)
+    if wants_raw(args, raw):  # a cloud as a sensor wrote it (docs/raw_clouds.md)
+        return plan_raw(args, planner, config, task, _picture)
+    cloud = PointCloud(raw.points, raw.normals)
     table: object = "config"
     if args.table is not None:
         table = None if args.table == "none" else ("auto" if args.table == "auto" else _parse_float(args.table, "--table"))
-    task: object = "config" if args.task is None else (None if args.task == "none" else args.task)
-    plan = planner.plan(cloud, types=args.types, task=task, table=table)
+    try:
+        plan = planner.plan(cloud, types=args.types, task=task, table=table)
+    except _core.ResourceLimitError as exc:
+        if args.raw != "auto":
+            raise
+        # A scene, not an object (a whole room): planned per object cluster instead.
+        print(f"plan {args.cloud}: {' '.join(str(exc).split())}; planning the object clusters instead")
+        return plan_raw(args, planner, config, task, _picture)
     st = plan.stats
     counts = ", ".join(f"{k} {v}" for k, v in plan.counts.items())
     title = f"{Path(args.cloud).name}: {counts} (task {plan.task or 'none'})"
@@ -306,7 +318,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_scene_export)
 
     p = sub.add_parser("plan", help="grasp poses for every grasp type on a point cloud (chapter 4)")
-    p.add_argument("cloud", type=Path, help="input .ply or .pcd with normals, world frame")
+    p.add_argument("cloud", type=Path, help="input .ply or .pcd: a model with normals in W, or a raw sensor cloud "
+                                            "(docs/raw_clouds.md)")
     p.add_argument("--gripper", default=None, help="sdh, parallel or a gripper YAML file (default grasp.gripper)")
     p.add_argument("--types", type=names_arg("--types"), default=None,
                    help="comma-separated grasp types (default: all of the gripper's)")
@@ -325,6 +338,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also write an interactive 3-D page of the cloud and the grasps (self-contained)")
     p.add_argument("--html-top", type=int, default=20, metavar="K",
                    help="grasps drawn as hands on the page (the rest as dots; default 20)")
+    add_raw_plan_arguments(p)
     p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("model", help="model the objects with the next-best-view loop (chapter 3)")
@@ -382,6 +396,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_trial)
 
     add_lidar_parser(sub)
+    add_raw_scan_parser(sub)
     return parser
 
 

@@ -21,11 +21,11 @@ LAYERS = {
     "_core": 0, "errors": 0, "names": 0, "geometry": 0, "cloud": 0, "config": 0, "viz": 0, "viz3d": 0,
     "inputs": 0, "files": 0, "outputs": 0,
     "perception": 1, "registration": 1, "mapping": 1, "grasp": 1, "robot": 1, "planning": 1,
-    "drivers": 1, "nbv": 1, "backend": 1,
+    "drivers": 1, "nbv": 1, "backend": 1, "raw_cloud": 1,
     "sim": 2, "physics": 2,
     "modelling": 3,
     "mission": 4,
-    "experiments": 5, "cli": 5, "cli_lidar": 5, "cli_common": 5, "simulation": 5, "__init__": 5, "__main__": 5,
+    "experiments": 5, "cli": 5, "cli_lidar": 5, "cli_raw": 5, "cli_common": 5, "simulation": 5, "__init__": 5, "__main__": 5,
 }
 #: What mission/ may not import at all, whatever the layers say.
 SIMULATOR = ("sim", "physics")

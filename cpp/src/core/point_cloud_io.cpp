@@ -11,6 +11,7 @@
 #include <pcl/io/ply_io.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cctype>
 #include <cstring>
 #include <filesystem>
@@ -19,6 +20,7 @@
 
 #include "taskgrasp/core/cloud_file_check.hpp"
 #include "taskgrasp/core/error.hpp"
+#include "taskgrasp/core/raw_cloud_io.hpp"
 
 namespace taskgrasp {
 namespace {
@@ -147,7 +149,17 @@ const bool kPclQuiet = [] {
 
 }  // namespace
 
-PointCloud read_point_cloud(const std::string& path) {
+namespace {
+
+// The header checks, PCL's parser and the x, y, z fields: what both readers share.
+struct LoadedBlob {
+    pcl::PCLPointCloud2 blob;
+    Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+    Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
+    pcl::PCLPointField fx, fy, fz;
+};
+
+LoadedBlob load_blob(const std::string& path) {
     const Format format = format_of(path);
     (void)kPclQuiet;
     // The header's counts against the file's size before PCL allocates what they say.
@@ -156,11 +168,12 @@ PointCloud read_point_cloud(const std::string& path) {
     } else {
         check_pcd_header(path);
     }
-    pcl::PCLPointCloud2 blob;
+    LoadedBlob out;
     int status = -1;
     try {
-        status = format == Format::kPly ? pcl::io::loadPLYFile(path, blob)
-                                        : pcl::io::loadPCDFile(path, blob);
+        status = format == Format::kPly
+                     ? pcl::io::loadPLYFile(path, out.blob, out.origin, out.orientation)
+                     : pcl::io::loadPCDFile(path, out.blob, out.origin, out.orientation);
     } catch (const std::exception& e) {
         throw MalformedFile("'" + path + "' is not a readable point cloud: " + e.what());
     }
@@ -168,24 +181,136 @@ PointCloud read_point_cloud(const std::string& path) {
         throw MalformedFile("'" + path + "' is not a valid " +
                             (format == Format::kPly ? "PLY" : "PCD") + " point cloud file");
     }
-    const auto fx = find_field(blob, {"x"}), fy = find_field(blob, {"y"}),
-               fz = find_field(blob, {"z"});
+    const auto fx = find_field(out.blob, {"x"}), fy = find_field(out.blob, {"y"}),
+               fz = find_field(out.blob, {"z"});
     if (!fx || !fy || !fz) {
         throw MalformedFile("'" + path + "' has no x, y, z fields; a point cloud needs them");
     }
-    const std::size_t expected =
-        static_cast<std::size_t>(blob.row_step) * blob.height;
-    if (blob.data.size() < expected || blob.point_step == 0) {
-        throw MalformedFile("'" + path + "' is truncated: " + std::to_string(blob.data.size()) +
-                            " data bytes for " + std::to_string(blob.width * blob.height) +
-                            " points");
+    const std::size_t expected = static_cast<std::size_t>(out.blob.row_step) * out.blob.height;
+    if (out.blob.data.size() < expected || out.blob.point_step == 0) {
+        throw MalformedFile("'" + path + "' is truncated: " + std::to_string(out.blob.data.size()) +
+                            " data bytes for " +
+                            std::to_string(out.blob.width * out.blob.height) + " points");
     }
-    PointCloud cloud;
-    cloud.points = extract(blob, *fx, *fy, *fz);
+    out.fx = *fx;
+    out.fy = *fy;
+    out.fz = *fz;
+    return out;
+}
+
+Points extract_normals(const pcl::PCLPointCloud2& blob) {
     const auto nx = find_field(blob, {"nx", "normal_x"}), ny = find_field(blob, {"ny", "normal_y"}),
                nz = find_field(blob, {"nz", "normal_z"});
-    if (nx && ny && nz) cloud.normals = extract(blob, *nx, *ny, *nz);
+    if (nx && ny && nz) return extract(blob, *nx, *ny, *nz);
+    return Points(0, 3);
+}
+
+// Whether the PCD header states a VIEWPOINT: PCL reports the default pose for a header without
+// one, and a caller must know whether the sensor origin was given or assumed.
+bool pcd_has_viewpoint(const std::string& path) {
+    std::ifstream is(path, std::ios::binary);
+    std::string line;
+    std::size_t read = 0;
+    while (read < kMaxCloudHeaderBytes && std::getline(is, line)) {
+        read += line.size() + 1;
+        if (line.rfind("VIEWPOINT", 0) == 0) return true;
+        if (line.rfind("DATA", 0) == 0) return false;
+    }
+    return false;
+}
+
+const char* type_name(std::uint8_t datatype) {
+    switch (datatype) {
+        case pcl::PCLPointField::INT8: return "int8";
+        case pcl::PCLPointField::UINT8: return "uint8";
+        case pcl::PCLPointField::INT16: return "int16";
+        case pcl::PCLPointField::UINT16: return "uint16";
+        case pcl::PCLPointField::INT32: return "int32";
+        case pcl::PCLPointField::UINT32: return "uint32";
+        case pcl::PCLPointField::FLOAT32: return "float32";
+        case pcl::PCLPointField::FLOAT64: return "float64";
+        default: return "unknown";
+    }
+}
+
+}  // namespace
+
+PointCloud read_point_cloud(const std::string& path) {
+    const LoadedBlob b = load_blob(path);
+    PointCloud cloud;
+    cloud.points = extract(b.blob, b.fx, b.fy, b.fz);
+    cloud.normals = extract_normals(b.blob);
     return cloud;
+}
+
+RawCloudFile read_raw_point_cloud(const std::string& path) {
+    const LoadedBlob b = load_blob(path);
+    RawCloudFile out;
+    out.points = extract(b.blob, b.fx, b.fy, b.fz);
+    out.normals = extract_normals(b.blob);
+    out.width = b.blob.width;
+    out.height = b.blob.height;
+    out.has_viewpoint = format_of(path) == Format::kPcd && pcd_has_viewpoint(path);
+    out.viewpoint_origin = b.origin.head<3>().cast<double>();
+    out.viewpoint_orientation = {b.orientation.w(), b.orientation.x(), b.orientation.y(),
+                                 b.orientation.z()};
+    out.xyz_type = type_name(b.fx.datatype);
+    return out;
+}
+
+void write_raw_pcd(const std::string& path, const Points& points, std::uint32_t width,
+                   std::uint32_t height, const Eigen::Vector3d& viewpoint_origin,
+                   const Eigen::Vector4d& viewpoint_orientation, bool float32) {
+    if (format_of(path) != Format::kPcd) {
+        throw InvalidInput("write_raw_pcd writes .pcd files, got '" + path + "'");
+    }
+    if (width == 0 || height == 0 ||
+        static_cast<std::uint64_t>(width) * height != static_cast<std::uint64_t>(points.rows())) {
+        throw InvalidInput("write_raw_pcd: " + std::to_string(points.rows()) + " points for a " +
+                           std::to_string(width) + " x " + std::to_string(height) + " cloud");
+    }
+    if (!viewpoint_origin.allFinite() || !viewpoint_orientation.allFinite() ||
+        std::abs(viewpoint_orientation.norm() - 1.0) > 1e-6) {
+        throw InvalidInput("write_raw_pcd: the viewpoint needs a finite origin and a unit quaternion");
+    }
+    pcl::PCLPointCloud2 blob;
+    const std::uint32_t size = float32 ? 4 : 8;
+    const char* names[3] = {"x", "y", "z"};
+    for (int c = 0; c < 3; ++c) {
+        pcl::PCLPointField f;
+        f.name = names[c];
+        f.offset = size * static_cast<std::uint32_t>(c);
+        f.datatype = float32 ? pcl::PCLPointField::FLOAT32 : pcl::PCLPointField::FLOAT64;
+        f.count = 1;
+        blob.fields.push_back(f);
+    }
+    blob.width = width;
+    blob.height = height;
+    blob.point_step = 3 * size;
+    blob.row_step = blob.point_step * width;
+    blob.is_dense = points.allFinite();
+    blob.data.resize(static_cast<std::size_t>(blob.row_step) * height);
+    for (Eigen::Index i = 0; i < points.rows(); ++i) {
+        std::uint8_t* dst = blob.data.data() + static_cast<std::size_t>(i) * blob.point_step;
+        for (int c = 0; c < 3; ++c) {
+            if (float32) {
+                const float v = static_cast<float>(points(i, c));
+                std::memcpy(dst + 4 * c, &v, 4);
+            } else {
+                const double v = points(i, c);
+                std::memcpy(dst + 8 * c, &v, 8);
+            }
+        }
+    }
+    const Eigen::Vector4f origin(static_cast<float>(viewpoint_origin.x()),
+                                 static_cast<float>(viewpoint_origin.y()),
+                                 static_cast<float>(viewpoint_origin.z()), 0.0f);
+    const Eigen::Quaternionf q(static_cast<float>(viewpoint_orientation[0]),
+                               static_cast<float>(viewpoint_orientation[1]),
+                               static_cast<float>(viewpoint_orientation[2]),
+                               static_cast<float>(viewpoint_orientation[3]));
+    pcl::PCDWriter writer;
+    if (writer.writeBinary(path, blob, origin, q) < 0) throw IoError("writing '" + path + "' failed");
 }
 
 void write_point_cloud(const std::string& path, const PointCloud& cloud, bool binary) {

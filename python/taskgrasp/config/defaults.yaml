@@ -24,6 +24,17 @@ sensors:
     range_sigma: 0.02
     max_incidence_deg: 85.0
     mast_height: 1.80         # above the base footprint frame B
+  depth_camera:       # simulated Kinect-like depth camera (docs/raw_clouds.md); not on the robot
+    width: 640
+    height: 480
+    fx: 525.0                 # px; the Kinect v1 intrinsics of the TUM RGB-D / ROS defaults
+    fy: 525.0
+    cx: 319.5
+    cy: 239.5
+    min_range: 0.5            # m of depth (z), the Kinect v1 window
+    max_range: 4.0
+    noise_a: 0.0016           # 1/m: sigma_z = a z^2, 4 cm at 5 m (Khoshelham & Elberink 2012)
+    max_incidence_deg: 75.0   # no return more oblique than this (structured light fails there)
 
 perception:
   normals_k: 16               # neighbours of the PCA normal estimate
@@ -34,6 +45,17 @@ perception:
     distance_threshold: 0.02  # ~3 sigma of the Hokuyo's vertical noise on the table at 1.2 m
     max_iterations: 1000
     max_tilt_deg: 15.0
+  raw_cloud:                  # sensor clouds given to plan (docs/raw_clouds.md)
+    leaf: 0.004               # m, downsampling of the raw cloud (voxel_leaf: appendix B)
+    plane_leaf: 0.03          # m, the coarser copy RANSAC searches for planes (inliers are then taken at leaf)
+    up_tolerance_deg: 50.0    # supporting plane within this of the guessed up (a camera pitched <= 50 deg)
+    max_planes: 8             # planes tried, largest first (floor, walls seen from the front, table, shelves)
+    min_plane_points: 50      # a supporting plane holds this many points at plane_leaf (21 x 21 cm)
+    cluster_tolerance: 0.02   # m, Euclidean clustering of the points above the plane
+    min_cluster_points: 30    # smaller clusters are noise or fragments
+    max_object_height: 0.5    # m above the plane; V_o is 0.30 m tall, a bottle 0.33 m
+    max_object_width: 0.6     # m, the longest horizontal side of V_o (50 x 60 cm): wider is furniture
+    rest_tolerance: 0.04      # m: an object's lowest point is this near the plane (it stands on it)
 
 registration:                 # GICP_3P / GICP_6P (3.5, appendix B); prepare_scan uses the
                               # perception section (voxel_leaf, outlier_k, outlier_std, normals_k)

@@ -13,7 +13,7 @@ from pydantic import Field, model_validator
 from taskgrasp.config.schema import (Core, Count, Names, NonNeg, Pos, PosInt, PosVec3, Prob, Section, Unit,
                                      Vec2, Vec3, py, section)
 
-__all__ = ["Hokuyo", "Velodyne", "Sensors", "Perception", "TableSegmentation", "Coarse", "Registration",
+__all__ = ["Hokuyo", "Velodyne", "DepthCamera", "RawCloud", "Sensors", "Perception", "TableSegmentation", "Coarse", "Registration",
            "SceneDefaults", "Scan", "Grasp", "ObjectMap", "Nbv", "WorldOctree", "Ik", "RobotSection",
            "Planning"]
 
@@ -46,12 +46,24 @@ Velodyne = section("Velodyne", {float: "min_elevation_deg max_elevation_deg", py
                                 Annotated[int, Field(ge=1, le=100_000)]: "azimuth_steps"},
                    "Mast HDL-32E: ``lasers`` between the elevations, ``azimuth_steps`` a turn; mast height m.",
                    "VelodyneParams", base=_Lidar)
-Sensors = section("Sensors", {Hokuyo: "hokuyo", Velodyne: "velodyne"})
+DepthCamera = section("DepthCamera", {
+    Annotated[int, Field(ge=1, le=4096)]: "width height", Pos: "fx fy max_range", float: "cx cy",
+    NonNeg: "min_range noise_a", Annotated[float, Field(gt=0, le=90)]: "max_incidence_deg"},
+    "Simulated depth camera (docs/raw_clouds.md): image size (px), pinhole intrinsics (px), depth window "
+    "(m), depth noise sigma = noise_a * z^2 (1/m), grazing cut-off.")
+Sensors = section("Sensors", {Hokuyo: "hokuyo", Velodyne: "velodyne", py(DepthCamera): "depth_camera"})
 TableSegmentation = section("TableSegmentation", {Pos: "distance_threshold", NonNeg: "max_tilt_deg",
                                                   Annotated[int, Field(ge=1, le=1_000_000)]: "max_iterations"},
                             "RANSAC table plane: inlier distance (m), iterations, max tilt from +z.", "TableParams")
+RawCloud = section("RawCloud", {Pos: "leaf plane_leaf cluster_tolerance max_object_height max_object_width", NonNeg: "rest_tolerance",
+                                Annotated[float, Field(gt=0, lt=90)]: "up_tolerance_deg",
+                                Annotated[int, Field(ge=1, le=20)]: "max_planes",
+                                Annotated[int, Field(ge=3, le=1_000_000)]: "min_plane_points min_cluster_points"},
+                   "Raw sensor clouds (docs/raw_clouds.md): downsampling leaf, supporting-plane search (tolerance "
+                   "from the guessed up, planes tried, inliers), object clusters (tolerance, points, height, "
+                   "how near the plane they rest), m.")
 Perception = section("Perception", {Int3: "normals_k", Pos: "voxel_leaf outlier_std", PosInt: "outlier_k",
-                                    py(TableSegmentation): "table"},
+                                    py(TableSegmentation): "table", py(RawCloud): "raw_cloud"},
                      "Normal estimation (k), downsampling leaf (m) and outlier removal (appendix B): the C++ "
                      "PrepareParams of the registration pipeline; the table segmentation.", "PrepareParams")
 Coarse = section("Coarse", {py(bool): "enabled", Pos: "max_offset offset_step yaw_step_deg radius",

@@ -4,7 +4,13 @@ bare list of grasp entries), for the commands that act on planned grasps (reach,
 Every entry is checked here, where the file enters, so that reach and trial refuse the same
 entries with the same message: ``type`` a non-empty name; ``T_W_Gf`` and ``T_W_Gp`` rigid 4x4
 transforms with positions within MAX_COORD m of W's origin and at most MAX_APPROACH m apart;
-``rank``, ``task_rank``, ``correlation`` and ``epsilon`` absent, null or finite numbers."""
+``rank``, ``task_rank``, ``correlation`` and ``epsilon`` absent, null or finite numbers; ``object``
+absent, null or a non-negative integer.
+
+Grasps planned on a raw sensor cloud (docs/raw_clouds.md) are in the cloud's frame C (the keys
+keep their names: W is "the frame of the cloud planned on"); the file then also holds ``frame``
+with ``T_cloud_planner``, the planner frame P (z up, origin on the supporting plane) in C, read
+by :func:`load_frame_record`."""
 
 from __future__ import annotations
 
@@ -19,7 +25,7 @@ from taskgrasp.errors import InvalidInputError, MalformedFileError, ResourceLimi
 from taskgrasp.files import load_json
 from taskgrasp.geometry import as_pose
 
-__all__ = ["load_grasps", "check_grasp", "check_types", "MAX_GRASPS", "MAX_COORD", "MAX_APPROACH"]
+__all__ = ["load_grasps", "load_frame_record", "check_grasp", "check_types", "MAX_GRASPS", "MAX_COORD", "MAX_APPROACH"]
 
 #: Grasps a file may hold: the planner writes a few hundred, a fine grid a few thousand.
 MAX_GRASPS = 100_000
@@ -54,7 +60,25 @@ def check_grasp(g: Any, where: str) -> dict[str, Any]:
         v = g.get(key)
         if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v)):
             raise InvalidInputError(f"{where}.{key} must be a finite number or null, got {v!r}")
+    obj = g.get("object")
+    if obj is not None and (isinstance(obj, bool) or not isinstance(obj, numbers.Integral) or obj < 0):
+        raise InvalidInputError(f"{where}.object must be a non-negative integer or null, got {obj!r}")
     return dict(g)
+
+
+def load_frame_record(path: str | Path) -> dict[str, Any] | None:
+    """The ``frame`` record of a grasps file planned on a raw cloud (None when it has none),
+    with ``T_cloud_planner`` checked as a rigid transform (returned as a (4, 4) array). Raises as
+    :func:`load_grasps`."""
+    doc = load_json(path, "grasps file")
+    rec = doc.get("frame") if isinstance(doc, dict) else None
+    if rec is None:
+        return None
+    if not isinstance(rec, dict) or "T_cloud_planner" not in rec:
+        raise MalformedFileError(f"grasps file '{path}': 'frame' must be an object with T_cloud_planner")
+    out = dict(rec)
+    out["T_cloud_planner"] = as_pose(rec["T_cloud_planner"], f"grasps file '{path}': frame.T_cloud_planner")
+    return out
 
 
 def load_grasps(path: str | Path, allow_empty: bool = True) -> list[dict[str, Any]]:

@@ -1,0 +1,103 @@
+"""Grasps on a raw sensor cloud: :func:`plan_cloud` prepares it (taskgrasp.raw_cloud: NaN
+dropped, normals towards the viewpoint, the supporting plane, object clusters, the gravity
+frame P), runs :class:`GraspPlanner` on each chosen cluster in P and returns the grasps in the
+cloud's own frame C, with T_C_P beside them (docs/raw_clouds.md)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Iterable
+
+import json
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from taskgrasp.config import Config
+from taskgrasp.grasp.planner import Grasp, GraspPlan, GraspPlanner
+from taskgrasp.raw_cloud import Prepared, frame_doc, prepare
+
+__all__ = ["RawPlan", "plan_cloud", "grasp_to_frame"]
+
+
+def grasp_to_frame(g: Grasp, T_C_P: np.ndarray) -> Grasp:
+    """``g`` (poses, contacts and normals in P) expressed in C by T_C_P."""
+    R, t = T_C_P[:3, :3], T_C_P[:3, 3]
+    contacts = np.asarray(g.contacts).reshape(-1, 3)
+    normals = np.asarray(g.contact_normals).reshape(-1, 3)
+    return replace(g, T_W_Gf=T_C_P @ g.T_W_Gf, T_W_Gp=T_C_P @ g.T_W_Gp, contacts=contacts @ R.T + t,
+                   contact_normals=normals @ R.T)
+
+
+@dataclass(frozen=True, eq=False)
+class RawPlan:
+    """Grasps planned on a raw cloud: ``grasps`` in the cloud's frame C (``T_W_Gf`` names the
+    planner's key; W here is C), best first; ``objects`` the object index of each grasp (into
+    ``prepared.objects``); ``plans`` the planner's result per object, in P; ``prepared`` the
+    preprocessing (T_C_P, plane, stats)."""
+
+    grasps: list[Grasp]
+    objects: list[int]
+    plans: list[GraspPlan]
+    prepared: Prepared
+
+    @property
+    def T_C_P(self) -> np.ndarray:
+        return self.prepared.T_C_P
+
+    @property
+    def counts(self) -> dict[str, int]:
+        out: dict[str, int] = {}
+        for p in self.plans:
+            for k, v in p.counts.items():
+                out[k] = out.get(k, 0) + v
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """The grasps file (grasps_file.py): the planner's keys, grasps in C, and the additive
+        ``frame`` record (T_cloud_planner, plane, viewpoint, preprocessing) and ``objects``."""
+        first = self.plans[0]
+        grasps = []
+        for g, k in zip(self.grasps, self.objects):
+            d = g.to_dict()
+            d["object"] = int(k)
+            grasps.append(d)
+        return {
+            "task": first.task,
+            "grasps": grasps,
+            "counts": self.counts,
+            "stats": [p.stats for p in self.plans],
+            "table_plane": [float(v) for v in self.prepared.plane_C],
+            "table_source": "raw_cloud",
+            "frame": frame_doc(self.prepared),
+            "objects": [{"centroid_cloud": [float(v) for v in o.centroid_C], "size": [float(v) for v in o.size],
+                         "points": o.points} for o in self.prepared.objects],
+        }
+
+    def to_json(self, path: str | Path) -> None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(json.dumps(self.to_dict(), indent=1))
+
+
+def plan_cloud(cloud: Any, planner: GraspPlanner | None = None, *, viewpoint: ArrayLike | None = None,
+               up: ArrayLike | None = None, T_F_C: ArrayLike | None = None, object: str = "largest",
+               types: Iterable[str] | str | None = None, task: str | None = "config",
+               config: Config | None = None, seed: int = 0, threads: int | None = None) -> RawPlan:
+    """Grasps on a raw cloud in its frame C (m). ``cloud``, ``viewpoint``, ``up``, ``T_F_C``,
+    ``object`` as :func:`taskgrasp.raw_cloud.prepare`; ``planner`` (default: the config's);
+    ``types``, ``task``, ``threads`` as :meth:`GraspPlanner.plan`. The planner sees each chosen
+    object cluster alone (with the plane z = 0 of P as its table), so a whole-room scan costs
+    the grids of its objects, not of the room. Grasps are sorted by object (in the choice's
+    order), each object's best first. Raises as ``prepare`` and ``GraspPlanner.plan``."""
+    planner = planner or GraspPlanner(config=config)
+    cfg = config or planner._config
+    prep = prepare(cloud, viewpoint=viewpoint, up=up, T_F_C=T_F_C, object=object, config=cfg, seed=seed,
+                   threads=threads)
+    grasps, objects, plans = [], [], []
+    for k, obj in enumerate(prep.objects):
+        plan = planner.plan(obj.cloud, types=types, task=task, table=tuple(prep.plane_P), threads=threads)
+        plans.append(plan)
+        grasps += [grasp_to_frame(g, prep.T_C_P) for g in plan.grasps]
+        objects += [k] * len(plan.grasps)
+    return RawPlan(grasps, objects, plans, prep)
