@@ -131,14 +131,21 @@ class Prepared:
     """The planner's input made from a raw cloud: ``objects`` chosen clusters (in P, best
     first by the choice), ``T_C_P`` (4, 4) the planner frame P in the cloud frame C (z up, origin
     on the plane, x away from the sensor), ``plane_C`` the supporting plane n.p + d = 0 in C (n up),
-    ``viewpoint_C``, ``up_C`` and ``stats`` (counts and sources, JSON-ready)."""
+    ``viewpoint_C``, ``up_C``, ``observed_C`` (M, 3) every downsampled finite point (what the
+    sensor saw: free space for completion) and ``stats`` (counts and sources, JSON-ready)."""
 
     objects: list[ObjectCluster]
     T_C_P: np.ndarray
     plane_C: np.ndarray
     viewpoint_C: np.ndarray
     up_C: np.ndarray
+    observed_C: np.ndarray
     stats: dict[str, Any] = field(default_factory=dict)
+
+    def to_P(self, points_C: np.ndarray) -> np.ndarray:
+        """Points (N, 3) of C in P."""
+        R, t = self.T_C_P[:3, :3], self.T_C_P[:3, 3]
+        return (np.asarray(points_C, float) - t) @ R
 
     @property
     def plane_P(self) -> np.ndarray:
@@ -443,7 +450,7 @@ def prepare(cloud: Any, viewpoint: ArrayLike | None = None, up: ArrayLike | None
     stats.update({"plane_inliers": len(best.inliers), "up_source": best.guess.value,
                   "clusters": len(clusters), "object_choice": choice.value,
                   "cluster_points": [len(c) for c in clusters]})
-    return Prepared(objects, T_C_P, plane, vp, plane[:3].copy(), stats)
+    return Prepared(objects, T_C_P, plane, vp, plane[:3].copy(), ds.points, stats)
 
 
 def frame_doc(prep: Prepared) -> dict[str, Any]:

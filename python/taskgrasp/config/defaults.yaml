@@ -56,6 +56,11 @@ perception:
     max_object_height: 0.5    # m above the plane; V_o is 0.30 m tall, a bottle 0.33 m
     max_object_width: 0.6     # m, the longest horizontal side of V_o (50 x 60 cm): wider is furniture
     rest_tolerance: 0.04      # m: an object's lowest point is this near the plane (it stands on it)
+    completion: symmetry      # one view: mirror the object about its best vertical symmetry plane (Bohg et al. 2011), or none
+    symmetry_step_deg: 10.0   # plane normals tried about z, [0, 180)
+    symmetry_offsets: [-0.02, 0.12]   # m, plane offsets from the observed centroid (the hidden half lies behind)
+    symmetry_offset_step: 0.005       # m
+    free_space_tolerance: 0.01        # m: a mirrored point this much nearer than the observed surface is in free space
 
 registration:                 # GICP_3P / GICP_6P (3.5, appendix B); prepare_scan uses the
                               # perception section (voxel_leaf, outlier_k, outlier_std, normals_k)

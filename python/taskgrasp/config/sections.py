@@ -55,13 +55,19 @@ Sensors = section("Sensors", {Hokuyo: "hokuyo", Velodyne: "velodyne", py(DepthCa
 TableSegmentation = section("TableSegmentation", {Pos: "distance_threshold", NonNeg: "max_tilt_deg",
                                                   Annotated[int, Field(ge=1, le=1_000_000)]: "max_iterations"},
                             "RANSAC table plane: inlier distance (m), iterations, max tilt from +z.", "TableParams")
-RawCloud = section("RawCloud", {Pos: "leaf plane_leaf cluster_tolerance max_object_height max_object_width", NonNeg: "rest_tolerance",
+RawCloud = section("RawCloud", {Pos: "leaf plane_leaf cluster_tolerance max_object_height max_object_width "
+                                     "symmetry_offset_step free_space_tolerance", NonNeg: "rest_tolerance",
                                 Annotated[float, Field(gt=0, lt=90)]: "up_tolerance_deg",
                                 Annotated[int, Field(ge=1, le=20)]: "max_planes",
-                                Annotated[int, Field(ge=3, le=1_000_000)]: "min_plane_points min_cluster_points"},
+                                Annotated[int, Field(ge=3, le=1_000_000)]: "min_plane_points min_cluster_points",
+                                Literal["symmetry", "none"]: "completion",
+                                Annotated[float, Field(ge=1, le=90)]: "symmetry_step_deg",
+                                tuple[float, float]: "symmetry_offsets"},
                    "Raw sensor clouds (docs/raw_clouds.md): downsampling leaf, supporting-plane search (tolerance "
                    "from the guessed up, planes tried, inliers), object clusters (tolerance, points, height, "
-                   "how near the plane they rest), m.")
+                   "how near the plane they rest), m; one-view completion by a symmetry plane (hypotheses, m, deg).",
+                   checks={"perception.raw_cloud.symmetry_offsets must be [low, high] with low <= high":
+                           lambda s: s.symmetry_offsets[0] <= s.symmetry_offsets[1]})
 Perception = section("Perception", {Int3: "normals_k", Pos: "voxel_leaf outlier_std", PosInt: "outlier_k",
                                     py(TableSegmentation): "table", py(RawCloud): "raw_cloud"},
                      "Normal estimation (k), downsampling leaf (m) and outlier removal (appendix B): the C++ "

@@ -15,6 +15,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from taskgrasp.config import Config
+from taskgrasp.errors import InvalidInputError
+from taskgrasp.grasp.completion import Completion, complete_by_symmetry, completed_contacts
 from taskgrasp.grasp.planner import Grasp, GraspPlan, GraspPlanner
 from taskgrasp.raw_cloud import Prepared, frame_doc, prepare
 
@@ -35,12 +37,15 @@ class RawPlan:
     """Grasps planned on a raw cloud: ``grasps`` in the cloud's frame C (``T_W_Gf`` names the
     planner's key; W here is C), best first; ``objects`` the object index of each grasp (into
     ``prepared.objects``); ``plans`` the planner's result per object, in P; ``prepared`` the
-    preprocessing (T_C_P, plane, stats)."""
+    preprocessing (T_C_P, plane, stats); ``completed_contacts`` per grasp how many of its contacts
+    lie on points added by completion (0 without), ``completions`` per object (None: off)."""
 
     grasps: list[Grasp]
     objects: list[int]
     plans: list[GraspPlan]
     prepared: Prepared
+    completed_contacts: list[int]
+    completions: list[Completion | None]
 
     @property
     def T_C_P(self) -> np.ndarray:
@@ -59,9 +64,10 @@ class RawPlan:
         ``frame`` record (T_cloud_planner, plane, viewpoint, preprocessing) and ``objects``."""
         first = self.plans[0]
         grasps = []
-        for g, k in zip(self.grasps, self.objects):
+        for g, k, c in zip(self.grasps, self.objects, self.completed_contacts):
             d = g.to_dict()
             d["object"] = int(k)
+            d["completed_contacts"] = int(c)
             grasps.append(d)
         return {
             "task": first.task,
@@ -72,7 +78,12 @@ class RawPlan:
             "table_source": "raw_cloud",
             "frame": frame_doc(self.prepared),
             "objects": [{"centroid_cloud": [float(v) for v in o.centroid_C], "size": [float(v) for v in o.size],
-                         "points": o.points} for o in self.prepared.objects],
+                         "points": o.points,
+                         "completion": None if c is None else {
+                             "method": "symmetry", "added_points": int(c.completed.sum()),
+                             "plane_planner": [float(v) for v in c.plane], "violations": c.violations,
+                             "hypotheses": c.hypotheses}}
+                        for o, c in zip(self.prepared.objects, self.completions)],
         }
 
     def to_json(self, path: str | Path) -> None:
@@ -82,22 +93,38 @@ class RawPlan:
 
 def plan_cloud(cloud: Any, planner: GraspPlanner | None = None, *, viewpoint: ArrayLike | None = None,
                up: ArrayLike | None = None, T_F_C: ArrayLike | None = None, object: str = "largest",
-               types: Iterable[str] | str | None = None, task: str | None = "config",
+               completion: str | None = None, types: Iterable[str] | str | None = None, task: str | None = "config",
                config: Config | None = None, seed: int = 0, threads: int | None = None) -> RawPlan:
     """Grasps on a raw cloud in its frame C (m). ``cloud``, ``viewpoint``, ``up``, ``T_F_C``,
-    ``object`` as :func:`taskgrasp.raw_cloud.prepare`; ``planner`` (default: the config's);
-    ``types``, ``task``, ``threads`` as :meth:`GraspPlanner.plan`. The planner sees each chosen
-    object cluster alone (with the plane z = 0 of P as its table), so a whole-room scan costs
-    the grids of its objects, not of the room. Grasps are sorted by object (in the choice's
-    order), each object's best first. Raises as ``prepare`` and ``GraspPlanner.plan``."""
+    ``object`` as :func:`taskgrasp.raw_cloud.prepare`; ``completion`` "symmetry" or "none"
+    (default ``perception.raw_cloud.completion``): each object is first completed by its
+    symmetry plane (grasp/completion.py) and grasps with contacts on completed points go after
+    those without; ``planner`` (default: the config's); ``types``, ``task``, ``threads`` as
+    :meth:`GraspPlanner.plan`. The planner sees each chosen object cluster alone (with the
+    plane z = 0 of P as its table), so a whole-room scan costs the grids of its objects, not of
+    the room. Grasps are sorted by object (in the choice's order), each object's best first.
+    Raises as ``prepare`` and ``GraspPlanner.plan``; InvalidInputError for another completion."""
     planner = planner or GraspPlanner(config=config)
     cfg = config or planner._config
+    method = cfg.perception.raw_cloud.completion if completion is None else completion
+    if method not in ("symmetry", "none"):
+        raise InvalidInputError(f"completion must be 'symmetry' or 'none', got {completion!r}")
     prep = prepare(cloud, viewpoint=viewpoint, up=up, T_F_C=T_F_C, object=object, config=cfg, seed=seed,
                    threads=threads)
-    grasps, objects, plans = [], [], []
+    observed_P = prep.to_P(prep.observed_C)
+    vp_P = prep.to_P(prep.viewpoint_C[None])[0]
+    grasps, objects, plans, marks, completions = [], [], [], [], []
     for k, obj in enumerate(prep.objects):
-        plan = planner.plan(obj.cloud, types=types, task=task, table=tuple(prep.plane_P), threads=threads)
+        comp = complete_by_symmetry(obj.cloud, observed_P, vp_P, cfg) if method == "symmetry" else None
+        completions.append(comp)
+        plan = planner.plan(obj.cloud if comp is None else comp.cloud, types=types, task=task,
+                            table=tuple(prep.plane_P), threads=threads)
         plans.append(plan)
-        grasps += [grasp_to_frame(g, prep.T_C_P) for g in plan.grasps]
+        on_completed = [0 if comp is None else completed_contacts(g.contacts, comp) for g in plan.grasps]
+        # Contacts on guessed (mirrored) surface are less sure than on measured surface: such
+        # grasps go after the others, the planner's order kept within each group (stable sort).
+        order = sorted(range(len(plan.grasps)), key=lambda i: on_completed[i])
+        grasps += [grasp_to_frame(plan.grasps[i], prep.T_C_P) for i in order]
+        marks += [on_completed[i] for i in order]
         objects += [k] * len(plan.grasps)
-    return RawPlan(grasps, objects, plans, prep)
+    return RawPlan(grasps, objects, plans, prep, marks, completions)

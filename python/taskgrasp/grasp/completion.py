@@ -1,0 +1,125 @@
+"""Shape completion from one view by a symmetry plane (Bohg et al. 2011, "Mind the gap - robotic
+grasping under incomplete observation", ICRA): most household objects are mirror-symmetric about
+a plane perpendicular to the surface they stand on, so the hidden back of a one-sided cloud is
+guessed as the mirror image of its front. The plane is the hypothesis whose mirrored points
+least contradict what the sensor saw: a mirrored point nearer to the sensor than the surface
+observed along its ray lies in space the sensor saw through (free space), and one below the
+supporting plane lies inside the table, one along a ray that returned nothing was seen through.
+A mirrored point behind the observed surface along its ray is what a hidden back looks like.
+Each hypothesis is scored by the share of contradicting points minus the share of hidden ones;
+the lowest (then the one nearest the observed centroid) is kept.
+
+Frames: everything is in the planner frame P (z up, supporting plane z = 0, raw_cloud.py), m."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from taskgrasp.cloud import PointCloud
+from taskgrasp.config import Config, default_config
+
+__all__ = ["Completion", "complete_by_symmetry", "completed_contacts"]
+
+
+@dataclass(frozen=True, eq=False)
+class Completion:
+    """``cloud`` the observed points then the added mirrored ones (normals mirrored too);
+    ``completed`` (N,) True for the added points; ``plane`` (4,) the symmetry plane m.p = d as
+    (m_x, m_y, 0, d) in P; ``violations`` the share of mirrored points in free space or below
+    the table for that plane; ``hypotheses`` how many planes were scored."""
+
+    cloud: PointCloud
+    completed: np.ndarray
+    plane: np.ndarray
+    violations: float
+    hypotheses: int
+
+
+def _range_image(points: np.ndarray, viewpoint: np.ndarray, bin_rad: float) -> tuple[dict, float]:
+    """Nearest observed range per (azimuth, elevation) bin seen from ``viewpoint``."""
+    d = points - viewpoint
+    r = np.linalg.norm(d, axis=1)
+    az = np.arctan2(d[:, 1], d[:, 0])
+    el = np.arcsin(np.clip(d[:, 2] / np.maximum(r, 1e-12), -1, 1))
+    keys = np.floor(az / bin_rad).astype(np.int64) * 100_000 + np.floor(el / bin_rad).astype(np.int64)
+    order = np.lexsort((r, keys))
+    keys, r = keys[order], r[order]
+    first = np.ones(len(keys), bool)
+    first[1:] = keys[1:] != keys[:-1]
+    return dict(zip(keys[first].tolist(), r[first].tolist())), bin_rad
+
+
+def _score(mirrored: np.ndarray, viewpoint: np.ndarray, image: dict, bin_rad: float,
+           tol: float) -> tuple[float, float]:
+    """(share of mirrored points that contradict the view, share hidden behind observed surface).
+    Contradicting: nearer than the surface seen along its ray (free space), along a ray that
+    returned nothing (the sensor saw through it), or below the table."""
+    d = mirrored - viewpoint
+    r = np.linalg.norm(d, axis=1)
+    az = np.arctan2(d[:, 1], d[:, 0])
+    el = np.arcsin(np.clip(d[:, 2] / np.maximum(r, 1e-12), -1, 1))
+    keys = np.floor(az / bin_rad).astype(np.int64) * 100_000 + np.floor(el / bin_rad).astype(np.int64)
+    seen = np.array([image.get(k, -np.inf) for k in keys.tolist()])
+    bad = (r < seen - tol) | ~np.isfinite(seen) | (mirrored[:, 2] < -tol)
+    hidden = np.isfinite(seen) & (r > seen + tol) & ~bad
+    return float(np.mean(bad)), float(np.mean(hidden))
+
+
+def complete_by_symmetry(obj: PointCloud, scene_P: np.ndarray, viewpoint_P: np.ndarray,
+                         config: Config | None = None) -> Completion:
+    """The object ``obj`` (points with outward normals in P) completed by its best vertical
+    symmetry plane. ``scene_P`` (M, 3) every observed point in P (the table and background too:
+    they say where space is free); ``viewpoint_P`` (3,) the sensor origin in P. Hypotheses:
+    plane normals every ``symmetry_step`` in [0, 180) deg about z, offsets from the observed
+    centroid along the normal in ``symmetry_offsets`` (m) at ``symmetry_offset_step``."""
+    cfg = (config or default_config()).perception.raw_cloud
+    X, N = obj.points, obj.normals
+    vp = np.asarray(viewpoint_P, float)
+    centre = X.mean(axis=0)
+    ranges = np.linalg.norm(X - vp, axis=1)
+    # Bins about two leaves wide at the object's range: finer bins would leave gaps between the
+    # downsampled observations that count as unseen, coarser ones blur the silhouette.
+    bin_rad = 2.0 * cfg.leaf / float(np.median(ranges))
+    image, _ = _range_image(np.asarray(scene_P, float), vp, bin_rad)
+    lo, hi = cfg.symmetry_offsets
+    offsets = np.arange(lo, hi + 1e-9, cfg.symmetry_offset_step)
+    angles = np.arange(0.0, np.pi - 1e-9, cfg.symmetry_step)
+    best = (np.inf, np.inf, None)
+    for th in angles:
+        m = np.array([np.cos(th), np.sin(th), 0.0])
+        for s in offsets:
+            d = m @ centre + s
+            Xm = X - 2.0 * (X @ m - d)[:, None] * m
+            bad, hidden = _score(Xm, vp, image, bin_rad, cfg.free_space_tolerance)
+            # The plane that explains the most hidden surface at the least contradiction; a
+            # plane that maps the seen side onto itself (it contains the line of sight) scores 0.
+            key = (round(bad - hidden, 6), abs(s))
+            if key < best[:2]:
+                best = (key[0], key[1], (m, d, bad))
+    m, d, violations = best[2]
+    Xm = X - 2.0 * (X @ m - d)[:, None] * m
+    Nm = N - 2.0 * (N @ m)[:, None] * m
+    # Mirrored points that fall on observed ones add nothing: only the new ones are kept.
+    from scipy.spatial import cKDTree  # deferred: SciPy's import costs ~0.2 s
+
+    dist, _ = cKDTree(X).query(Xm)
+    new = dist > cfg.leaf
+    pts = np.vstack([X, Xm[new]])
+    nrm = np.vstack([N, Nm[new]])
+    completed = np.r_[np.zeros(len(X), bool), np.ones(int(new.sum()), bool)]
+    return Completion(PointCloud(pts, nrm), completed, np.array([m[0], m[1], 0.0, d]), float(violations),
+                      len(angles) * len(offsets))
+
+
+def completed_contacts(contacts: np.ndarray, completion: Completion) -> int:
+    """How many of a grasp's contacts (k, 3), P) lie on completed points: the nearest point of
+    the completed cloud to the contact is a mirrored one."""
+    from scipy.spatial import cKDTree
+
+    c = np.asarray(contacts, float).reshape(-1, 3)
+    if len(c) == 0:
+        return 0
+    _, idx = cKDTree(completion.cloud.points).query(c)
+    return int(np.sum(completion.completed[idx]))
