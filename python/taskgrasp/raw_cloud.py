@@ -233,22 +233,31 @@ def _up_guesses(raw: RawCloud, up: np.ndarray | None, T_F_C: np.ndarray | None) 
     return [(-R[:, 1], Source.camera), (R[:, 2], Source.z_up)]
 
 
+def _plane_axes(n: np.ndarray) -> np.ndarray:
+    """(3, 2): two orthonormal axes of the plane with normal ``n`` (columns)."""
+    a = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+    a /= np.linalg.norm(a)
+    return np.column_stack([a, np.cross(n, a)])
+
+
 def _clusters_on(points: np.ndarray, plane: np.ndarray, inliers: np.ndarray, cfg: Config) -> tuple[list[np.ndarray], int]:
     """Indices of the object clusters resting on ``plane`` (rules of the module docstring), and
     how many points lie above its band."""
     rc = cfg.perception.raw_cloud
-    thr = cfg.perception.table.distance_threshold
     n, d = plane[:3], plane[3]
     h = points @ n + d
+    # The band the plane's own noise fills: three robust sigmas of its inliers' residuals, or
+    # the table segmentation's threshold, whichever is wider (a 1 cm-noise lidar's table
+    # leaves sheets of points just above a 2 cm band that would cluster into "objects").
+    sigma = 1.4826 * float(np.median(np.abs(h[inliers] - np.median(h[inliers]))))
+    thr = max(cfg.perception.table.distance_threshold, 3.0 * sigma)
     above = np.flatnonzero((h > thr) & (h <= rc.max_object_height))
     if len(above) < rc.min_cluster_points:
         return [], int(len(above))
     labels = np.asarray(_core.euclidean_cluster_labels(PointCloud(points[above])._core(), rc.cluster_tolerance))
     # Plane coordinates: two axes in the plane; the inliers' extent bounds where objects stand.
-    a = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
-    a /= np.linalg.norm(a)
-    b = np.cross(n, a)
-    uv_in = points[inliers] @ np.column_stack([a, b])
+    axes = _plane_axes(n)
+    uv_in = points[inliers] @ axes
     lo, hi = np.percentile(uv_in, 1, axis=0), np.percentile(uv_in, 99, axis=0)
     out = []
     for lab in range(int(labels.max()) + 1 if len(labels) else 0):
@@ -257,7 +266,7 @@ def _clusters_on(points: np.ndarray, plane: np.ndarray, inliers: np.ndarray, cfg
             break  # labels are by decreasing size
         if h[idx].min() > thr + rc.rest_tolerance:
             continue  # floats above the plane: not standing on it (a shelf above, a lamp)
-        uv = points[idx] @ np.column_stack([a, b])
+        uv = points[idx] @ axes
         centre = uv.mean(axis=0)
         if np.any(centre < lo) or np.any(centre > hi):
             continue  # beside the plane (a wall behind the table, a chair next to it)
@@ -269,10 +278,10 @@ def _clusters_on(points: np.ndarray, plane: np.ndarray, inliers: np.ndarray, cfg
 
 
 def _refit(points: np.ndarray, plane: np.ndarray, thr: float) -> tuple[np.ndarray, np.ndarray]:
-    """``plane`` refitted by least squares to the points within ``thr`` of it (twice: RANSAC's
+    """``plane`` refitted by least squares to the points within ``thr`` of it (three times: RANSAC's
     three-point fit's tilt would leave the far side of a large table outside the band), n kept
     on the same side; and those points' indices."""
-    for _ in range(2):
+    for _ in range(3):
         inl = np.flatnonzero(np.abs(points @ plane[:3] + plane[3]) <= thr)
         if len(inl) < 3:
             return plane, inl
@@ -291,7 +300,8 @@ def _find_support(points: np.ndarray, normals: np.ndarray | None, viewpoint: np.
     grows with the points); inliers and objects are then taken from the fine points."""
     rc = cfg.perception.raw_cloud
     thr = cfg.perception.table.distance_threshold
-    coarse = voxel_downsample(PointCloud(points), rc.plane_leaf).points
+    coarse_cloud = voxel_downsample(PointCloud(points, normals), rc.plane_leaf)
+    coarse, coarse_n = coarse_cloud.points, coarse_cloud.normals
     found: list[_PlaneCandidate] = []
     for up, source in guesses:
         remaining = np.arange(len(coarse))
@@ -299,23 +309,43 @@ def _find_support(points: np.ndarray, normals: np.ndarray | None, viewpoint: np.
             if len(remaining) < rc.min_plane_points:
                 break
             try:
-                seg = segment_table_plane(PointCloud(coarse[remaining]), up=up, max_tilt=rc.up_tolerance, seed=seed)
+                # A given up is known to the table segmentation's tilt; a guessed one to the
+                # wider up_tolerance (how far a camera may be pitched or rolled).
+                tilt = cfg.perception.table.max_tilt if source is Source.given else rc.up_tolerance
+                seg = segment_table_plane(PointCloud(coarse[remaining]), up=up, max_tilt=tilt, seed=seed)
             except InvalidInputError:
                 raise
             except TaskgraspError:
                 break  # no plane within the tolerance
             if len(seg.inliers) < rc.min_plane_points:
                 break
-            plane, _ = _refit(coarse, np.asarray(seg.plane, float), thr)
+            plane, cin = _refit(coarse, np.asarray(seg.plane, float), thr)
             # The next plane is searched among the points off this one's slab (three bands: a
             # far wall's depth noise exceeds one band and would come back as parallel slabs).
             off = np.abs(coarse[remaining] @ plane[:3] + plane[3]) > 3 * thr
             remaining = remaining[off]
-            inl = np.flatnonzero(np.abs(points @ plane[:3] + plane[3]) <= thr)
             # The sensor saw the plane's top: its normals (given or towards the viewpoint) on
             # the up side. A plane seen from below is a ceiling or the wrong sign of the guess.
-            facing = normals[inl] @ plane[:3] if normals is not None else (viewpoint - points[inl]) @ plane[:3]
-            if len(inl) == 0 or np.mean(facing) <= 0:
+            facing = coarse_n[cin] @ plane[:3] if coarse_n is not None else (viewpoint - coarse[cin]) @ plane[:3]
+            if len(cin) == 0 or np.mean(facing) <= 0:
+                continue
+            # A supporting surface is one connected piece: the band of a plane through a lid
+            # or a shelf edge also cuts through the far room, in scattered bits.
+            lab = np.asarray(_core.euclidean_cluster_labels(PointCloud(coarse[cin])._core(), 1.5 * rc.plane_leaf))
+            piece = coarse[cin[lab == 0]]
+            if len(piece) < rc.min_plane_points:
+                continue
+            axes = _plane_axes(plane[:3])
+            lo, hi = (piece @ axes).min(axis=0) - rc.plane_leaf, (piece @ axes).max(axis=0) + rc.plane_leaf
+            uv = points @ axes
+            over = np.flatnonzero(np.all((uv >= lo) & (uv <= hi), axis=1))
+            # On the fine points over that piece, in a band narrowing to half: voxel centroids sit
+            # up to a leaf off the surface, and a table's front face and the objects' feet inside
+            # the full band tilt the fit (1.5 deg, 1.7 cm, measured on a depth view of the tin can).
+            plane, _ = _refit(points[over], plane, thr)
+            plane, _ = _refit(points[over], plane, thr / 2)
+            inl = over[np.abs(points[over] @ plane[:3] + plane[3]) <= thr]
+            if len(inl) < 3:
                 continue
             clusters, above = _clusters_on(points, plane, inl, cfg)
             found.append(_PlaneCandidate(plane, inl, clusters, above, source))

@@ -163,13 +163,14 @@ def depth_view(scene: Scene, T_W_C: ArrayLike | None = None, view: Sequence[floa
     ids = np.asarray(hits.element_id, dtype=np.int64).copy()
     normals_W = np.asarray(hits.normal)
     unit_C = rays_C / np.linalg.norm(rays_C, axis=1, keepdims=True)
-    z = t * unit_C[:, 2]
-    with np.errstate(invalid="ignore"):
-        cos_inc = np.abs(np.einsum("ij,ij->i", normals_W, dirs_W / np.linalg.norm(dirs_W, axis=1, keepdims=True)))
-        ok = (ids >= 0) & np.isfinite(t) & (z >= cam.min_range) & (z <= cam.max_range) & \
-            (cos_inc >= np.cos(cam.max_incidence))
+    hit = (ids >= 0) & np.isfinite(t)
+    z = np.where(hit, t, 0.0) * unit_C[:, 2]
     rng = np.random.default_rng(as_seed(seed))
     z_noisy = z + rng.standard_normal(n) * cam.noise_a * z ** 2
+    with np.errstate(invalid="ignore"):
+        cos_inc = np.abs(np.einsum("ij,ij->i", normals_W, dirs_W / np.linalg.norm(dirs_W, axis=1, keepdims=True)))
+        # The window applies to the measured depth, as the camera reports it.
+        ok = hit & (z_noisy >= cam.min_range) & (z_noisy <= cam.max_range) & (cos_inc >= np.cos(cam.max_incidence))
     pts = np.full((n, 3), np.nan)
     pts[ok] = rays_C[ok] * z_noisy[ok, None]  # rays_C has z = 1: the point at depth z_noisy
     ids[~ok] = -1
