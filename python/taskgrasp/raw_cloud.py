@@ -441,10 +441,11 @@ def prepare(cloud: Any, viewpoint: ArrayLike | None = None, up: ArrayLike | None
     }
     if best is None:
         if not found:
+            tilt = cfg.perception.table.max_tilt if guesses[0][1] is Source.given else rc.up_tolerance
             said = ", ".join(f"{s.value} ({', '.join(f'{v:.2f}' for v in u)})" for u, s in guesses)
             raise NoPlaneError(
                 f"no supporting plane in the cloud: no plane of >= {rc.min_plane_points} points (at a "
-                f"{rc.plane_leaf * 1000:g} mm leaf) within {np.degrees(rc.up_tolerance):g} deg of up [{said}] "
+                f"{rc.plane_leaf * 1000:g} mm leaf) within {np.degrees(tilt):g} deg of up [{said}] "
                 f"whose top the sensor saw, among {len(ds)} points; give the up direction (--up X,Y,Z or "
                 "--frame T) if the sensor is rolled or pitched more than that")
         total_above = max(c.above for c in found)
