@@ -273,6 +273,8 @@ def _clusters_on(points: np.ndarray, plane: np.ndarray, inliers: np.ndarray, cfg
         extent = uv.max(axis=0) - uv.min(axis=0)
         if np.max(extent) > rc.max_object_width:
             continue  # furniture, not an object
+        if 2.0 * np.max(extent) > np.max(hi - lo):
+            continue  # a support is larger than what stands on it (not a strip of an object's own side)
         out.append(idx)
     return out, int(len(above))
 
@@ -447,13 +449,17 @@ def prepare(cloud: Any, viewpoint: ArrayLike | None = None, up: ArrayLike | None
                 f"no supporting plane in the cloud: no plane of >= {rc.min_plane_points} points (at a "
                 f"{rc.plane_leaf * 1000:g} mm leaf) within {np.degrees(tilt):g} deg of up [{said}] "
                 f"whose top the sensor saw, among {len(ds)} points; give the up direction (--up X,Y,Z or "
-                "--frame T) if the sensor is rolled or pitched more than that")
+                "--frame T) if the sensor is rolled or pitched more than that"
+                + ("" if normals_ok else "; a cloud of an object alone (no table) needs outward normals "
+                   "(a model: the planner then takes it as it is)"))
         total_above = max(c.above for c in found)
         raise NoObjectError(
             f"the cloud holds a supporting plane ({max(len(c.inliers) for c in found)} points) but no object on it: "
             f"{total_above} points above its {cfg.perception.table.distance_threshold:g} m band, no cluster of "
-            f">= {rc.min_cluster_points} points that rests on it and fits {rc.max_object_width:g} x "
-            f"{rc.max_object_width:g} x {rc.max_object_height:g} m")
+            f">= {rc.min_cluster_points} points that rests on it, stands within it, is at most half its size and "
+            f"fits {rc.max_object_width:g} x {rc.max_object_width:g} x {rc.max_object_height:g} m"
+            + ("" if normals_ok else "; if the cloud is an object alone (no table), give it outward normals "
+               "(a model: the planner then takes it as it is)"))
     plane = best.plane
     clusters = best.clusters
     centroids = [ds.points[c].mean(axis=0) for c in clusters]
