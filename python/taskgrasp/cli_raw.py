@@ -34,6 +34,8 @@ def add_raw_plan_arguments(p: argparse.ArgumentParser) -> None:
                    help="4x4 transform T_F_C (JSON or text) into a frame F whose z is up")
     p.add_argument("--object", choices=[c.value for c in ObjectChoice], default=None,
                    help="which object cluster to plan for (default largest)")
+    p.add_argument("--completion", choices=["symmetry", "none"], default=None,
+                   help="one-view completion by a symmetry plane (default perception.raw_cloud.completion)")
     p.add_argument("--raw", choices=["auto", "on", "off"], default="auto",
                    help="raw-cloud preprocessing: auto (when the cloud lacks normals, holds NaN, is organised, "
                         "a raw option is given, or its grids exceed the memory bound), on, off")
@@ -43,7 +45,7 @@ def wants_raw(args: argparse.Namespace, raw: RawCloud) -> bool:
     """Whether ``plan`` takes the raw path (``--raw`` rules; the grid-bound fallback is the caller's)."""
     if args.raw != "auto":
         return args.raw == "on"
-    given = any(getattr(args, k) is not None for k in ("viewpoint", "up", "frame", "object"))
+    given = any(getattr(args, k) is not None for k in ("viewpoint", "up", "frame", "object", "completion"))
     finite = bool(np.all(np.isfinite(raw.points)))
     return given or raw.normals is None or not finite or raw.height > 1
 
@@ -58,15 +60,17 @@ def plan_raw(args: argparse.Namespace, planner: GraspPlanner, config: Config, ta
     T_F_C = None if args.frame is None else load_frame(args.frame)
     raw = RawCloud.read(args.cloud)
     result: RawPlan = plan_cloud(raw, planner, viewpoint=vp, up=up, T_F_C=T_F_C, object=args.object or "largest",
-                                 types=args.types, task=task, config=config)
+                                 completion=args.completion, types=args.types, task=task, config=config)
     prep = result.prepared
     st = prep.stats
     counts = ", ".join(f"{k} {v}" for k, v in result.counts.items())
-    pts_C = np.vstack([o.cloud.transformed(prep.T_C_P).points for o in prep.objects])
-    title = f"{Path(args.cloud).name}: {counts} (task {result.plans[0].task or 'none'})"
+    # The picture in the planner frame P (z up, table at 0): a camera frame's y-down view reads badly.
+    pts_P = np.vstack([o.cloud.points for o in prep.objects])
+    grasps_P = [g for p in result.plans for g in p.grasps]
+    title = f"{Path(args.cloud).name}: {counts} (task {result.plans[0].task or 'none'}; planner frame P)"
     with Outputs() as out:
         result.to_json(out.stage(args.out))
-        picture(out, args.png, lambda png: plot_grasps_png(png, pts_C, result.grasps, title,
+        picture(out, args.png, lambda png: plot_grasps_png(png, pts_P, grasps_P, title,
                                                            silhouettes=planner.gripper.silhouettes()))
     total = sum(p.stats["timing_s"]["total"] for p in result.plans)
     print(f"plan {args.cloud}: raw cloud of {st['input_points']} points ({st['width']} x {st['height']}, "
