@@ -333,3 +333,30 @@ def test_bad_arguments_are_typed_errors(can_view):
         prepare(np.zeros((10, 2)))
     with pytest.raises(InvalidInputError):
         prepare(can_view.points, T_F_C=np.ones((4, 4)))
+
+
+# -- configuration -----------------------------------------------------------------------------
+@pytest.mark.parametrize("overrides", [
+    {"sensors": {"depth_camera": {"width": 0}}},
+    {"sensors": {"depth_camera": {"fx": -1.0}}},
+    {"sensors": {"depth_camera": {"max_incidence_deg": 95.0}}},
+    {"perception": {"raw_cloud": {"symmetry_offsets": [0.1, -0.1]}}},
+    {"perception": {"raw_cloud": {"completion": "poisson"}}},
+    {"perception": {"raw_cloud": {"up_tolerance_deg": 90.0}}},
+])
+def test_bad_raw_cloud_config_is_refused(overrides):
+    with pytest.raises(InvalidInputError):
+        load_config(overrides=overrides)
+
+
+def test_camera_intrinsics_come_from_the_config(can_scene):
+    small = load_config(overrides={"sensors": {"depth_camera": {"width": 160, "height": 120, "fx": 131.25,
+                                                                "fy": 131.25, "cx": 79.5, "cy": 59.5}}})
+    img = depth_view(can_scene, view=VIEW, config=small)
+    assert img.depth.shape == (120, 160)
+    full = depth_view(can_scene, view=VIEW, seed=1)
+    # A quarter of the resolution at a quarter of the focal length: the same field of view, so
+    # the small image's pixel centre (u, v) sees what the full one sees at (4u + 1.5, 4v + 1.5).
+    u, v = 80, 60
+    assert img.depth[v, u] == pytest.approx(full.depth[4 * v + 1, 4 * u + 1], abs=0.01)
+    assert abs(np.nanmedian(img.depth) - np.nanmedian(full.depth)) < 0.05
