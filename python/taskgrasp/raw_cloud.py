@@ -251,14 +251,18 @@ def _clusters_on(points: np.ndarray, plane: np.ndarray, inliers: np.ndarray, cfg
     # leaves sheets of points just above a 2 cm band that would cluster into "objects").
     sigma = 1.4826 * float(np.median(np.abs(h[inliers] - np.median(h[inliers]))))
     thr = max(cfg.perception.table.distance_threshold, 3.0 * sigma)
-    above = np.flatnonzero((h > thr) & (h <= rc.max_object_height))
-    if len(above) < rc.min_cluster_points:
-        return [], int(len(above))
-    labels = np.asarray(_core.euclidean_cluster_labels(PointCloud(points[above])._core(), rc.cluster_tolerance))
-    # Plane coordinates: two axes in the plane; the inliers' extent bounds where objects stand.
+    # Plane coordinates: two axes in the plane; the inliers' extent bounds where objects stand
+    # (points beside it are not clustered at all: a whole room above a floor costs seconds).
     axes = _plane_axes(n)
     uv_in = points[inliers] @ axes
     lo, hi = np.percentile(uv_in, 1, axis=0), np.percentile(uv_in, 99, axis=0)
+    band = np.flatnonzero((h > thr) & (h <= rc.max_object_height))
+    uv_band = points[band] @ axes
+    margin = rc.max_object_width / 2  # an object standing at the edge reaches this far beyond it
+    above = band[np.all((uv_band >= lo - margin) & (uv_band <= hi + margin), axis=1)]
+    if len(above) < rc.min_cluster_points:
+        return [], int(len(band))
+    labels = np.asarray(_core.euclidean_cluster_labels(PointCloud(points[above])._core(), rc.cluster_tolerance))
     out = []
     for lab in range(int(labels.max()) + 1 if len(labels) else 0):
         idx = above[labels == lab]
@@ -276,7 +280,7 @@ def _clusters_on(points: np.ndarray, plane: np.ndarray, inliers: np.ndarray, cfg
         if 2.0 * np.max(extent) > np.max(hi - lo):
             continue  # a support is larger than what stands on it (not a strip of an object's own side)
         out.append(idx)
-    return out, int(len(above))
+    return out, int(len(band))
 
 
 def _refit(points: np.ndarray, plane: np.ndarray, thr: float) -> tuple[np.ndarray, np.ndarray]:
@@ -287,8 +291,11 @@ def _refit(points: np.ndarray, plane: np.ndarray, thr: float) -> tuple[np.ndarra
         inl = np.flatnonzero(np.abs(points @ plane[:3] + plane[3]) <= thr)
         if len(inl) < 3:
             return plane, inl
-        c = points[inl].mean(axis=0)
-        n = np.linalg.svd(points[inl] - c, full_matrices=False)[2][2]
+        sel = points[inl]
+        c = sel.mean(axis=0)
+        # The smallest-eigenvalue direction of the 3 x 3 scatter: the SVD of the (N, 3) points
+        # gives the same axis at ten times the cost.
+        n = np.linalg.eigh(np.cov(sel, rowvar=False))[1][:, 0]
         n = n if n @ plane[:3] >= 0 else -n
         plane = np.append(n, -n @ c)
     return plane, np.flatnonzero(np.abs(points @ plane[:3] + plane[3]) <= thr)
@@ -305,6 +312,7 @@ def _find_support(points: np.ndarray, normals: np.ndarray | None, viewpoint: np.
     coarse_cloud = voxel_downsample(PointCloud(points, normals), rc.plane_leaf)
     coarse, coarse_n = coarse_cloud.points, coarse_cloud.normals
     found: list[_PlaneCandidate] = []
+    rng = np.random.default_rng(seed)
     for up, source in guesses:
         remaining = np.arange(len(coarse))
         for _ in range(rc.max_planes):
@@ -314,14 +322,18 @@ def _find_support(points: np.ndarray, normals: np.ndarray | None, viewpoint: np.
                 # A given up is known to the table segmentation's tilt; a guessed one to the
                 # wider up_tolerance (how far a camera may be pitched or rolled).
                 tilt = cfg.perception.table.max_tilt if source is Source.given else rc.up_tolerance
-                seg = segment_table_plane(PointCloud(coarse[remaining]), up=up, max_tilt=tilt, seed=seed)
+                # RANSAC scores its hypotheses on a random subset (an unbiased estimate of each
+                # plane's support; a weak plane among 30k points took 0.47 s, PCL iterating fully).
+                sample = remaining if len(remaining) <= rc.ransac_points else \
+                    rng.choice(remaining, rc.ransac_points, replace=False)
+                seg = segment_table_plane(PointCloud(coarse[sample]), up=up, max_tilt=tilt, seed=seed)
             except InvalidInputError:
                 raise
             except TaskgraspError:
                 break  # no plane within the tolerance
-            if len(seg.inliers) < rc.min_plane_points:
-                break
             plane, cin = _refit(coarse, np.asarray(seg.plane, float), thr)
+            if len(cin) < rc.min_plane_points:
+                break
             # The next plane is searched among the points off this one's slab (three bands: a
             # far wall's depth noise exceeds one band and would come back as parallel slabs).
             off = np.abs(coarse[remaining] @ plane[:3] + plane[3]) > 3 * thr
@@ -351,11 +363,19 @@ def _find_support(points: np.ndarray, normals: np.ndarray | None, viewpoint: np.
                 continue
             clusters, above = _clusters_on(points, plane, inl, cfg)
             found.append(_PlaneCandidate(plane, inl, clusters, above, source))
-    with_objects = [c for c in found if c.clusters]
+    # Supporting surfaces share gravity: per guess, the planes parallel (within the table
+    # segmentation's tilt) to its best-supported plane, the floor or the table that fills the
+    # view; a tilted plane through a wall's top edge with a fragment on it is none.
+    level = []
+    for guess in {c.guess for c in found}:
+        mine = [c for c in found if c.guess is guess]
+        ref = max(mine, key=lambda c: len(c.inliers)).plane[:3]
+        level += [c for c in mine if c.plane[:3] @ ref >= np.cos(cfg.perception.table.max_tilt)]
+    with_objects = [c for c in level if c.clusters]
     if not with_objects:
         return None, found
-    # Per guess the highest plane with objects (heights along that guess's up are comparable);
-    # between guesses the better supported one (more inliers).
+    # Per guess the highest plane with objects (heights along that guess's up are comparable: a
+    # table above the floor); between guesses the better supported one (more inliers).
     best_per_guess: dict[Source, _PlaneCandidate] = {}
     for c in with_objects:
         cur = best_per_guess.get(c.guess)

@@ -159,7 +159,7 @@ def test_up_and_frame_options_agree_with_the_found_plane(tmp_path, can_view):
     given = prepare(can_view.points, up=up_C, config=QUICK)
     assert given.stats["up_source"] == "given"
     # The same table (RANSAC's samples differ with the up it searches around).
-    assert np.degrees(np.arccos(given.T_C_P[:3, 2] @ found.T_C_P[:3, 2])) < 0.5
+    assert np.degrees(np.arccos(np.clip(given.T_C_P[:3, 2] @ found.T_C_P[:3, 2], -1, 1))) < 0.5
     assert np.linalg.norm(given.T_C_P[:3, 3] - found.T_C_P[:3, 3]) < 0.005
     path = tmp_path / "T_W_C.json"
     path.write_text('{"T_W_C": %s}' % can_view.T_W_S.tolist())

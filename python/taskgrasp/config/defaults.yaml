@@ -49,6 +49,7 @@ perception:
     leaf: 0.004               # m, downsampling of the raw cloud (voxel_leaf: appendix B)
     plane_leaf: 0.03          # m, the coarser copy RANSAC searches for planes (inliers are then taken at leaf)
     up_tolerance_deg: 50.0    # supporting plane within this of the guessed up (a camera pitched <= 50 deg)
+    ransac_points: 5000       # RANSAC scores planes on at most this many of them (drawn; the fit uses all)
     max_planes: 8             # planes tried, largest first (floor, walls seen from the front, table, shelves)
     min_plane_points: 50      # a supporting plane holds this many points at plane_leaf (21 x 21 cm)
     cluster_tolerance: 0.02   # m, Euclidean clustering of the points above the plane

@@ -59,6 +59,7 @@ RawCloud = section("RawCloud", {Pos: "leaf plane_leaf cluster_tolerance max_obje
                                      "symmetry_offset_step free_space_tolerance", NonNeg: "rest_tolerance",
                                 Annotated[float, Field(gt=0, lt=90)]: "up_tolerance_deg",
                                 Annotated[int, Field(ge=1, le=20)]: "max_planes",
+                                Annotated[int, Field(ge=100, le=10_000_000)]: "ransac_points",
                                 Annotated[int, Field(ge=3, le=1_000_000)]: "min_plane_points min_cluster_points",
                                 Literal["symmetry", "none"]: "completion",
                                 Annotated[float, Field(ge=1, le=90)]: "symmetry_step_deg",
