@@ -37,34 +37,39 @@ class Completion:
     hypotheses: int
 
 
-def _range_image(points: np.ndarray, viewpoint: np.ndarray, bin_rad: float) -> tuple[dict, float]:
-    """Nearest observed range per (azimuth, elevation) bin seen from ``viewpoint``."""
+def _bin_keys(points: np.ndarray, viewpoint: np.ndarray, bin_rad: float) -> tuple[np.ndarray, np.ndarray]:
+    """(azimuth, elevation) bin key and range (m) of each point seen from ``viewpoint``."""
     d = points - viewpoint
     r = np.linalg.norm(d, axis=1)
     az = np.arctan2(d[:, 1], d[:, 0])
     el = np.arcsin(np.clip(d[:, 2] / np.maximum(r, 1e-12), -1, 1))
-    keys = np.floor(az / bin_rad).astype(np.int64) * 100_000 + np.floor(el / bin_rad).astype(np.int64)
+    return np.floor(az / bin_rad).astype(np.int64) * 100_000 + np.floor(el / bin_rad).astype(np.int64), r
+
+
+def _range_image(points: np.ndarray, viewpoint: np.ndarray, bin_rad: float) -> tuple[np.ndarray, np.ndarray]:
+    """Nearest observed range per (azimuth, elevation) bin seen from ``viewpoint``: the sorted
+    bin keys and their ranges (a lookup is a binary search)."""
+    keys, r = _bin_keys(points, viewpoint, bin_rad)
     order = np.lexsort((r, keys))
     keys, r = keys[order], r[order]
     first = np.ones(len(keys), bool)
     first[1:] = keys[1:] != keys[:-1]
-    return dict(zip(keys[first].tolist(), r[first].tolist())), bin_rad
+    return keys[first], r[first]
 
 
-def _score(mirrored: np.ndarray, viewpoint: np.ndarray, image: dict, bin_rad: float,
-           tol: float) -> tuple[float, float]:
-    """(share of mirrored points that contradict the view, share hidden behind observed surface).
+def _score(mirrored: np.ndarray, viewpoint: np.ndarray, image: tuple[np.ndarray, np.ndarray], bin_rad: float,
+           tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per mirrored point: whether it contradicts the view, whether it is hidden behind observed
+    surface.
     Contradicting: nearer than the surface seen along its ray (free space), along a ray that
     returned nothing (the sensor saw through it), or below the table."""
-    d = mirrored - viewpoint
-    r = np.linalg.norm(d, axis=1)
-    az = np.arctan2(d[:, 1], d[:, 0])
-    el = np.arcsin(np.clip(d[:, 2] / np.maximum(r, 1e-12), -1, 1))
-    keys = np.floor(az / bin_rad).astype(np.int64) * 100_000 + np.floor(el / bin_rad).astype(np.int64)
-    seen = np.array([image.get(k, -np.inf) for k in keys.tolist()])
+    keys, r = _bin_keys(mirrored, viewpoint, bin_rad)
+    image_keys, image_r = image
+    at = np.minimum(np.searchsorted(image_keys, keys), len(image_keys) - 1)
+    seen = np.where(image_keys[at] == keys, image_r[at], -np.inf)
     bad = (r < seen - tol) | ~np.isfinite(seen) | (mirrored[:, 2] < -tol)
     hidden = np.isfinite(seen) & (r > seen + tol) & ~bad
-    return float(np.mean(bad)), float(np.mean(hidden))
+    return bad, hidden
 
 
 def complete_by_symmetry(obj: PointCloud, scene_P: np.ndarray, viewpoint_P: np.ndarray,
@@ -82,22 +87,35 @@ def complete_by_symmetry(obj: PointCloud, scene_P: np.ndarray, viewpoint_P: np.n
     # Bins about two leaves wide at the object's range: finer bins would leave gaps between the
     # downsampled observations that count as unseen, coarser ones blur the silhouette.
     bin_rad = 2.0 * cfg.leaf / float(np.median(ranges))
-    image, _ = _range_image(np.asarray(scene_P, float), vp, bin_rad)
     lo, hi = cfg.symmetry_offsets
     offsets = np.arange(lo, hi + 1e-9, cfg.symmetry_offset_step)
+    # Only the observed points within the cone from the viewpoint that every mirrored point can
+    # fall in (the object's radius plus twice the largest offset, about its centroid) matter;
+    # the rest of a 640 x 480 view is most of the range image's cost.
+    scene = np.asarray(scene_P, float)
+    axis = centre - vp
+    dist = float(np.linalg.norm(axis))
+    reach = float(np.max(np.linalg.norm(X - centre, axis=1))) + 2.0 * max(abs(lo), abs(hi)) + cfg.leaf
+    cos_cone = np.cos(np.arctan2(reach, max(dist - reach, 1e-6)))
+    rel = scene - vp
+    inside = rel @ (axis / dist) >= cos_cone * np.linalg.norm(rel, axis=1)
+    image = _range_image(scene[inside], vp, bin_rad)
     angles = np.arange(0.0, np.pi - 1e-9, cfg.symmetry_step)
     best = (np.inf, np.inf, None)
+    n = len(X)
     for th in angles:
         m = np.array([np.cos(th), np.sin(th), 0.0])
-        for s in offsets:
-            d = m @ centre + s
-            Xm = X - 2.0 * (X @ m - d)[:, None] * m
-            bad, hidden = _score(Xm, vp, image, bin_rad, cfg.free_space_tolerance)
+        ds = m @ centre + offsets
+        # Every offset of this orientation at once: (offsets * N, 3) mirrored points.
+        Xm = (X[None] - 2.0 * ((X @ m)[None] - ds[:, None])[:, :, None] * m).reshape(-1, 3)
+        bad, hidden = _score(Xm, vp, image, bin_rad, cfg.free_space_tolerance)
+        for j, s in enumerate(offsets):
+            b, h = bad[j * n:(j + 1) * n].mean(), hidden[j * n:(j + 1) * n].mean()
             # The plane that explains the most hidden surface at the least contradiction; a
             # plane that maps the seen side onto itself (it contains the line of sight) scores 0.
-            key = (round(bad - hidden, 6), abs(s))
+            key = (round(float(b - h), 6), abs(float(s)))
             if key < best[:2]:
-                best = (key[0], key[1], (m, d, bad))
+                best = (key[0], key[1], (m, ds[j], float(b)))
     m, d, violations = best[2]
     Xm = X - 2.0 * (X @ m - d)[:, None] * m
     Nm = N - 2.0 * (N @ m)[:, None] * m
