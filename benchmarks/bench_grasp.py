@@ -134,7 +134,9 @@ def write_doc(result: dict, doc: Path, img_dir: Path) -> None:
     lines = [
         "# Grasp planner benchmarks",
         "",
-        f"Measured {result['date']} on {result['machine']}, median of {result['repetitions']} runs. "
+        f"Measured {result['date']} on {result['machine']} (load average at the start "
+        f"{result.get('load', float('nan')):.1f}: other jobs on the cores slow every row), median of "
+        f"{result['repetitions']} runs. "
         "Regenerate with `make bench` (or `python benchmarks/bench_grasp.py`); raw JSON in "
         "`benchmarks/results/bench_grasp.json`.",
         "",
@@ -251,6 +253,7 @@ def main() -> None:
         "date": f"{datetime.now(timezone.utc):%Y-%m-%d}",
         "machine": f"{platform.machine()}, {__import__('os').cpu_count()} CPUs",
         "repetitions": args.repetitions,
+        "load": __import__("os").getloadavg()[0],
         "points": len(cloud),
         "stages": stage_runs(cloud, table, center, args.repetitions),
         "voxels": voxel_runs(cloud, table, center, args.repetitions),
