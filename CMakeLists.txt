@@ -98,9 +98,9 @@ target_link_libraries(taskgrasp_nbv PUBLIC taskgrasp_mapping)
 
 taskgrasp_module(registration)
 target_link_libraries(taskgrasp_registration PUBLIC taskgrasp_perception)
-target_include_directories(taskgrasp_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(taskgrasp_registration PRIVATE ${PCL_DEFINITIONS})
-target_link_libraries(taskgrasp_registration PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES})
+# nanoflann (Debian libnanoflann-dev, header-only): GICP's k-d trees (docs/registration.md).
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+target_include_directories(taskgrasp_registration SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
 
 taskgrasp_module(robot)
 # urdfdom only in urdf_loader.cpp; FCL behind the pimpl of robot_collision.cpp.

@@ -10,9 +10,13 @@
 #include <pcl/registration/gicp.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <memory>
+#include <string>
 
+#include "taskgrasp/core/point_cloud_io.hpp"
 #include "taskgrasp/core/pose.hpp"
 #include "taskgrasp/perception/filters.hpp"
 #include "taskgrasp/registration/gicp.hpp"
@@ -108,27 +112,32 @@ struct PclGicp : pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::Point
     int iterations() const { return nr_iterations_; }
 };
 
+struct PclOutcome {
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    bool converged = false;
+    int iterations = 0;
+};
+
+/// PCL's GICP with the appendix-B parameters, from the identity.
+PclOutcome pcl_gicp(const pcl::PointCloud<pcl::PointXYZ>::Ptr& src, const pcl::PointCloud<pcl::PointXYZ>::Ptr& tgt) {
+    PclGicp gicp;
+    gicp.setInputSource(src);
+    gicp.setInputTarget(tgt);
+    gicp.setMaximumIterations(200);
+    gicp.setMaxCorrespondenceDistance(0.125);
+    gicp.setTransformationEpsilon(1e-10);
+    gicp.setEuclideanFitnessEpsilon(1e-3);
+    pcl::PointCloud<pcl::PointXYZ> aligned;
+    gicp.align(aligned);
+    return {gicp.getFinalTransformation().cast<double>(), gicp.hasConverged(), gicp.iterations()};
+}
+
 void BM_PclGicp(benchmark::State& state) {
     const Pair& p = pair_for(static_cast<int>(state.range(0)));
     const auto src = to_pcl(p.source), tgt = to_pcl(p.target);
-    Pose T = Pose::Identity();
-    bool converged = false;
-    int iterations = 0;
-    for (auto _ : state) {
-        PclGicp gicp;
-        gicp.setInputSource(src);
-        gicp.setInputTarget(tgt);
-        gicp.setMaximumIterations(200);
-        gicp.setMaxCorrespondenceDistance(0.125);
-        gicp.setTransformationEpsilon(1e-10);
-        gicp.setEuclideanFitnessEpsilon(1e-3);
-        pcl::PointCloud<pcl::PointXYZ> aligned;
-        gicp.align(aligned);
-        T.matrix() = gicp.getFinalTransformation().cast<double>();
-        converged = gicp.hasConverged();
-        iterations = gicp.iterations();
-    }
-    report(state, p, pose_from_matrix(T.matrix(), "pcl", 1e-4), iterations, converged);
+    PclOutcome r;
+    for (auto _ : state) r = pcl_gicp(src, tgt);
+    report(state, p, pose_from_matrix(r.T, "pcl", 1e-4), r.iterations, r.converged);
 }
 
 }  // namespace
@@ -215,4 +224,33 @@ BENCHMARK(BM_Gicp3P)->Arg(10)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations
 BENCHMARK(BM_Gicp6P)->Arg(10)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_PclGicp)->Arg(10)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-BENCHMARK_MAIN();
+// PCL's GICP on pairs written by benchmarks/bench_registration_peers.py (TASKGRASP_BENCH_PAIRS:
+// a file of lines "index source.pcd target.pcd"), so that PCL runs on exactly the clouds the
+// Python peers get; the estimate goes out as counters T0..T15 (row-major).
+void pcl_on_pair(benchmark::State& state, const PointCloud& source, const PointCloud& target) {
+    const auto src = to_pcl(source), tgt = to_pcl(target);
+    PclOutcome r;
+    for (auto _ : state) r = pcl_gicp(src, tgt);
+    for (int i = 0; i < 16; ++i) state.counters["T" + std::to_string(i)] = r.T(i / 4, i % 4);
+    state.counters["iterations_done"] = r.iterations;
+}
+
+int main(int argc, char** argv) {
+    if (const char* list = std::getenv("TASKGRASP_BENCH_PAIRS")) {
+        std::ifstream in(list);
+        std::string index, source, target;
+        while (in >> index >> source >> target) {
+            auto s = std::make_shared<PointCloud>(read_point_cloud(source));
+            auto t = std::make_shared<PointCloud>(read_point_cloud(target));
+            benchmark::RegisterBenchmark(("BM_PclGicpOnPair/" + index).c_str(),
+                                         [s, t](benchmark::State& st) { pcl_on_pair(st, *s, *t); })
+                ->Unit(benchmark::kMillisecond)
+                ->Iterations(1);
+        }
+    }
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

@@ -60,6 +60,33 @@ void bind_registration(py::module_& m) {
         .def_readonly("hypotheses", &PlanarSearchResult::hypotheses);
     m.def("planar_search", &planar_search, py::arg("source"), py::arg("target"), py::arg("params"), release());
 
+    py::class_<GicpTarget>(m, "GicpTarget",
+                           "A registration target prepared once (k-d trees, covariances), reused by "
+                           "every register_scans call onto it")
+        .def(py::init([](const PointCloud& target, const GicpParams& params) {
+                 py::gil_scoped_release nogil;
+                 return GicpTarget(target, params);
+             }),
+             py::arg("target"), py::arg("params"),
+             "Builds the target's xyz (and with normals 6D) k-d trees and plane covariances; "
+             "points in the target's frame (m)")
+        .def_property_readonly("cloud", &GicpTarget::cloud, "The target cloud (its frame, m)")
+        .def("__len__", &GicpTarget::size, "Number of target points")
+        .def_property_readonly("has_normals", &GicpTarget::has_normals, "Whether a 6D index was built")
+        .def("check_compatible", &GicpTarget::check_compatible, py::arg("params"),
+             "Raises ValueError when params differ from the target's covariance_k / "
+             "covariance_epsilon / normal_scale or ask for GICP_6P without normals");
+    m.def("register_scans_to",
+          [](const PointCloud& source, const GicpTarget& target, const GicpParams& params,
+             const Eigen::Matrix4d& initial) {
+              const Pose T0 = to_pose(initial, "register_scans initial guess");
+              py::gil_scoped_release nogil;
+              return register_scans(source, target, params, T0);
+          },
+          py::arg("source"), py::arg("target"), py::arg("params"),
+          py::arg("T_target_source_initial") = Eigen::Matrix4d::Identity().eval(),
+          "register_scans onto a prepared GicpTarget (T_target_source, 4x4, m)");
+
     m.def("register_scans",
           [](const PointCloud& source, const PointCloud& target, const GicpParams& params,
              const Eigen::Matrix4d& initial) {

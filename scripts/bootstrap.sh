@@ -14,6 +14,7 @@ APT_PACKAGES=(
   libpcl-dev      # core io, perception filters/normals/segmentation
   libembree-dev   # sim: ray caster
   libfftw3-dev    # grasp: FFT cross-correlation
+  libnanoflann-dev  # registration: GICP's k-d trees (header-only)
   libqhull-dev    # grasp: force closure (grasp wrench space hull)
   liboctomap-dev  # mapping: world octree W (OctoMap 1.9)
   libfcl-dev      # mapping/planning: collision against W (FCL 0.7, built with OctoMap)

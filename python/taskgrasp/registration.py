@@ -17,6 +17,7 @@ from taskgrasp.config import Config, Registration, default_config
 from taskgrasp.geometry import as_pose
 
 __all__ = [
+    "GicpTarget",
     "RegistrationResult",
     "PlanarSearchResult",
     "planar_search",
@@ -63,6 +64,29 @@ def _params(method: str, params: Registration | Mapping[str, Any] | None,
     return reg.to_core(method=method, threads=cfg.threads if threads is None else int(threads))
 
 
+class GicpTarget:
+    """A registration target prepared once: its xyz k-d tree, its 6D (x, y, z, s n) k-d tree
+    when it has normals, and its plane covariances (C++ ``GicpTarget``). Pass it as the
+    ``target`` of :func:`register_scans` to register many scans onto the same model without
+    rebuilding them. ``cloud`` is in the target's own frame (m); ``params`` as in
+    :func:`register_scans` (covariance_k, covariance_epsilon and normal_scale are fixed by the
+    build: registering with other values raises InvalidInputError). Raises InvalidInputError
+    for an empty or non-finite cloud or non-unit normals."""
+
+    def __init__(self, cloud: Any, params: Registration | Mapping[str, Any] | None = None,
+                 threads: int | None = None):
+        self.cloud = PointCloud.from_any(cloud)
+        self._target = _core.GicpTarget(self.cloud._core(), _params("gicp6p", params, threads))
+
+    def __len__(self) -> int:
+        return len(self._target)
+
+    @property
+    def has_normals(self) -> bool:
+        """Whether the 6D index (GICP_6P) was built: the cloud has normals."""
+        return bool(self._target.has_normals)
+
+
 def register_scans(
     source: Any,
     target: Any,
@@ -73,13 +97,19 @@ def register_scans(
 ) -> RegistrationResult:
     """Register ``source`` onto ``target`` with GICP_6P (default) or GICP_3P.
 
-    ``initial`` is the starting T_target_source (4, 4; identity when None). ``params`` is a
-    Registration section or a mapping overriding keys of the ``registration`` config section.
-    GICP_6P needs normals on both clouds (see ``prepare_scan``). Raises InvalidInputError for
-    empty or non-finite clouds, missing normals, a non-rigid ``initial`` or bad parameters."""
+    ``target`` is a cloud or a prepared :class:`GicpTarget` (its k-d trees and covariances are
+    reused). ``initial`` is the starting T_target_source (4, 4; identity when None). ``params``
+    is a Registration section or a mapping overriding keys of the ``registration`` config
+    section. GICP_6P needs normals on both clouds (see ``prepare_scan``). Raises
+    InvalidInputError for empty or non-finite clouds, missing normals, a non-rigid
+    ``initial``, bad parameters, or parameters a GicpTarget was not built with."""
     p = _params(method, params, threads)
     T0 = np.eye(4) if initial is None else as_pose(initial, "initial")
-    r = _core.register_scans(PointCloud.from_any(source)._core(), PointCloud.from_any(target)._core(), p, T0)
+    src = PointCloud.from_any(source)._core()
+    if isinstance(target, GicpTarget):
+        r = _core.register_scans_to(src, target._target, p, T0)
+    else:
+        r = _core.register_scans(src, PointCloud.from_any(target)._core(), p, T0)
     return RegistrationResult(
         np.asarray(r.T_target_source), bool(r.converged), int(r.iterations), float(r.fitness),
         int(r.correspondences), str(r.reason)

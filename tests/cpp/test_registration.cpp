@@ -154,11 +154,31 @@ TEST_P(BoxScans, SameResultForAnyThreadCount) {
     GicpParams p = params_for(GetParam());
     p.threads = 1;
     const RegistrationResult a = register_scans(source, *target_, p);
-    p.threads = 2;
-    const RegistrationResult b = register_scans(source, *target_, p);
-    EXPECT_EQ(a.iterations, b.iterations);
-    EXPECT_EQ(a.correspondences, b.correspondences);
-    EXPECT_TRUE(a.T_target_source.matrix() == b.T_target_source.matrix());
+    for (const int threads : {2, 3}) {
+        p.threads = threads;
+        const RegistrationResult b = register_scans(source, *target_, p);
+        EXPECT_EQ(a.iterations, b.iterations);
+        EXPECT_EQ(a.correspondences, b.correspondences);
+        EXPECT_TRUE(a.T_target_source.matrix() == b.T_target_source.matrix()) << threads << " threads";
+    }
+}
+
+// The modelling loop registers every scan to the same model: a GicpTarget built once gives
+// bit-identical results to building it per call, for several sources in a row.
+TEST_P(BoxScans, PreparedTargetIsReusableAndGivesTheSameResult) {
+    GicpParams p = params_for(GetParam());
+    const GicpTarget prepared(*target_, p);
+    EXPECT_EQ(prepared.size(), target_->size());
+    for (const double yaw_deg : {5.0, -3.0}) {
+        const Pose T_off = offset_about(world_->center, Eigen::Vector3d::UnitZ(), yaw_deg * kDeg,
+                                        Eigen::Vector3d(0.02, -0.01, 0.0));
+        const PointCloud source = second_->transformed(T_off);
+        const RegistrationResult a = register_scans(source, *target_, p);
+        const RegistrationResult b = register_scans(source, prepared, p);
+        EXPECT_EQ(a.iterations, b.iterations);
+        EXPECT_TRUE(a.T_target_source.matrix() == b.T_target_source.matrix()) << yaw_deg;
+        EXPECT_TRUE(b.converged) << b.reason;
+    }
 }
 
 TEST_P(BoxScans, TooFewPointsIsAResultNotACrash) {
@@ -267,6 +287,24 @@ TEST(Registration, RejectsBadInput) {
     bad([](GicpParams& q) { q.covariance_epsilon = 0.0; });
     bad([](GicpParams& q) { q.max_inner_iterations = 0; });
     bad([](GicpParams& q) { q.threads = -1; });
+}
+
+TEST(GicpTarget, RejectsParametersItWasNotBuiltWith) {
+    const PointCloud good = box_surface(Eigen::Vector3d(0.1, 0.1, 0.1), 20000.0, 7);
+    GicpParams p;
+    const GicpTarget prepared(good, p);
+    GicpParams other = p;
+    other.covariance_k = 10;
+    EXPECT_THROW(register_scans(good, prepared, other), InvalidInput);
+    other = p;
+    other.normal_scale = 2.0;
+    EXPECT_THROW(register_scans(good, prepared, other), InvalidInput);
+    const GicpTarget bare(PointCloud(good.points), p);
+    EXPECT_THROW(register_scans(good, bare, p), InvalidInput);  // GICP_6P needs the normals
+    GicpParams p3 = p;
+    p3.method = Method::kGicp3P;
+    EXPECT_NO_THROW(register_scans(PointCloud(good.points), bare, p3));
+    EXPECT_THROW(GicpTarget(PointCloud(), p), InvalidInput);
 }
 
 TEST(TransformSimilarity, KnownAnswers) {

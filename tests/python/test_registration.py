@@ -77,6 +77,27 @@ def test_identity_and_initial_guess(box_pair, method):
     np.testing.assert_allclose(r2.T_target_source, T, atol=1e-5)
 
 
+def test_prepared_target_is_reused_with_identical_results(box_pair):
+    target, second, center = box_pair
+    prepared = R.GicpTarget(target)
+    assert len(prepared) == len(target) and prepared.has_normals
+    for yaw in (4.0, -6.0):
+        T_off = _offset(center, [0, 0, 1], math.radians(yaw), [0.02, -0.01, 0.0])
+        src = _transform(second, T_off)
+        a = R.register_scans(src, target)
+        b = R.register_scans(src, prepared)
+        assert a.iterations == b.iterations
+        np.testing.assert_array_equal(a.T_target_source, b.T_target_source)
+    # The build fixes the covariances and the 6D scale; other values are an error, not a
+    # silent use of the old ones.
+    with pytest.raises(tg.InvalidInputError):
+        R.register_scans(second, prepared, params={"covariance_k": 10})
+    with pytest.raises(tg.InvalidInputError):
+        R.register_scans(second, R.GicpTarget(tg.PointCloud(target.points)), method="gicp6p")
+    with pytest.raises(tg.InvalidInputError):
+        R.GicpTarget(np.zeros((0, 3)))
+
+
 def test_non_convergence_is_reported(box_pair):
     target, second, center = box_pair
     T_off = _offset(center, [0, 0, 1], math.radians(10), [0.05, 0, 0])

@@ -2,23 +2,24 @@
 // GICP_6P search can rotate the source normals by the current estimate in every iteration.
 //
 // Per outer iteration: transform the source by the estimate T; pair every source point with its
-// nearest target point (xyz, or 6D point + scale * normal with the normal rotated by T); keep
-// pairs within d_max (xyz); then minimise sum_i r_i^T (C_t + R C_s R^T)^-1 r_i, r_i = q_i - T p_i,
-// over T by Levenberg-Marquardt on the left perturbation T <- [exp(w) | v] T (a minimal 6-vector).
+// nearest target point (xyz, or 6D point + scale * normal with the normal rotated by T) within
+// the gate; compute each pair's Mahalanobis matrix M_i = (C_t + R C_s R^T)^-1 at T; then
+// minimise sum_i r_i^T M_i r_i, r_i = q_i - T p_i, over T by Levenberg-Marquardt on the left
+// perturbation T <- [exp(w) | v] T (a minimal 6-vector) with the M_i held fixed (as Segal et al.
+// and PCL's GICP do: they change little within one outer iteration, and recomputing them in
+// every inner step cost most of the time). The target's k-d trees and covariances come from a
+// GicpTarget, built once per target; the source's covariances once per registration.
 // Sums run over fixed blocks in a fixed order, so the result does not depend on the thread count.
 #include "taskgrasp/registration/gicp.hpp"
-
-#include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_representation.h>
-#include <pcl/point_types.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <vector>
 
+#include "gicp_target.hpp"
 #include "taskgrasp/core/error.hpp"
 #include "taskgrasp/core/pose.hpp"
 #include "taskgrasp/core/threads.hpp"
@@ -63,74 +64,6 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 constexpr int kBlock = 256;  // points per partial sum (fixed: results independent of threads)
 
-/// (x, y, z, s nx, s ny, s nz) for the 6D k-d tree.
-class SixDRepresentation : public pcl::PointRepresentation<pcl::PointNormal> {
-   public:
-    explicit SixDRepresentation(float scale) : scale_(scale) {
-        nr_dimensions_ = 6;
-        trivial_ = false;
-    }
-    void copyToFloatArray(const pcl::PointNormal& p, float* out) const override {
-        out[0] = p.x;
-        out[1] = p.y;
-        out[2] = p.z;
-        out[3] = scale_ * p.normal_x;
-        out[4] = scale_ * p.normal_y;
-        out[5] = scale_ * p.normal_z;
-    }
-
-   private:
-    float scale_;
-};
-
-pcl::PointCloud<pcl::PointNormal>::Ptr to_pcl(const PointCloud& c) {
-    auto out = pcl::make_shared<pcl::PointCloud<pcl::PointNormal>>();
-    out->resize(c.size());
-    for (Eigen::Index i = 0; i < c.points.rows(); ++i) {
-        auto& p = (*out)[static_cast<std::size_t>(i)];
-        p.getVector3fMap() = c.points.row(i).cast<float>();
-        if (c.has_normals()) {
-            p.getNormalVector3fMap() = c.normals.row(i).cast<float>();
-        } else {
-            p.getNormalVector3fMap().setZero();
-        }
-    }
-    return out;
-}
-
-/// C = U diag(eps, 1, 1) U^T from the principal axes U of each point's k nearest neighbours
-/// (the smallest axis, the surface normal, gets eps).
-std::vector<Eigen::Matrix3d> plane_covariances(const PointCloud& c,
-                                               const pcl::KdTreeFLANN<pcl::PointNormal>& xyz_tree,
-                                               const pcl::PointCloud<pcl::PointNormal>& pc, int k,
-                                               double eps, int threads) {
-    const int n = static_cast<int>(c.size());
-    const int kk = std::min(k, n);
-    std::vector<Eigen::Matrix3d> out(static_cast<std::size_t>(n));
-#pragma omp parallel num_threads(threads)
-    {
-        pcl::Indices idx(static_cast<std::size_t>(kk));
-        std::vector<float> d2(static_cast<std::size_t>(kk));
-#pragma omp for schedule(static)
-        for (int i = 0; i < n; ++i) {
-            xyz_tree.nearestKSearch(pc[static_cast<std::size_t>(i)], kk, idx, d2);
-            Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-            for (const auto j : idx) mean += c.points.row(j).transpose();
-            mean /= static_cast<double>(idx.size());
-            Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-            for (const auto j : idx) {
-                const Eigen::Vector3d d = c.points.row(j).transpose() - mean;
-                cov.noalias() += d * d.transpose();
-            }
-            const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);  // ascending eigenvalues
-            const Eigen::Matrix3d& U = es.eigenvectors();
-            out[static_cast<std::size_t>(i)] =
-                U * Eigen::Vector3d(eps, 1.0, 1.0).asDiagonal() * U.transpose();
-        }
-    }
-    return out;
-}
-
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
     Eigen::Matrix3d S;
     S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
@@ -151,71 +84,73 @@ Pose apply_increment(const Vector6d& delta, const Pose& T) {
     return out;
 }
 
+/// One correspondence: source point, target point and the Mahalanobis matrix of the pair.
 struct Pair {
     int source;
     int target;
+    Eigen::Matrix3d M;
+};
+
+/// Sum over the pairs in fixed blocks, added in block order (thread-count independent).
+template <class Acc, class Fn>
+Acc block_sum(int n, int threads, const Acc& zero, Fn&& term) {
+    const int blocks = (n + kBlock - 1) / kBlock;
+    std::vector<Acc> partial(static_cast<std::size_t>(blocks), zero);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int blk = 0; blk < blocks; ++blk) {
+        Acc acc = zero;
+        const int end = std::min(n, (blk + 1) * kBlock);
+        for (int k = blk * kBlock; k < end; ++k) term(k, acc);
+        partial[static_cast<std::size_t>(blk)] = acc;
+    }
+    Acc total = zero;
+    for (const auto& p : partial) total += p;
+    return total;
+}
+
+struct System {
+    Matrix6d H = Matrix6d::Zero();
+    Vector6d b = Vector6d::Zero();
+    double cost = 0.0;
+    System& operator+=(const System& o) {
+        H += o.H;
+        b += o.b;
+        cost += o.cost;
+        return *this;
+    }
 };
 
 class Problem {
    public:
-    Problem(const PointCloud& source, const PointCloud& target,
-            const std::vector<Eigen::Matrix3d>& cov_s, const std::vector<Eigen::Matrix3d>& cov_t,
-            int threads)
-        : source_(source), target_(target), cov_s_(cov_s), cov_t_(cov_t), threads_(threads) {}
+    Problem(const PointCloud& source, const PointCloud& target, int threads)
+        : source_(source), target_(target), threads_(threads) {}
 
-    /// Cost at T; when H and b are given, also the Gauss-Newton system at T.
-    double evaluate(const std::vector<Pair>& pairs, const Pose& T, Matrix6d* H, Vector6d* b) const {
-        const int n = static_cast<int>(pairs.size());
-        const int blocks = (n + kBlock - 1) / kBlock;
-        std::vector<Matrix6d> Hs(H ? static_cast<std::size_t>(blocks) : 0);
-        std::vector<Vector6d> bs(H ? static_cast<std::size_t>(blocks) : 0);
-        std::vector<double> costs(static_cast<std::size_t>(blocks));
-        const Eigen::Matrix3d R = T.linear();
-#pragma omp parallel for num_threads(threads_) schedule(static)
-        for (int blk = 0; blk < blocks; ++blk) {
-            Matrix6d Hb = Matrix6d::Zero();
-            Vector6d bb = Vector6d::Zero();
-            double cost = 0.0;
-            const int end = std::min(n, (blk + 1) * kBlock);
-            for (int k = blk * kBlock; k < end; ++k) {
-                const Pair& pr = pairs[static_cast<std::size_t>(k)];
-                const Eigen::Vector3d p = T * Eigen::Vector3d(source_.points.row(pr.source).transpose());
-                const Eigen::Vector3d r = target_.points.row(pr.target).transpose() - p;
-                const Eigen::Matrix3d M =
-                    (cov_t_[static_cast<std::size_t>(pr.target)] +
-                     R * cov_s_[static_cast<std::size_t>(pr.source)] * R.transpose())
-                        .inverse();
-                const Eigen::Vector3d Mr = M * r;
-                cost += r.dot(Mr);
-                if (H) {
-                    // r(w, v) ~ r + [p]x w - v
-                    Eigen::Matrix<double, 3, 6> J;
-                    J.leftCols<3>() = skew(p);
-                    J.rightCols<3>() = -Eigen::Matrix3d::Identity();
-                    const Eigen::Matrix<double, 6, 3> JtM = J.transpose() * M;
-                    Hb.noalias() += JtM * J;
-                    bb.noalias() += JtM * r;
-                }
-            }
-            costs[static_cast<std::size_t>(blk)] = cost;
-            if (H) {
-                Hs[static_cast<std::size_t>(blk)] = Hb;
-                bs[static_cast<std::size_t>(blk)] = bb;
-            }
-        }
-        double cost = 0.0;
-        if (H) {
-            H->setZero();
-            b->setZero();
-        }
-        for (int blk = 0; blk < blocks; ++blk) {
-            cost += costs[static_cast<std::size_t>(blk)];
-            if (H) {
-                *H += Hs[static_cast<std::size_t>(blk)];
-                *b += bs[static_cast<std::size_t>(blk)];
-            }
-        }
-        return cost;
+    double cost(const std::vector<Pair>& pairs, const Pose& T) const {
+        return block_sum(static_cast<int>(pairs.size()), threads_, 0.0, [&](int k, double& acc) {
+            const Pair& pr = pairs[static_cast<std::size_t>(k)];
+            const Eigen::Vector3d r = residual(pr, T);
+            acc += r.dot(pr.M * r);
+        });
+    }
+
+    /// The Gauss-Newton system at T (J of r(w, v) ~ r + [p]x w - v).
+    System linearise(const std::vector<Pair>& pairs, const Pose& T) const {
+        return block_sum(static_cast<int>(pairs.size()), threads_, System{}, [&](int k, System& acc) {
+            const Pair& pr = pairs[static_cast<std::size_t>(k)];
+            const Eigen::Vector3d p = T * Eigen::Vector3d(source_.points.row(pr.source).transpose());
+            const Eigen::Vector3d r = target_.points.row(pr.target).transpose() - p;
+            const Eigen::Matrix3d& M = pr.M;
+            const Eigen::Vector3d Mr = M * r;
+            acc.cost += r.dot(Mr);
+            // J = [ [p]x | -I ]: J^T M J and J^T M r written out in 3x3 blocks.
+            const Eigen::Matrix3d S = skew(p);
+            const Eigen::Matrix3d StM = S.transpose() * M;
+            acc.H.topLeftCorner<3, 3>().noalias() += StM * S;
+            acc.H.topRightCorner<3, 3>().noalias() -= StM;
+            acc.H.bottomRightCorner<3, 3>() += M;
+            acc.b.head<3>().noalias() += S.transpose() * Mr;
+            acc.b.tail<3>() -= Mr;
+        });
     }
 
     /// Levenberg-Marquardt on fixed pairs from T; returns the improved pose.
@@ -223,9 +158,9 @@ class Problem {
                   bool planar) const {
         double lambda = 1e-6;
         for (int step = 0; step < max_steps; ++step) {
-            Matrix6d H;
-            Vector6d b;
-            const double cost = evaluate(pairs, T, &H, &b);
+            System sys = linearise(pairs, T);
+            Matrix6d H = sys.H.selfadjointView<Eigen::Upper>();
+            Vector6d b = sys.b;
             if (planar) {
                 // Only yaw (w_z) and the horizontal translation (v_x, v_y) move: pin the others.
                 for (const int k : {0, 1, 5}) {
@@ -246,7 +181,7 @@ class Problem {
                     continue;
                 }
                 const Pose T_try = apply_increment(delta, T);
-                if (evaluate(pairs, T_try, nullptr, nullptr) <= cost) {
+                if (cost(pairs, T_try) <= sys.cost) {
                     T = T_try;
                     accepted = true;
                     lambda = std::max(lambda * 0.1, 1e-9);
@@ -261,11 +196,69 @@ class Problem {
     }
 
    private:
+    Eigen::Vector3d residual(const Pair& pr, const Pose& T) const {
+        return target_.points.row(pr.target).transpose() -
+               T * Eigen::Vector3d(source_.points.row(pr.source).transpose());
+    }
+
     const PointCloud& source_;
     const PointCloud& target_;
-    const std::vector<Eigen::Matrix3d>& cov_s_;
-    const std::vector<Eigen::Matrix3d>& cov_t_;
     int threads_;
+};
+
+/// Nearest target feature of every source point, re-using last iteration's answer where that
+/// is provably still the answer: a search at query q0 found the nearest feature at distance a
+/// and the second nearest at b (both within the search radius Rb, else Rb); for a query q with
+/// |q - q0| = delta, the nearest is still the same when a + 2 delta < b (triangle inequality),
+/// and with none found it is still none within d_max while delta < Rb - d_max. So the result is
+/// exactly that of a full search, and in the late iterations, when the estimate creeps by
+/// micrometres, almost no point is searched again.
+template <int D>
+class Correspondences {
+   public:
+    Correspondences(const detail::NnIndex<D>& index, int n, double radius)
+        : index_(index), radius_(radius), q0_(static_cast<std::size_t>(D) * n),
+          a_(static_cast<std::size_t>(n)), b_(static_cast<std::size_t>(n)),
+          match_(static_cast<std::size_t>(n), -1), searched_(static_cast<std::size_t>(n), 0),
+          fresh_(static_cast<std::size_t>(n), 0) {}
+
+    /// Point i's query is q (D values): its nearest target index (-1: none within the radius)
+    /// and the squared feature distance to it. Thread-safe for distinct i.
+    int find(int i, const double* q, double gate, double& d2) {
+        const auto u = static_cast<std::size_t>(i);
+        double* q0 = q0_.data() + static_cast<std::size_t>(D) * u;
+        fresh_[u] = 0;
+        if (searched_[u]) {
+            const double delta = std::sqrt(detail::NnIndex<D>::squared_distance(q, q0));
+            const int j = match_[u];
+            // The 1e-6 margin covers the float rounding of the stored distances.
+            const bool same = j < 0 ? delta + 1e-6 < radius_ - gate : a_[u] + 2.0 * delta + 1e-6 < b_[u];
+            if (same) {
+                d2 = j < 0 ? 0.0 : detail::NnIndex<D>::squared_distance(q, index_.feature(static_cast<std::size_t>(j)));
+                return j;
+            }
+        }
+        double d2a = 0.0, d2b = 0.0;
+        const int j = index_.nearest_two(q, radius_ * radius_, d2a, d2b);
+        std::copy(q, q + D, q0);
+        a_[u] = std::sqrt(d2a);
+        b_[u] = std::sqrt(d2b);
+        match_[u] = j;
+        searched_[u] = 1;
+        fresh_[u] = 1;
+        d2 = j < 0 ? 0.0 : detail::NnIndex<D>::squared_distance(q, index_.feature(static_cast<std::size_t>(j)));
+        return j;
+    }
+
+    /// Points searched afresh by the last find() of each (the others re-used their answer).
+    std::size_t fresh() const { return static_cast<std::size_t>(std::count(fresh_.begin(), fresh_.end(), 1)); }
+
+   private:
+    const detail::NnIndex<D>& index_;
+    double radius_;
+    std::vector<double> q0_, a_, b_;
+    std::vector<int> match_;
+    std::vector<char> searched_, fresh_;
 };
 
 }  // namespace
@@ -276,6 +269,19 @@ RegistrationResult register_scans(const PointCloud& source, const PointCloud& ta
     const bool six_d = params.method == Method::kGicp6P;
     source.validate("register_scans source", six_d);
     target.validate("register_scans target", six_d);
+    GicpParams build = params;
+    if (!six_d && target.has_normals()) build.method = Method::kGicp3P;
+    return register_scans(source, GicpTarget(target, build), params, T_target_source_initial);
+}
+
+RegistrationResult register_scans(const PointCloud& source, const GicpTarget& target_prepared,
+                                  const GicpParams& params, const Pose& T_target_source_initial) {
+    params.validate();
+    const bool six_d = params.method == Method::kGicp6P;
+    source.validate("register_scans source", six_d);
+    target_prepared.check_compatible(params);
+    const GicpTarget::Impl& tgt = target_prepared.impl();
+    const PointCloud& target = tgt.cloud;
     const Pose T0 = pose_from_matrix(T_target_source_initial.matrix(), "register_scans initial guess");
     const int threads = resolve_threads(params.threads);
 
@@ -290,31 +296,31 @@ RegistrationResult register_scans(const PointCloud& source, const PointCloud& ta
         return result;
     }
 
-    const auto src_pc = to_pcl(source);
-    const auto tgt_pc = to_pcl(target);
-    pcl::KdTreeFLANN<pcl::PointNormal> src_xyz(false), tgt_xyz(false), tgt_6d(false);
-    src_xyz.setInputCloud(src_pc);
-    tgt_xyz.setInputCloud(tgt_pc);
-    if (six_d) {
-        tgt_6d.setPointRepresentation(
-            pcl::make_shared<SixDRepresentation>(static_cast<float>(params.normal_scale)));
-        tgt_6d.setInputCloud(tgt_pc);
-    }
-    const auto cov_s = plane_covariances(source, src_xyz, *src_pc, params.covariance_k,
-                                         params.covariance_epsilon, threads);
-    const auto cov_t = plane_covariances(target, tgt_xyz, *tgt_pc, params.covariance_k,
-                                         params.covariance_epsilon, threads);
-    const Problem problem(source, target, cov_s, cov_t, threads);
-    const pcl::KdTreeFLANN<pcl::PointNormal>& search_tree = six_d ? tgt_6d : tgt_xyz;
+    // The source's covariances, once per registration (its k-d tree serves nothing else).
+    const detail::NnIndex<3> src_xyz(detail::xyz_features(source));
+    const auto cov_s = detail::plane_covariances(source, src_xyz, params.covariance_k,
+                                                 params.covariance_epsilon, threads);
+    const Problem problem(source, target, threads);
 
     const int n = static_cast<int>(source.size());
     const double d_max2 = params.max_correspondence_distance * params.max_correspondence_distance;
-    std::vector<int> match(static_cast<std::size_t>(n));
+    const bool feature_gate = six_d && params.gate == Gate::kFeature;
+    // The search bound: a pair is kept only when its gated distance is <= d_max, and the 6D
+    // distance is never below the xyz one, so only the 6D search with the xyz gate is unbounded.
+    // The search radius: 6D with the xyz gate is unbounded (the 6D distance of a pair within
+    // d_max in xyz can be anything); otherwise a quarter beyond d_max, the slack that lets a
+    // point without a partner skip the search while the estimate moves less than that.
+    const double radius = (six_d && !feature_gate) ? std::numeric_limits<double>::infinity()
+                                                   : 1.25 * params.max_correspondence_distance;
+    std::vector<int> match(static_cast<std::size_t>(n), -1);
     std::vector<double> match_d2(static_cast<std::size_t>(n));
     std::vector<double> feature_d2(static_cast<std::size_t>(n));
-    const bool feature_gate = six_d && params.gate == Gate::kFeature;
     std::vector<Pair> pairs;
     pairs.reserve(static_cast<std::size_t>(n));
+    const double s = params.normal_scale;
+    Correspondences<3> search3(*tgt.xyz, six_d ? 0 : n, radius);
+    std::unique_ptr<Correspondences<6>> search6;
+    if (six_d) search6 = std::make_unique<Correspondences<6>>(*tgt.six, n, radius);
 
     Pose T = T0;
     double prev_fitness = 0.0;
@@ -322,31 +328,25 @@ RegistrationResult register_scans(const PointCloud& source, const PointCloud& ta
     Pose last_step = Pose::Identity();
     for (int iter = 0;; ++iter) {
         // Correspondences at T (GICP_6P: the normal rotated by T, too).
-        const Eigen::Matrix3f Rf = T.linear().cast<float>();
-#pragma omp parallel num_threads(threads)
-        {
-            pcl::Indices idx(1);
-            std::vector<float> d2(1);
-#pragma omp for schedule(static)
-            for (int i = 0; i < n; ++i) {
-                const Eigen::Vector3d p = T * Eigen::Vector3d(source.points.row(i).transpose());
-                pcl::PointNormal q;
-                q.getVector3fMap() = p.cast<float>();
-                if (six_d) {
-                    q.getNormalVector3fMap() = Rf * (*src_pc)[static_cast<std::size_t>(i)].getNormalVector3fMap();
-                } else {
-                    q.getNormalVector3fMap().setZero();
-                }
-                if (search_tree.nearestKSearch(q, 1, idx, d2) < 1) {
-                    match[static_cast<std::size_t>(i)] = -1;
-                    continue;
-                }
-                const int j = idx[0];
-                match[static_cast<std::size_t>(i)] = j;
-                match_d2[static_cast<std::size_t>(i)] =
-                    (target.points.row(j).transpose() - p).squaredNorm();
-                feature_d2[static_cast<std::size_t>(i)] = d2[0];
+        const Eigen::Matrix3d R = T.linear();
+#pragma omp parallel for num_threads(threads) schedule(static)
+        for (int i = 0; i < n; ++i) {
+            const Eigen::Vector3d p = T * Eigen::Vector3d(source.points.row(i).transpose());
+            double q[6] = {p.x(), p.y(), p.z(), 0.0, 0.0, 0.0};
+            double d2 = 0.0;
+            int j = -1;
+            if (six_d) {
+                const Eigen::Vector3d nr = s * (R * Eigen::Vector3d(source.normals.row(i).transpose()));
+                q[3] = nr.x();
+                q[4] = nr.y();
+                q[5] = nr.z();
+                j = search6->find(i, q, params.max_correspondence_distance, d2);
+            } else {
+                j = search3.find(i, q, params.max_correspondence_distance, d2);
             }
+            match[static_cast<std::size_t>(i)] = j;
+            feature_d2[static_cast<std::size_t>(i)] = d2;
+            if (j >= 0) match_d2[static_cast<std::size_t>(i)] = (target.points.row(j).transpose() - p).squaredNorm();
         }
         pairs.clear();
         double sum_d2 = 0.0;
@@ -354,8 +354,17 @@ RegistrationResult register_scans(const PointCloud& source, const PointCloud& ta
             const int j = match[static_cast<std::size_t>(i)];
             if (j < 0 || match_d2[static_cast<std::size_t>(i)] > d_max2) continue;
             if (feature_gate && feature_d2[static_cast<std::size_t>(i)] > d_max2) continue;
-            pairs.push_back({i, j});
+            pairs.push_back({i, j, Eigen::Matrix3d::Zero()});
             sum_d2 += match_d2[static_cast<std::size_t>(i)];
+        }
+        // Mahalanobis matrices of the pairs at T, fixed for this outer iteration.
+        const int np = static_cast<int>(pairs.size());
+#pragma omp parallel for num_threads(threads) schedule(static)
+        for (int k = 0; k < np; ++k) {
+            Pair& pr = pairs[static_cast<std::size_t>(k)];
+            pr.M = (tgt.covariances[static_cast<std::size_t>(pr.target)] +
+                    R * cov_s[static_cast<std::size_t>(pr.source)] * R.transpose())
+                       .inverse();
         }
         result.T_target_source = T;
         result.iterations = iter;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <string>
 
 #include "taskgrasp/core/enum_names.hpp"
@@ -97,11 +98,43 @@ struct RegistrationResult {
     std::string reason;                       ///< which criterion stopped it, or why it failed
 };
 
+/// A registration target prepared once and reused by every registration to it (the modelling
+/// loop registers each new scan to the model M): its xyz k-d tree, its 6D (x, y, z, s n) k-d
+/// tree when it has normals, and its plane covariances. Immutable; copies share the data.
+class GicpTarget {
+   public:
+    /// Builds the indices and covariances of `target` (points in its own frame, m) with the
+    /// covariance_k, covariance_epsilon, normal_scale and threads of `params`. Throws
+    /// InvalidInput for an empty or non-finite cloud, normals that are not unit length, or
+    /// parameters out of range.
+    GicpTarget(const PointCloud& target, const GicpParams& params);
+
+    const PointCloud& cloud() const;
+    std::size_t size() const;
+    bool has_normals() const;
+    /// Throws InvalidInput when `params` differ from the ones the target was built with in
+    /// covariance_k, covariance_epsilon or (with normals) normal_scale, or ask for GICP_6P on
+    /// a target without normals.
+    void check_compatible(const GicpParams& params) const;
+
+    struct Impl;  ///< indices and covariances (gicp_target.cpp)
+    const Impl& impl() const { return *impl_; }
+
+   private:
+    std::shared_ptr<const Impl> impl_;
+};
+
 /// Registers `source` onto `target` (both in their own frames) starting from
 /// `T_target_source_initial`. GICP_6P needs normals on both clouds (GICP_3P ignores them).
 /// Throws InvalidInput for empty or non-finite clouds, missing or non-unit normals where
 /// required, a non-rigid initial guess or parameters out of range.
 RegistrationResult register_scans(const PointCloud& source, const PointCloud& target,
+                                  const GicpParams& params,
+                                  const Pose& T_target_source_initial = Pose::Identity());
+
+/// As above, onto a prepared target (its k-d trees and covariances are reused). Throws
+/// InvalidInput as above and when `params` do not match the target (check_compatible).
+RegistrationResult register_scans(const PointCloud& source, const GicpTarget& target,
                                   const GicpParams& params,
                                   const Pose& T_target_source_initial = Pose::Identity());
 
