@@ -118,6 +118,10 @@ def run_methods(pairs: list[dict], threads: int, reps: int) -> list[dict]:
             prepared = GicpTarget(tgt, params=params, threads=threads)
             ms, r = _timed(lambda: register_scans(src, prepared, "gicp6p", params=params, threads=threads), reps)
             add("taskgrasp gicp6p, target prepared", ms, r.T_target_source, r.iterations)
+            # The faster variant: Mahalanobis matrices fixed per correspondence search (as PCL).
+            fast = dict(params, mahalanobis_per_step=False)
+            ms, r = _timed(lambda: register_scans(src, prepared, "gicp6p", params=fast, threads=threads), reps)
+            add("taskgrasp gicp6p, target prepared, weights per search", ms, r.T_target_source, r.iterations)
         if small_gicp is not None:
             def sg():
                 s = small_gicp.PointCloud(src.points)
@@ -210,7 +214,8 @@ def main() -> None:
         cmd = [sys.executable, __file__, "--worker", "--threads", str(threads), "--reps", str(args.reps),
                "--build", args.build, "--objects", *args.objects]
         rows += json.loads(subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout)
-    order = {m: i for i, m in enumerate(["taskgrasp gicp6p", "taskgrasp gicp6p, target prepared", "taskgrasp gicp3p",
+    order = {m: i for i, m in enumerate(["taskgrasp gicp6p", "taskgrasp gicp6p, target prepared",
+                                         "taskgrasp gicp6p, target prepared, weights per search", "taskgrasp gicp3p",
                                          "small_gicp", "open3d gicp", "pcl gicp"])}
     rows.sort(key=lambda r: (r["threads"], r["pair"], order.get(r["method"], 99)))
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -13,6 +13,29 @@ void bind_registration(py::module_& m) {
     bind_enum(m, "RegistrationMethod", kMethodNames);
     bind_enum(m, "RegistrationGate", kGateNames);
     m.def("registration_method_from_string", &method_from_string, py::arg("name"));
+    bind_enum(m, "RegistrationTrust", kTrustNames, "Whether a registration can be used without ground truth");
+    bind_enum(m, "RegistrationTrustReason", kTrustReasonNames, "The first trust check that failed (ok when trusted)");
+
+    py::class_<TrustParams>(m, "TrustParams", "Thresholds of the registration quality report (m)")
+        .def(py::init<>())
+        .def_readwrite("inlier_distance", &TrustParams::inlier_distance, "m: inlier when the nearest target point is this close")
+        .def_readwrite("min_overlap", &TrustParams::min_overlap, "untrusted below this inlier share of the source")
+        .def_readwrite("max_rmse", &TrustParams::max_rmse, "m: untrusted above this inlier RMS distance")
+        .def_readwrite("max_condition", &TrustParams::max_condition,
+                       "untrusted (degenerate) above this x / y / yaw condition number")
+        .def("validate", &TrustParams::validate, "Raises ValueError naming the first value out of range");
+    py::class_<RegistrationQuality>(m, "RegistrationQuality", "Quality report at the registration's result")
+        .def_readonly("inlier_rmse", &RegistrationQuality::inlier_rmse, "m")
+        .def_readonly("overlap", &RegistrationQuality::overlap, "inliers / source points")
+        .def_readonly("inliers", &RegistrationQuality::inliers, "source points with a target point near")
+        .def_property_readonly("information", [](const RegistrationQuality& q) { return Eigen::Vector3d(q.information); },
+                               "ascending eigenvalues of the relative (x, y, yaw x radius) information")
+        .def_property_readonly("weak_direction", [](const RegistrationQuality& q) { return Eigen::Vector3d(q.weak_direction); },
+                               "unit (x, y, yaw x radius) the geometry pins least")
+        .def_readonly("condition", &RegistrationQuality::condition, "largest / smallest eigenvalue")
+        .def_readonly("radius", &RegistrationQuality::radius, "m: scale of the yaw component")
+        .def_readonly("trust", &RegistrationQuality::trust, "RegistrationTrust")
+        .def_readonly("reason", &RegistrationQuality::reason, "RegistrationTrustReason");
 
     py::class_<GicpParams>(m, "GicpParams")
         .def(py::init<>())
@@ -30,6 +53,9 @@ void bind_registration(py::module_& m) {
         .def_readwrite("min_correspondences", &GicpParams::min_correspondences)
         .def_readwrite("planar", &GicpParams::planar)
         .def_readwrite("threads", &GicpParams::threads)
+        .def_readwrite("trust", &GicpParams::trust, "TrustParams of the quality report")
+        .def_readwrite("mahalanobis_per_step", &GicpParams::mahalanobis_per_step,
+                       "recompute the pairs' Mahalanobis matrices at every LM step (else per outer iteration)")
         .def("validate", &GicpParams::validate);
 
     py::class_<RegistrationResult>(m, "RegistrationResult")
@@ -39,7 +65,8 @@ void bind_registration(py::module_& m) {
         .def_readonly("iterations", &RegistrationResult::iterations)
         .def_readonly("fitness", &RegistrationResult::fitness)
         .def_readonly("correspondences", &RegistrationResult::correspondences)
-        .def_readonly("reason", &RegistrationResult::reason);
+        .def_readonly("reason", &RegistrationResult::reason)
+        .def_readonly("quality", &RegistrationResult::quality, "RegistrationQuality at T_target_source");
 
     py::class_<PlanarSearchParams>(m, "PlanarSearchParams")
         .def(py::init<>())

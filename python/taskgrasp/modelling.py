@@ -27,10 +27,22 @@ from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
 from taskgrasp.geometry import as_box, perturb_planar
 from taskgrasp.mapping import ObjectMap, WorldOctree
 from taskgrasp.perception import segment_table_plane
-from taskgrasp.registration import (merge_into_model, planar_search, prepare_scan, register_scans,
-                                    registration_failed, transform_similarity)
+from taskgrasp.names import NameEnum
+from taskgrasp.registration import (GicpTarget, RegistrationResult, TrustReason, merge_into_model, planar_search,
+                                    prepare_scan, register_scans, registration_failed, transform_similarity)
 
-__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "REGISTRATIONS"]
+__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "REGISTRATIONS", "ScanDrop"]
+
+
+class ScanDrop(NameEnum):
+    """Why a registered scan was not merged into the model and M (after its retry)."""
+
+    too_few_points = "too_few_points"  #: too few points to register (``registration.min_points``)
+    not_converged = "not_converged"    #: GICP stopped without meeting its epsilons
+    low_overlap = "low_overlap"        #: too few inliers (``registration.trust.min_overlap``)
+    high_rmse = "high_rmse"            #: the inliers fit badly (``registration.trust.max_rmse``)
+    degenerate = "degenerate"          #: a direction of x / y / yaw is free, and ``merge_degenerate`` is off
+    free_space = "free_space"          #: the registered points land in M's free space (``max_free_share``)
 
 #: Registration methods of the modelling loop; "none" merges scans at their believed poses.
 REGISTRATIONS = ("none", "gicp6p", "gicp3p")
@@ -48,8 +60,10 @@ class ViewRecord:
     surface, which a rotation about a distant W origin does not inflate; ``timing_s`` the
     seconds of each step; ``free_share`` the share of the registered points that land where the
     object map M held free space (the robot's own check, :meth:`ObjectMap.free_share`), and
-    ``rejected`` whether it exceeded ``registration.max_free_share`` so the scan was not merged
-    into the model or M."""
+    ``rejected`` whether the scan was not merged into the model or M: ``dropped`` says why (a
+    :class:`ScanDrop`; None when merged). ``quality`` is the report of the registration used
+    (None without registration) and ``retried`` whether the first one was untrusted and GICP ran
+    again from the believed pose with a wider correspondence distance (docs/registration.md)."""
 
     index: int
     view: int
@@ -67,6 +81,9 @@ class ViewRecord:
     timing_s: dict[str, float]
     free_share: float | None = None
     rejected: bool = False
+    dropped: ScanDrop | None = None
+    quality: Any = None
+    retried: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -77,6 +94,8 @@ class ViewRecord:
             "ts_cm": self.ts_cm, "object_error_cm": self.object_error_cm,
             "registration_failed": self.registration_failed,
             "free_share": self.free_share, "rejected": self.rejected,
+            "dropped": None if self.dropped is None else str(self.dropped), "retried": self.retried,
+            "quality": None if self.quality is None else self.quality.to_dict(),
             "map_counts": self.map_counts, "timing_s": self.timing_s,
         }
 
@@ -268,6 +287,7 @@ class ObjectModeller:
         t3 = time.perf_counter()
         cloud = self._prepare(pts, origins)
         ts_cm, obj_cm, failed, t_reg, free_share, rejected = None, None, False, 0.0, None, False
+        dropped, quality, retried = None, None, False
         if self.registration != "none" and self.model is not None and len(cloud) > 0:
             # 3.5: align the scan to the model. The ideal transform takes this scan's believed
             # frame to the model's (the first scan's believed frame): B0 inv(B_k).
@@ -277,10 +297,8 @@ class ObjectModeller:
             plane = self._table_plane(cloud)
             source = self._above_table(cloud, plane if plane is not None else self._model_table)
             target = self._above_table(self.model, self._model_table)
-            reg = self.config.registration
-            res = register_scans(source, target, method=self.registration,
-                                 params=reg.model_copy(update={"planar": reg.loop_planar}),
-                                 initial=self._initial_guess(source, target))
+            res, retried = self._register(source, target)
+            quality = res.quality
             t_reg = time.perf_counter() - t_r
             failed = not res.converged
             if believed is not None and self._B0 is not None:
@@ -295,9 +313,13 @@ class ObjectModeller:
             # The robot's own check of the result (no ground truth): registered points where
             # earlier rays passed through free space mean a wrong alignment (a wrong peak of the
             # planar search); such a scan would smear the model, so it is not merged.
+            reg = self.config.registration
             free_share = self.map.free_share(moved, reg.free_margin)
-            rejected = free_share > reg.max_free_share
-            if res.converged and not rejected:
+            dropped = self._drop_reason(res)
+            if dropped is None and free_share > reg.max_free_share:
+                dropped = ScanDrop.free_space
+            rejected = dropped is not None
+            if not rejected:
                 T = res.T_target_source
                 cloud = cloud.transformed(T)
                 pts = pts @ T[:3, :3].T + T[:3, 3]
@@ -320,10 +342,43 @@ class ObjectModeller:
             frontier=0 if rank is None else rank.frontier, points=len(cloud), coverage=coverage,
             ts_cm=ts_cm, object_error_cm=obj_cm, registration_failed=failed, map_counts=self.map.counts(),
             timing_s={"rank": t_rank, "scan": t_scan, "register": t_reg, "map": t_map, "model": t_model},
-            free_share=free_share, rejected=rejected,
+            free_share=free_share, rejected=rejected, dropped=dropped, quality=quality, retried=retried,
         )
         self.records.append(rec)
         return rec
+
+    def _register(self, source: PointCloud, target: PointCloud) -> tuple[RegistrationResult, bool]:
+        """The loop's registration of ``source`` (the scan's points above the table) onto the
+        model's, and whether it was retried: GICP from the planar search's guess; when that is
+        not usable (:meth:`_drop_reason`), once more from the believed pose (the identity: the
+        caller's initial guess, e.g. a localised base) with ``registration.retry_distance_factor``
+        times the correspondence distance, searched by the planar search instead when the first
+        attempt did not use it. The retry's result stands (usable or not: the caller drops the
+        scan then); the model's k-d trees and covariances are built once for both (GicpTarget)."""
+        reg = self.config.registration
+        params = reg.model_copy(update={"planar": reg.loop_planar})
+        method = self.registration
+        prepared = GicpTarget(target, params=params) if len(target) > 0 else target
+        initial = self._initial_guess(source, target)
+        res = register_scans(source, prepared, method=method, params=params, initial=initial)
+        if self._drop_reason(res) is None or reg.retry_distance_factor <= 1.0 and not reg.coarse.enabled:
+            return res, False
+        searched = reg.coarse.enabled and len(source) > 0 and len(target) > 0
+        retry_initial = np.eye(4) if searched else self._initial_guess(source, target, force=True)
+        wide = params.model_copy(update={"max_correspondence_distance":
+                                         reg.max_correspondence_distance * reg.retry_distance_factor})
+        again = register_scans(source, prepared, method=method, params=wide, initial=retry_initial)
+        return again, True
+
+    def _drop_reason(self, res: RegistrationResult) -> ScanDrop | None:
+        """Why the registration ``res`` may not be merged (None: it may): its quality report's
+        reason when untrusted, except a registration untrusted only as degenerate when
+        ``registration.merge_degenerate`` is set (the scan cannot fix its free direction, and
+        the model is the same along it: a can turned about its axis)."""
+        q = res.quality
+        if q.trusted or (q.reason is TrustReason.degenerate and self.config.registration.merge_degenerate):
+            return None
+        return ScanDrop(q.reason.name)
 
     def align_scan(self, points_W: np.ndarray, origins_W: np.ndarray, max_offset: float, max_yaw: float
                    ) -> tuple[Any, PointCloud, PointCloud]:
@@ -394,15 +449,16 @@ class ObjectModeller:
             return PointCloud(np.zeros((0, 3)), np.zeros((0, 3)))
         return prepare_scan(PointCloud(pts[inside]), origins[inside], config=self.config).cloud
 
-    def _initial_guess(self, source: PointCloud, target: PointCloud) -> np.ndarray:
+    def _initial_guess(self, source: PointCloud, target: PointCloud, force: bool = False) -> np.ndarray:
         """GICP's starting T_model_scan: the believed pose (identity) refined by the correlative
         x / y / yaw search of ``registration.coarse`` when it is enabled. Its window is what the
         pose-error model allows between two views, each off by up to the offset and the yaw
         (about the sensor, so the object, up to ``nbv.outer_radius`` away, moves by range x
         sin yaw): +-2 (offset + range x sin yaw) plus a step, +-(2 yaw + a step). At 15 cm /
-        5 deg that is +-0.57 m, far beyond GICP's 12.5 cm correspondence distance."""
+        5 deg that is +-0.57 m, far beyond GICP's 12.5 cm correspondence distance. ``force``
+        runs the search even when it is disabled (the retry of an untrusted registration)."""
         cc = self.config.registration.coarse
-        if not cc.enabled or len(source) == 0 or len(target) == 0:
+        if not (cc.enabled or force) or len(source) == 0 or len(target) == 0:
             return np.eye(4)
         offset, yaw = self.pose_error
         reach = 2.0 * (offset + self.config.nbv.outer_radius * math.sin(yaw)) + cc.offset_step

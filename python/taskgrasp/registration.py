@@ -18,6 +18,9 @@ from taskgrasp.geometry import as_pose
 
 __all__ = [
     "GicpTarget",
+    "Trust",
+    "TrustReason",
+    "RegistrationQuality",
     "RegistrationResult",
     "PlanarSearchResult",
     "planar_search",
@@ -33,13 +36,62 @@ __all__ = [
 METHODS = ("gicp6p", "gicp3p")
 
 
+#: Whether a registration can be used without ground truth: trusted, untrusted (C++ ``Trust``).
+Trust = _core.RegistrationTrust
+#: The first trust check that failed, in this order (C++ ``TrustReason``): ok (trusted),
+#: too_few_points (not attempted), not_converged, low_overlap (fewer than
+#: ``trust.min_overlap`` of the source points are inliers), high_rmse (the inliers' RMS distance
+#: exceeds ``trust.max_rmse``), degenerate (a direction of x / y / yaw is not pinned).
+TrustReason = _core.RegistrationTrustReason
+
+
+@dataclass(frozen=True)
+class RegistrationQuality:
+    """The quality report computed in C++ at the end of every registration, at its result.
+
+    ``inlier_rmse`` (m) and ``overlap`` (share of source points, [0, 1]) over the ``inliers``:
+    source points whose nearest target point is within ``registration.trust.inlier_distance``.
+    ``information`` (3,): ascending eigenvalues of GICP's information about a motion
+    (x, y, yaw x ``radius``) of the source, yaw about the target frame's vertical through the
+    inliers' centroid, per inlier and relative to one pair whose normals agree (1: pinned as by
+    a face square to the motion, ~0: free); ``weak_direction`` (3,) the unit eigenvector of the
+    smallest, ``condition`` largest / smallest. ``trust`` and its ``reason``: see
+    docs/registration.md, "Trust"."""
+
+    inlier_rmse: float
+    overlap: float
+    inliers: int
+    information: np.ndarray
+    weak_direction: np.ndarray
+    condition: float
+    radius: float
+    trust: Trust
+    reason: TrustReason
+
+    @property
+    def trusted(self) -> bool:
+        return self.trust is Trust.trusted
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"inlier_rmse": self.inlier_rmse, "overlap": self.overlap, "inliers": self.inliers,
+                "information": self.information.tolist(), "weak_direction": self.weak_direction.tolist(),
+                "condition": self.condition, "radius": self.radius, "trust": self.trust.name,
+                "reason": self.reason.name}
+
+    @classmethod
+    def _from_core(cls, q: Any) -> "RegistrationQuality":
+        return cls(float(q.inlier_rmse), float(q.overlap), int(q.inliers), np.asarray(q.information),
+                   np.asarray(q.weak_direction), float(q.condition), float(q.radius), q.trust, q.reason)
+
+
 @dataclass(frozen=True)
 class RegistrationResult:
     """Outcome of one registration; a registration that did not converge is a result too.
 
     ``T_target_source`` (4, 4) maps source coordinates into the target's frame; ``fitness`` is
     the mean squared xyz distance (m^2) of the ``correspondences`` at that pose; ``reason``
-    names the criterion that stopped the iteration, or why it failed."""
+    names the criterion that stopped the iteration, or why it failed; ``quality`` the report
+    at that pose (fit, overlap, conditioning, trust)."""
 
     T_target_source: np.ndarray
     converged: bool
@@ -47,6 +99,7 @@ class RegistrationResult:
     fitness: float
     correspondences: int
     reason: str
+    quality: RegistrationQuality
 
 
 def _params(method: str, params: Registration | Mapping[str, Any] | None,
@@ -112,7 +165,7 @@ def register_scans(
         r = _core.register_scans(src, PointCloud.from_any(target)._core(), p, T0)
     return RegistrationResult(
         np.asarray(r.T_target_source), bool(r.converged), int(r.iterations), float(r.fitness),
-        int(r.correspondences), str(r.reason)
+        int(r.correspondences), str(r.reason), RegistrationQuality._from_core(r.quality)
     )
 
 

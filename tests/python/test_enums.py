@@ -37,6 +37,8 @@ BOUND = {
     "CellState": ["unknown", "free", "occupied", "frontier"],
     "RegistrationMethod": ["gicp3p", "gicp6p"],
     "RegistrationGate": ["xyz", "feature"],
+    "RegistrationTrust": ["trusted", "untrusted"],
+    "RegistrationTrustReason": ["ok", "too_few_points", "not_converged", "low_overlap", "high_rmse", "degenerate"],
     "BackendChoice": ["auto", "fft", "sparse"],
     "ZeroReason": ["none", "blocked", "no_information", "below_threshold"],
 }

@@ -9,7 +9,7 @@ import pytest
 import taskgrasp as tg
 from taskgrasp.cli import main
 from taskgrasp.errors import InvalidInputError, UnknownNameError
-from taskgrasp.modelling import ObjectModeller
+from taskgrasp.modelling import ObjectModeller, ScanDrop
 
 
 @pytest.fixture(scope="module")
@@ -155,10 +155,17 @@ def test_a_scan_that_contradicts_the_map_is_not_merged():
     assert second.free_share > 0.035 and second.rejected
     assert second.object_error_cm > 5.0   # the ground truth agrees: the alignment is wrong
     assert len(m.model) == n_model and m.map.counts() == counts
-    # With the check off the same scan is merged.
-    _, merged, n_model, _, m = _misaligned_second_scan(1.0)
-    assert not merged.rejected and merged.free_share == pytest.approx(second.free_share)
-    assert len(m.model) > n_model
+    assert second.dropped is not None and second.retried
+    # With the free-space check off the scan is still not merged: its own quality report says
+    # the registration failed (a 5 mm gate: GICP does not converge, nor does the retry from the
+    # believed pose), and the drop reason says so.
+    _, again, n_model, counts, m = _misaligned_second_scan(1.0)
+    assert again.free_share == pytest.approx(second.free_share)
+    assert again.rejected and again.retried
+    assert again.dropped in (ScanDrop.not_converged, ScanDrop.low_overlap, ScanDrop.high_rmse)
+    assert again.dropped.value == again.quality.reason.name
+    assert len(m.model) == n_model and m.map.counts() == counts
+    assert again.to_dict()["dropped"] == str(again.dropped)
 
 
 def _believed_scan(m: ObjectModeller, index: int, T_true: np.ndarray):

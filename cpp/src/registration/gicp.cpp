@@ -3,11 +3,11 @@
 //
 // Per outer iteration: transform the source by the estimate T; pair every source point with its
 // nearest target point (xyz, or 6D point + scale * normal with the normal rotated by T) within
-// the gate; compute each pair's Mahalanobis matrix M_i = (C_t + R C_s R^T)^-1 at T; then
-// minimise sum_i r_i^T M_i r_i, r_i = q_i - T p_i, over T by Levenberg-Marquardt on the left
-// perturbation T <- [exp(w) | v] T (a minimal 6-vector) with the M_i held fixed (as Segal et al.
-// and PCL's GICP do: they change little within one outer iteration, and recomputing them in
-// every inner step cost most of the time). The target's k-d trees and covariances come from a
+// the gate; then minimise sum_i r_i^T M_i r_i, r_i = q_i - T p_i, M_i = (C_t + R C_s R^T)^-1,
+// over T by Levenberg-Marquardt on the left perturbation T <- [exp(w) | v] T (a minimal
+// 6-vector). By default M_i is recomputed at every step's rotation (mahalanobis_per_step, the
+// behaviour before issue 19); without it M_i is fixed per outer iteration, as Segal et al. and
+// PCL's GICP do, about twice as fast but a different path (docs/registration.md). The target's k-d trees and covariances come from a
 // GicpTarget, built once per target; the source's covariances once per registration.
 // Sums run over fixed blocks in a fixed order, so the result does not depend on the thread count.
 #include "taskgrasp/registration/gicp.hpp"
@@ -56,6 +56,7 @@ void GicpParams::validate() const {
     if (min_points < 3) fail("min_points must be >= 3");
     if (min_correspondences < 3) fail("min_correspondences must be >= 3");
     if (threads < 0) fail("threads must be >= 0 (0: automatic)");
+    trust.validate();
 }
 
 namespace {
@@ -122,14 +123,25 @@ struct System {
 
 class Problem {
    public:
-    Problem(const PointCloud& source, const PointCloud& target, int threads)
-        : source_(source), target_(target), threads_(threads) {}
+    /// With `refresh`, every linearisation and cost recomputes the pairs' Mahalanobis matrices
+    /// at its rotation (GicpParams::mahalanobis_per_step); otherwise they stay as the outer
+    /// iteration set them.
+    Problem(const PointCloud& source, const PointCloud& target, const std::vector<Eigen::Matrix3d>& cov_s,
+            const std::vector<Eigen::Matrix3d>& cov_t, bool refresh, int threads)
+        : source_(source), target_(target), cov_s_(cov_s), cov_t_(cov_t), refresh_(refresh), threads_(threads) {}
+
+    Eigen::Matrix3d mahalanobis(const Pair& pr, const Eigen::Matrix3d& R) const {
+        if (!refresh_) return pr.M;
+        return (cov_t_[static_cast<std::size_t>(pr.target)] +
+                R * cov_s_[static_cast<std::size_t>(pr.source)] * R.transpose())
+            .inverse();
+    }
 
     double cost(const std::vector<Pair>& pairs, const Pose& T) const {
         return block_sum(static_cast<int>(pairs.size()), threads_, 0.0, [&](int k, double& acc) {
             const Pair& pr = pairs[static_cast<std::size_t>(k)];
             const Eigen::Vector3d r = residual(pr, T);
-            acc += r.dot(pr.M * r);
+            acc += r.dot(mahalanobis(pr, T.linear()) * r);
         });
     }
 
@@ -139,7 +151,7 @@ class Problem {
             const Pair& pr = pairs[static_cast<std::size_t>(k)];
             const Eigen::Vector3d p = T * Eigen::Vector3d(source_.points.row(pr.source).transpose());
             const Eigen::Vector3d r = target_.points.row(pr.target).transpose() - p;
-            const Eigen::Matrix3d& M = pr.M;
+            const Eigen::Matrix3d M = mahalanobis(pr, T.linear());
             const Eigen::Vector3d Mr = M * r;
             acc.cost += r.dot(Mr);
             // J = [ [p]x | -I ]: J^T M J and J^T M r written out in 3x3 blocks.
@@ -203,6 +215,9 @@ class Problem {
 
     const PointCloud& source_;
     const PointCloud& target_;
+    const std::vector<Eigen::Matrix3d>& cov_s_;
+    const std::vector<Eigen::Matrix3d>& cov_t_;
+    bool refresh_;
     int threads_;
 };
 
@@ -293,6 +308,7 @@ RegistrationResult register_scans(const PointCloud& source, const GicpTarget& ta
         result.reason = "too few points (source " + std::to_string(source.size()) + ", target " +
                         std::to_string(target.size()) + "; min_points = " +
                         std::to_string(params.min_points) + "): registration not attempted";
+        result.quality = detail::assess(source, tgt, {}, result, params, false, threads);
         return result;
     }
 
@@ -300,7 +316,7 @@ RegistrationResult register_scans(const PointCloud& source, const GicpTarget& ta
     const detail::NnIndex<3> src_xyz(detail::xyz_features(source));
     const auto cov_s = detail::plane_covariances(source, src_xyz, params.covariance_k,
                                                  params.covariance_epsilon, threads);
-    const Problem problem(source, target, threads);
+    const Problem problem(source, target, cov_s, tgt.covariances, params.mahalanobis_per_step, threads);
 
     const int n = static_cast<int>(source.size());
     const double d_max2 = params.max_correspondence_distance * params.max_correspondence_distance;
@@ -322,6 +338,10 @@ RegistrationResult register_scans(const PointCloud& source, const GicpTarget& ta
     std::unique_ptr<Correspondences<6>> search6;
     if (six_d) search6 = std::make_unique<Correspondences<6>>(*tgt.six, n, radius);
 
+    const auto finish = [&](RegistrationResult& r) -> RegistrationResult& {
+        r.quality = detail::assess(source, tgt, cov_s, r, params, true, threads);
+        return r;
+    };
     Pose T = T0;
     double prev_fitness = 0.0;
     bool have_step = false;
@@ -378,7 +398,7 @@ RegistrationResult register_scans(const PointCloud& source, const GicpTarget& ta
                             std::to_string(pairs.size()) + " < min_correspondences = " +
                             std::to_string(params.min_correspondences) + ") after " +
                             std::to_string(iter) + " iterations";
-            return result;
+            return finish(result);
         }
         if (have_step) {
             const double t2 = last_step.translation().squaredNorm();
@@ -386,13 +406,13 @@ RegistrationResult register_scans(const PointCloud& source, const GicpTarget& ta
             if (t2 <= params.transformation_epsilon && cos_angle >= 1.0 - params.transformation_epsilon) {
                 result.converged = true;
                 result.reason = "converged: pose increment below transformation_epsilon";
-                return result;
+                return finish(result);
             }
             const double change = std::abs(result.fitness - prev_fitness);
             if (prev_fitness > 0.0 ? change < params.fitness_epsilon * prev_fitness : change == 0.0) {
                 result.converged = true;
                 result.reason = "converged: relative fitness change below fitness_epsilon";
-                return result;
+                return finish(result);
             }
         }
         if (iter >= params.max_iterations) {
@@ -400,7 +420,7 @@ RegistrationResult register_scans(const PointCloud& source, const GicpTarget& ta
             result.reason = "not converged: reached max_iterations = " +
                             std::to_string(params.max_iterations) +
                             " before the transformation or fitness epsilon was met";
-            return result;
+            return finish(result);
         }
         prev_fitness = result.fitness;
         // Inner steps stop once below 1 um / 1 urad (or a hundredth of the outer epsilon, if

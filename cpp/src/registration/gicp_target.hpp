@@ -33,5 +33,12 @@ std::vector<double> six_d_features(const PointCloud& c, double scale);
 std::vector<Eigen::Matrix3d> plane_covariances(const PointCloud& c, const NnIndex<3>& xyz, int k,
                                                double eps, int threads);
 
+/// The quality report of a registration that ended at `result.T_target_source` (thresholds in
+/// params.trust); `attempted` is false when it was not run (too few points).
+RegistrationQuality assess(const PointCloud& source, const GicpTarget::Impl& target,
+                           const std::vector<Eigen::Matrix3d>& source_covariances,
+                           const RegistrationResult& result, const GicpParams& params, bool attempted,
+                           int threads);
+
 }  // namespace detail
 }  // namespace taskgrasp::registration

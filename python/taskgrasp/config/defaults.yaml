@@ -47,6 +47,8 @@ registration:                 # GICP_3P / GICP_6P (3.5, appendix B); prepare_sca
   covariance_k: 20            # neighbours of the GICP covariances (PCL default)
   covariance_epsilon: 0.001   # plane regularisation of the covariances (PCL default)
   max_inner_iterations: 10    # Levenberg-Marquardt steps per correspondence search
+  mahalanobis_per_step: true  # recompute the pairs' weights at every step (false: once per search,
+                              # as PCL does: ~2x faster, a different path; docs/registration.md)
   min_points: 80              # appendix B min_cloud_size
   min_correspondences: 10
   merge_leaf: 0.0065          # appendix B icp_leaf: model downsampling after a merge, m
@@ -68,6 +70,15 @@ registration:                 # GICP_3P / GICP_6P (3.5, appendix B); prepare_sca
   free_margin: 0.02           # m: a registered scan point in a cell the object map M holds free,
   max_free_share: 0.035       # this far from every occupied cell, contradicts M; a scan whose share
                               # of such points is larger is not merged (docs/modelling.md)
+  trust:                      # the quality report's verdict (docs/registration.md, "Trust")
+    inlier_distance: 0.02     # m: a source point with a target point this close is an inlier (2 x noise)
+    min_overlap: 0.3          # untrusted below this inlier share of the source points
+    max_rmse: 0.012           # m: untrusted above this inlier RMS distance
+    max_condition: 30.0       # degenerate above this condition number of the x / y / yaw information
+  retry_distance_factor: 2.0  # the loop retries an untrusted registration once from the initial guess
+                              # with this times max_correspondence_distance (and the planar search)
+  merge_degenerate: true      # a registration untrusted only as degenerate is merged: the scan cannot
+                              # fix its free direction, and the model is the same along it
 
 scene:                        # defaults of preset and YAML scenes
   room:

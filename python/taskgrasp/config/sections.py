@@ -13,7 +13,7 @@ from pydantic import Field, model_validator
 from taskgrasp.config.schema import (Core, Count, Names, NonNeg, Pos, PosInt, PosVec3, Prob, Section, Unit,
                                      Vec2, Vec3, py, section)
 
-__all__ = ["Hokuyo", "Velodyne", "Sensors", "Perception", "TableSegmentation", "Coarse", "Registration",
+__all__ = ["Hokuyo", "Velodyne", "Sensors", "Perception", "TableSegmentation", "Coarse", "Trust", "Registration",
            "SceneDefaults", "Scan", "Grasp", "ObjectMap", "Nbv", "WorldOctree", "Ik", "RobotSection",
            "Planning"]
 
@@ -58,13 +58,18 @@ Coarse = section("Coarse", {py(bool): "enabled", Pos: "max_offset offset_step ya
                             NonNeg: "max_yaw_deg"},
                  "Correlative x / y / yaw search before GICP (m, deg); the C++ PlanarSearchParams.",
                  "PlanarSearchParams")
+Trust = section("Trust", {Pos: "inlier_distance max_rmse", Unit: "min_overlap",
+                          Annotated[float, Field(ge=1)]: "max_condition"},
+                "Thresholds of the registration quality report (m; shares in [0, 1]): the C++ TrustParams.",
+                "TrustParams")
 Registration = section("Registration", {
     Bounded: "max_iterations", PosInt: "max_inner_iterations", Pos: "max_correspondence_distance",
-    NonNeg: "transformation_epsilon fitness_epsilon normal_scale", bool: "planar",
+    NonNeg: "transformation_epsilon fitness_epsilon normal_scale", bool: "planar mahalanobis_per_step",
     Int3: "covariance_k min_points min_correspondences", py(Pos): "merge_leaf failure_ts",
-    py(bool): "loop_planar exclude_table", py(NonNeg): "free_margin", py(Unit): "max_free_share",
+    py(bool): "loop_planar exclude_table merge_degenerate", py(NonNeg): "free_margin", py(Unit): "max_free_share",
     Literal["gicp3p", "gicp6p"]: "method", Literal["feature", "xyz"]: "gate",
-    Annotated[float, Field(gt=0, le=1)]: "covariance_epsilon", py(Coarse): "coarse"},
+    Annotated[float, Field(gt=0, le=1)]: "covariance_epsilon", py(Coarse): "coarse", Trust: "trust",
+    py(Annotated[float, Field(ge=1, le=10)]): "retry_distance_factor"},
     "GICP_3P / GICP_6P (3.5, appendix B): m; ``transformation_epsilon`` m^2 and 1 - cos.", "GicpParams")
 
 Room = section("Room", {Vec2: "center_xy", Pos2: "size", Pos: "wall_height wall_thickness floor_thickness"})

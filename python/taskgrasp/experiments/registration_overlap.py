@@ -65,6 +65,11 @@ def one_run(scene_name: str, omega: float, method: str, seed: int, scans: int,
         "ts_cm": [v.ts_cm for v in registered],
         "object_error_cm": [v.object_error_cm for v in registered],
         "failed_scans": [v.index + 1 for v in registered if v.registration_failed],
+        # The loop's own verdict (no ground truth): scans it dropped, and failures it merged
+        # anyway, the ones that corrupt the model.
+        "dropped": [str(v.dropped) for v in registered if v.dropped is not None],
+        "failed_merged": [v.index + 1 for v in registered if v.registration_failed and not v.rejected],
+        "retried": sum(bool(v.retried) for v in registered),
         "coverage": result.coverage,
         "register_s": [v.timing_s["register"] for v in registered],
     }
@@ -82,6 +87,9 @@ def summarise(runs: list[dict]) -> dict:
         "failure_rate": float(np.mean([bool(r["failed_scans"]) for r in runs])),
         "failed_registrations": int(sum(len(r["failed_scans"]) for r in runs)),
         "registrations": int(sum(len(r["ts_cm"]) for r in runs)),
+        "dropped": int(sum(len(r.get("dropped", [])) for r in runs)),
+        "failed_merged": int(sum(len(r.get("failed_merged", [])) for r in runs)),
+        "retried": int(sum(r.get("retried", 0) for r in runs)),
         "median_first_failure_scan": float(np.median(first)) if first else None,
         "mean_object_error_cm": float(np.mean(obj)) if obj else None,
         "mean_coverage": float(np.mean([r["coverage"] for r in runs])),
@@ -126,12 +134,15 @@ def markdown(result: dict) -> str:
         "exceeds 5 cm. 'failed runs' is the fraction of runs with at least one failure; 'first "
         "fail' the median scan number of the first failure. The object error is the same "
         "difference averaged over the object's true surface. Thesis: one real-robot run per "
-        "omega, its first failing scan (N/A: none) and average TS. Regenerate with "
+        "omega, its first failing scan (N/A: none) and average TS. 'dropped' counts the scans "
+        "the loop did not merge (an untrusted registration after its retry, or points in M's free "
+        "space), 'failed & merged' the failed registrations it merged anyway. Regenerate with "
         "`python -m taskgrasp.experiments.registration_overlap --out DIR`.",
         "",
         "| omega | method | mean TS (cm) | median TS (cm) | failed runs | failed / registrations "
-        "| first fail (scan) | object error (cm) | coverage | thesis first fail | thesis TS (cm) |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| first fail (scan) | object error (cm) | coverage | dropped | failed & merged | thesis first fail "
+        "| thesis TS (cm) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for w, by_method in result["cells"].items():
         for m, cell in by_method.items():
@@ -141,7 +152,8 @@ def markdown(result: dict) -> str:
                 f"| {w} | {m} | {_fmt(s['mean_ts_cm'])} | {_fmt(s['median_ts_cm'])} | "
                 f"{s['failure_rate'] * 100:.0f} % | {s['failed_registrations']} / {s['registrations']} | "
                 f"{_fmt(s['median_first_failure_scan'], 1)} | {_fmt(s['mean_object_error_cm'])} | "
-                f"{s['mean_coverage']:.3f} | {'N/A' if th[0] is None else th[0]} | {_fmt(th[1])} |")
+                f"{s['mean_coverage']:.3f} | {s['dropped']} | {s['failed_merged']} | "
+                f"{'N/A' if th[0] is None else th[0]} | {_fmt(th[1])} |")
     lines.append("")
     return "\n".join(lines)
 

@@ -34,7 +34,7 @@ REPORT_GRASPS = 20
 class ModelStep(NameEnum):
     """How one pass of the Model state ended."""
 
-    scanned = "scanned"        #: a scan was merged (or rejected by its registration check)
+    scanned = "scanned"        #: a scan was merged (or dropped by its registration check: the log says why)
     empty = "empty"            #: the sweep had no returns: the view is excluded
     terminated = "terminated"  #: every CR zero, no view left, or none reachable
     budget = "budget"          #: ``mission.max_views`` scans made
@@ -256,6 +256,7 @@ def model_step(ctx: MissionContext) -> ModelStep:
     ctx.log.note("scan", view=int(index), cr=round(float(rec.cr), 2), coverage=None if rec.coverage is None else round(float(rec.coverage), 3),
                  lidar="eye_in_hand", gate=gate.comment, registration_failed=bool(rec.registration_failed),
                  free_share=None if rec.free_share is None else round(float(rec.free_share), 4),
-                 rejected=bool(rec.rejected),
+                 rejected=bool(rec.rejected), dropped=None if rec.dropped is None else str(rec.dropped),
+                 retried=bool(rec.retried), trust=None if rec.quality is None else rec.quality.reason.name,
                  object_error_cm=None if rec.object_error_cm is None else round(float(rec.object_error_cm), 2))
     return ModelStep.scanned

@@ -10,6 +10,7 @@
 
 #include "taskgrasp/core/enum_names.hpp"
 #include "taskgrasp/core/point_cloud.hpp"
+#include "taskgrasp/registration/quality.hpp"
 
 namespace taskgrasp::registration {
 
@@ -79,8 +80,14 @@ struct GicpParams {
     /// Move only x, y and the yaw about the frame's z axis (the three degrees of freedom of a
     /// mobile base's error, z up): the other three stay as in the initial guess.
     bool planar = false;
+    /// Recompute each pair's Mahalanobis matrix (C_t + R C_s R^T)^-1 at every Levenberg-Marquardt
+    /// step (true), or fix it at the outer iteration's rotation (false: PCL's and Segal et al.'s
+    /// choice, about twice as fast; a different path to a nearby minimum, docs/registration.md).
+    bool mahalanobis_per_step = true;
     /// 0: resolve_threads(0). Results do not depend on the thread count.
     int threads = 0;
+    /// Thresholds of the quality report's trust verdict.
+    TrustParams trust;
 
     /// Throws InvalidInput naming the first parameter outside its range.
     void validate() const;
@@ -96,6 +103,8 @@ struct RegistrationResult {
     double fitness = 0.0;
     std::size_t correspondences = 0;          ///< correspondences at T_target_source
     std::string reason;                       ///< which criterion stopped it, or why it failed
+    /// Fit, overlap, conditioning in x / y / yaw and the trust verdict at T_target_source.
+    RegistrationQuality quality;
 };
 
 /// A registration target prepared once and reused by every registration to it (the modelling
