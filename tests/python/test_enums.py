@@ -41,6 +41,7 @@ BOUND = {
     "RegistrationTrustReason": ["ok", "too_few_points", "not_converged", "low_overlap", "high_rmse", "degenerate"],
     "BackendChoice": ["auto", "fft", "sparse"],
     "ZeroReason": ["none", "blocked", "no_information", "below_threshold"],
+    "LocalisationStatus": ["trusted", "too_few_points", "poor_fit", "degenerate", "outside_window"],
 }
 
 

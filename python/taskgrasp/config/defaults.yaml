@@ -24,6 +24,27 @@ sensors:
     range_sigma: 0.02
     max_incidence_deg: 85.0
     mast_height: 1.80         # above the base footprint frame B
+  sick:               # SICK LMS100 on the base front, for 2-D localisation (DESIGN.md; docs/localisation.md)
+    fov_deg: 270.0
+    resolution_deg: 0.5       # 541 beams
+    min_range: 0.5            # the LMS100's 0.5 - 20 m
+    max_range: 20.0
+    range_sigma: 0.012        # the data sheet's statistical error (1 sigma)
+    max_incidence_deg: 85.0
+    scan_rate_hz: 50.0
+    mount: [0.30, 0.0, 0.25]  # in B (m): behind the PowerBot's front bumper (x 0.37), below the table tops
+    mount_yaw_deg: 0.0
+  depth_camera:       # simulated Kinect-like depth camera (docs/raw_clouds.md); not on the robot
+    width: 640
+    height: 480
+    fx: 525.0                 # px; the Kinect v1 intrinsics of the TUM RGB-D / ROS defaults
+    fy: 525.0
+    cx: 319.5
+    cy: 239.5
+    min_range: 0.5            # m of depth (z), the Kinect v1 window
+    max_range: 4.0
+    noise_a: 0.0016           # 1/m: sigma_z = a z^2, 4 cm at 5 m (Khoshelham & Elberink 2012)
+    max_incidence_deg: 75.0   # no return more oblique than this (structured light fails there)
 
 perception:
   normals_k: 16               # neighbours of the PCA normal estimate
@@ -34,6 +55,23 @@ perception:
     distance_threshold: 0.02  # ~3 sigma of the Hokuyo's vertical noise on the table at 1.2 m
     max_iterations: 1000
     max_tilt_deg: 15.0
+  raw_cloud:                  # sensor clouds given to plan (docs/raw_clouds.md)
+    leaf: 0.004               # m, downsampling of the raw cloud (voxel_leaf: appendix B)
+    plane_leaf: 0.03          # m, the coarser copy RANSAC searches for planes (inliers are then taken at leaf)
+    up_tolerance_deg: 50.0    # supporting plane within this of the guessed up (a camera pitched <= 50 deg)
+    ransac_points: 5000       # RANSAC scores planes on at most this many of them (drawn; the fit uses all)
+    max_planes: 8             # planes tried, largest first (floor, walls seen from the front, table, shelves)
+    min_plane_points: 50      # a supporting plane holds this many points at plane_leaf (21 x 21 cm)
+    cluster_tolerance: 0.02   # m, Euclidean clustering of the points above the plane
+    min_cluster_points: 30    # smaller clusters are noise or fragments
+    max_object_height: 0.5    # m above the plane; V_o is 0.30 m tall, a bottle 0.33 m
+    max_object_width: 0.6     # m, the longest horizontal side of V_o (50 x 60 cm): wider is furniture
+    rest_tolerance: 0.04      # m: an object's lowest point is this near the plane (it stands on it)
+    completion: symmetry      # one view: mirror the object about its best vertical symmetry plane (Bohg et al. 2011), or none
+    symmetry_step_deg: 10.0   # plane normals tried about z, [0, 180)
+    symmetry_offsets: [-0.02, 0.12]   # m, plane offsets from the observed centroid (the hidden half lies behind)
+    symmetry_offset_step: 0.005       # m
+    free_space_tolerance: 0.01        # m: a mirrored point this much nearer than the observed surface is in free space
 
 registration:                 # GICP_3P / GICP_6P (3.5, appendix B); prepare_scan uses the
                               # perception section (voxel_leaf, outlier_k, outlier_std, normals_k)
@@ -137,7 +175,9 @@ grasp:                        # grasp planner (thesis chapter 4, table 4.1; appe
   table_tolerance: 0.0        # how far a gripper box corner may dip below the table, m
   suppress_neighbours: true   # one grasp per orientation and 3x3x3 voxels (the best correlation)
   quality: true               # force closure and epsilon (appendix A)
-  quality_limit: 200          # at most this many distinct contact sets, best first (0: all)
+  quality_limit: 0            # force closure (a linear programme) for at most this many distinct
+                              # contact sets, best first (0: all)
+  epsilon_limit: 20           # epsilon (the 6-D hull) for the first this many of them in closure
   friction: 0.8               # mu of the friction cones (appendix A)
   cone_edges: 6               # 6 edges: the pyramid keeps >= cos(30 deg) of the cone
   patch_radius: 0.01          # finger patch radius, m (0: point contacts)
@@ -422,3 +462,26 @@ sim_robot:                    # the simulated robot only (taskgrasp.sim.robot; d
   bad_scan_yaw_deg: 30.0      # bad_registration: the wrist encoder reads this much yaw ...
   bad_scan_shift: 0.25        # ... and the scan is shifted this far (m, along the base's y axis)
   fault_grip_scale: 0.05      # slipped_lift: the fingers' torque limits scaled by this for one lift
+
+localisation:                 # base localisation at every stop (issue 19; docs/localisation.md)
+  enabled: true               # off: the robot keeps believing it reached its goal
+  lidars: [velodyne, sick]    # the scans matched: the Velodyne turn, the base SICK's (when the backend has one)
+  map_min_probability: 0.75   # W leaves at or above this (hit at least once: above initial_occupancy) are the map
+  min_height: 0.10            # the floor says nothing about x, y, yaw
+  max_height: 2.30            # below the walls' top (2.5 m)
+  source_leaf: 0.05           # the scan is thinned to this voxel leaf, m
+  coarse: true                # the correlative search before ICP
+  max_offset: 0.25            # x / y half-window, m: covers mission.base_error (0.15 m) with margin
+  max_yaw_deg: 7.0            # covers the 5 deg of mission.base_error
+  grid_cell: 0.02             # likelihood grid cell and offset step, m
+  yaw_step_deg: 0.5
+  sigma: 0.05                 # likelihood Gaussian about a map leaf centre, m (half W's leaf)
+  normals_k: 12               # neighbours of a map leaf's normal
+  max_correspondence: 0.30    # first ICP stage, m (halved per stage)
+  min_correspondence: 0.10    # last ICP stage, m: one W leaf
+  max_iterations: 30          # per stage
+  transformation_epsilon: 1.0e-8
+  inlier_distance: 0.05       # point-to-plane distance of an inlier, m (half W's leaf)
+  min_points: 100             # fewer matched scan points: not trusted
+  min_inlier_fraction: 0.4    # inliers / scan points in the band
+  min_information: 0.02       # smallest per-inlier information eigenvalue in (x, y, yaw * 1 m)

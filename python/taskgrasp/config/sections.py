@@ -10,10 +10,11 @@ from typing import Annotated, Literal, Union
 
 from pydantic import Field, model_validator
 
+from taskgrasp.config.localisation import Sick
 from taskgrasp.config.schema import (Core, Count, Names, NonNeg, Pos, PosInt, PosVec3, Prob, Section, Unit,
                                      Vec2, Vec3, py, section)
 
-__all__ = ["Hokuyo", "Velodyne", "Sensors", "Perception", "TableSegmentation", "Coarse", "Trust", "Registration",
+__all__ = ["Hokuyo", "Velodyne", "DepthCamera", "RawCloud", "Sensors", "Perception", "TableSegmentation", "Coarse", "Trust", "Registration",
            "SceneDefaults", "Scan", "Grasp", "ObjectMap", "Nbv", "WorldOctree", "Ik", "RobotSection",
            "Planning"]
 
@@ -46,12 +47,31 @@ Velodyne = section("Velodyne", {float: "min_elevation_deg max_elevation_deg", py
                                 Annotated[int, Field(ge=1, le=100_000)]: "azimuth_steps"},
                    "Mast HDL-32E: ``lasers`` between the elevations, ``azimuth_steps`` a turn; mast height m.",
                    "VelodyneParams", base=_Lidar)
-Sensors = section("Sensors", {Hokuyo: "hokuyo", Velodyne: "velodyne"})
+DepthCamera = section("DepthCamera", {
+    Annotated[int, Field(ge=1, le=4096)]: "width height", Pos: "fx fy max_range", float: "cx cy",
+    NonNeg: "min_range noise_a", Annotated[float, Field(gt=0, le=90)]: "max_incidence_deg"},
+    "Simulated depth camera (docs/raw_clouds.md): image size (px), pinhole intrinsics (px), depth window "
+    "(m), depth noise sigma = noise_a * z^2 (1/m), grazing cut-off.")
+Sensors = section("Sensors", {Hokuyo: "hokuyo", Velodyne: "velodyne", Sick: "sick", py(DepthCamera): "depth_camera"})
 TableSegmentation = section("TableSegmentation", {Pos: "distance_threshold", NonNeg: "max_tilt_deg",
                                                   Annotated[int, Field(ge=1, le=1_000_000)]: "max_iterations"},
                             "RANSAC table plane: inlier distance (m), iterations, max tilt from +z.", "TableParams")
+RawCloud = section("RawCloud", {Pos: "leaf plane_leaf cluster_tolerance max_object_height max_object_width "
+                                     "symmetry_offset_step free_space_tolerance", NonNeg: "rest_tolerance",
+                                Annotated[float, Field(gt=0, lt=90)]: "up_tolerance_deg",
+                                Annotated[int, Field(ge=1, le=20)]: "max_planes",
+                                Annotated[int, Field(ge=100, le=10_000_000)]: "ransac_points",
+                                Annotated[int, Field(ge=3, le=1_000_000)]: "min_plane_points min_cluster_points",
+                                Literal["symmetry", "none"]: "completion",
+                                Annotated[float, Field(ge=1, le=90)]: "symmetry_step_deg",
+                                tuple[float, float]: "symmetry_offsets"},
+                   "Raw sensor clouds (docs/raw_clouds.md): downsampling leaf, supporting-plane search (tolerance "
+                   "from the guessed up, planes tried, inliers), object clusters (tolerance, points, height, "
+                   "how near the plane they rest), m; one-view completion by a symmetry plane (hypotheses, m, deg).",
+                   checks={"perception.raw_cloud.symmetry_offsets must be [low, high] with low <= high":
+                           lambda s: s.symmetry_offsets[0] <= s.symmetry_offsets[1]})
 Perception = section("Perception", {Int3: "normals_k", Pos: "voxel_leaf outlier_std", PosInt: "outlier_k",
-                                    py(TableSegmentation): "table"},
+                                    py(TableSegmentation): "table", py(RawCloud): "raw_cloud"},
                      "Normal estimation (k), downsampling leaf (m) and outlier removal (appendix B): the C++ "
                      "PrepareParams of the registration pipeline; the table segmentation.", "PrepareParams")
 Coarse = section("Coarse", {py(bool): "enabled", Pos: "max_offset offset_step yaw_step_deg radius",
@@ -90,7 +110,7 @@ class Grasp(Section):
     """Grasp planner (chapter 4, table 4.1; appendix A): m, deg; the C++ PlannerParams."""
     core_struct = "PlannerParams"
     __keys__ = {py(Names): "types", float: "normal_threshold", NonNeg: "box_margin", bool: "suppress_neighbours",
-                Count: "quality_limit", py(NonNeg): "table_tolerance", py(Search): "search", py(bool): "hand_check",
+                Count: "quality_limit epsilon_limit", py(NonNeg): "table_tolerance", py(Search): "search", py(bool): "hand_check",
                 py(float): "hand_table_margin", py(Count): "hand_max_points",
                 Literal["auto", "fft", "sparse"]: "backend", Annotated[int, Field(lt=0)]: "penalty"}
     __checks__ = {"bin_deg must divide 180 (30, 15, 10, ...), got {s.bin_deg}":
