@@ -284,9 +284,7 @@ RegistrationResult register_scans(const PointCloud& source, const PointCloud& ta
     const bool six_d = params.method == Method::kGicp6P;
     source.validate("register_scans source", six_d);
     target.validate("register_scans target", six_d);
-    GicpParams build = params;
-    if (!six_d && target.has_normals()) build.method = Method::kGicp3P;
-    return register_scans(source, GicpTarget(target, build), params, T_target_source_initial);
+    return register_scans(source, GicpTarget(target, params), params, T_target_source_initial);
 }
 
 RegistrationResult register_scans(const PointCloud& source, const GicpTarget& target_prepared,
