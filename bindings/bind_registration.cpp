@@ -13,6 +13,29 @@ void bind_registration(py::module_& m) {
     bind_enum(m, "RegistrationMethod", kMethodNames);
     bind_enum(m, "RegistrationGate", kGateNames);
     m.def("registration_method_from_string", &method_from_string, py::arg("name"));
+    bind_enum(m, "RegistrationTrust", kTrustNames, "Whether a registration can be used without ground truth");
+    bind_enum(m, "RegistrationTrustReason", kTrustReasonNames, "The first trust check that failed (ok when trusted)");
+
+    py::class_<TrustParams>(m, "TrustParams", "Thresholds of the registration quality report (m)")
+        .def(py::init<>())
+        .def_readwrite("inlier_distance", &TrustParams::inlier_distance, "m: inlier when the nearest target point is this close")
+        .def_readwrite("min_overlap", &TrustParams::min_overlap, "untrusted below this inlier share of the source")
+        .def_readwrite("max_rmse", &TrustParams::max_rmse, "m: untrusted above this inlier RMS distance")
+        .def_readwrite("max_condition", &TrustParams::max_condition,
+                       "untrusted (degenerate) above this x / y / yaw condition number")
+        .def("validate", &TrustParams::validate, "Raises ValueError naming the first value out of range");
+    py::class_<RegistrationQuality>(m, "RegistrationQuality", "Quality report at the registration's result")
+        .def_readonly("inlier_rmse", &RegistrationQuality::inlier_rmse, "m")
+        .def_readonly("overlap", &RegistrationQuality::overlap, "inliers / source points")
+        .def_readonly("inliers", &RegistrationQuality::inliers, "source points with a target point near")
+        .def_property_readonly("information", [](const RegistrationQuality& q) { return Eigen::Vector3d(q.information); },
+                               "ascending eigenvalues of the relative (x, y, yaw x radius) information")
+        .def_property_readonly("weak_direction", [](const RegistrationQuality& q) { return Eigen::Vector3d(q.weak_direction); },
+                               "unit (x, y, yaw x radius) the geometry pins least")
+        .def_readonly("condition", &RegistrationQuality::condition, "largest / smallest eigenvalue")
+        .def_readonly("radius", &RegistrationQuality::radius, "m: scale of the yaw component")
+        .def_readonly("trust", &RegistrationQuality::trust, "RegistrationTrust")
+        .def_readonly("reason", &RegistrationQuality::reason, "RegistrationTrustReason");
 
     py::class_<GicpParams>(m, "GicpParams")
         .def(py::init<>())
@@ -30,6 +53,9 @@ void bind_registration(py::module_& m) {
         .def_readwrite("min_correspondences", &GicpParams::min_correspondences)
         .def_readwrite("planar", &GicpParams::planar)
         .def_readwrite("threads", &GicpParams::threads)
+        .def_readwrite("trust", &GicpParams::trust, "TrustParams of the quality report")
+        .def_readwrite("mahalanobis_per_step", &GicpParams::mahalanobis_per_step,
+                       "recompute the pairs' Mahalanobis matrices at every LM step (else per outer iteration)")
         .def("validate", &GicpParams::validate);
 
     py::class_<RegistrationResult>(m, "RegistrationResult")
@@ -39,7 +65,8 @@ void bind_registration(py::module_& m) {
         .def_readonly("iterations", &RegistrationResult::iterations)
         .def_readonly("fitness", &RegistrationResult::fitness)
         .def_readonly("correspondences", &RegistrationResult::correspondences)
-        .def_readonly("reason", &RegistrationResult::reason);
+        .def_readonly("reason", &RegistrationResult::reason)
+        .def_readonly("quality", &RegistrationResult::quality, "RegistrationQuality at T_target_source");
 
     py::class_<PlanarSearchParams>(m, "PlanarSearchParams")
         .def(py::init<>())
@@ -59,6 +86,33 @@ void bind_registration(py::module_& m) {
         .def_readonly("points", &PlanarSearchResult::points)
         .def_readonly("hypotheses", &PlanarSearchResult::hypotheses);
     m.def("planar_search", &planar_search, py::arg("source"), py::arg("target"), py::arg("params"), release());
+
+    py::class_<GicpTarget>(m, "GicpTarget",
+                           "A registration target prepared once (k-d trees, covariances), reused by "
+                           "every register_scans call onto it")
+        .def(py::init([](const PointCloud& target, const GicpParams& params) {
+                 py::gil_scoped_release nogil;
+                 return GicpTarget(target, params);
+             }),
+             py::arg("target"), py::arg("params"),
+             "Builds the target's xyz (and with normals 6D) k-d trees and plane covariances; "
+             "points in the target's frame (m)")
+        .def_property_readonly("cloud", &GicpTarget::cloud, "The target cloud (its frame, m)")
+        .def("__len__", &GicpTarget::size, "Number of target points")
+        .def_property_readonly("has_normals", &GicpTarget::has_normals, "Whether a 6D index was built")
+        .def("check_compatible", &GicpTarget::check_compatible, py::arg("params"),
+             "Raises ValueError when params differ from the target's covariance_k / "
+             "covariance_epsilon / normal_scale or ask for GICP_6P without normals");
+    m.def("register_scans_to",
+          [](const PointCloud& source, const GicpTarget& target, const GicpParams& params,
+             const Eigen::Matrix4d& initial) {
+              const Pose T0 = to_pose(initial, "register_scans initial guess");
+              py::gil_scoped_release nogil;
+              return register_scans(source, target, params, T0);
+          },
+          py::arg("source"), py::arg("target"), py::arg("params"),
+          py::arg("T_target_source_initial") = Eigen::Matrix4d::Identity().eval(),
+          "register_scans onto a prepared GicpTarget (T_target_source, 4x4, m)");
 
     m.def("register_scans",
           [](const PointCloud& source, const PointCloud& target, const GicpParams& params,

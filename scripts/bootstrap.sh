@@ -14,6 +14,7 @@ APT_PACKAGES=(
   libpcl-dev      # core io, perception filters/normals/segmentation
   libembree-dev   # sim: ray caster
   libfftw3-dev    # grasp: FFT cross-correlation
+  libnanoflann-dev  # registration: GICP's k-d trees (header-only)
   libqhull-dev    # grasp: epsilon quality (grasp wrench space hull)
   coinor-libclp-dev  # grasp: force-closure test (a linear programme, COIN-OR Clp)
   liboctomap-dev  # mapping: world octree W (OctoMap 1.9)

@@ -17,6 +17,10 @@ from taskgrasp.config import Config, Registration, default_config
 from taskgrasp.geometry import as_pose
 
 __all__ = [
+    "GicpTarget",
+    "Trust",
+    "TrustReason",
+    "RegistrationQuality",
     "RegistrationResult",
     "PlanarSearchResult",
     "planar_search",
@@ -32,13 +36,62 @@ __all__ = [
 METHODS = ("gicp6p", "gicp3p")
 
 
+#: Whether a registration can be used without ground truth: trusted, untrusted (C++ ``Trust``).
+Trust = _core.RegistrationTrust
+#: The first trust check that failed, in this order (C++ ``TrustReason``): ok (trusted),
+#: too_few_points (not attempted), not_converged, low_overlap (fewer than
+#: ``trust.min_overlap`` of the source points are inliers), high_rmse (the inliers' RMS distance
+#: exceeds ``trust.max_rmse``), degenerate (a direction of x / y / yaw is not pinned).
+TrustReason = _core.RegistrationTrustReason
+
+
+@dataclass(frozen=True)
+class RegistrationQuality:
+    """The quality report computed in C++ at the end of every registration, at its result.
+
+    ``inlier_rmse`` (m) and ``overlap`` (share of source points, [0, 1]) over the ``inliers``:
+    source points whose nearest target point is within ``registration.trust.inlier_distance``.
+    ``information`` (3,): ascending eigenvalues of GICP's information about a motion
+    (x, y, yaw x ``radius``) of the source, yaw about the target frame's vertical through the
+    inliers' centroid, per inlier and relative to one pair whose normals agree (1: pinned as by
+    a face square to the motion, ~0: free); ``weak_direction`` (3,) the unit eigenvector of the
+    smallest, ``condition`` largest / smallest. ``trust`` and its ``reason``: see
+    docs/registration.md, "Trust"."""
+
+    inlier_rmse: float
+    overlap: float
+    inliers: int
+    information: np.ndarray
+    weak_direction: np.ndarray
+    condition: float
+    radius: float
+    trust: Trust
+    reason: TrustReason
+
+    @property
+    def trusted(self) -> bool:
+        return self.trust is Trust.trusted
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"inlier_rmse": self.inlier_rmse, "overlap": self.overlap, "inliers": self.inliers,
+                "information": self.information.tolist(), "weak_direction": self.weak_direction.tolist(),
+                "condition": self.condition, "radius": self.radius, "trust": self.trust.name,
+                "reason": self.reason.name}
+
+    @classmethod
+    def _from_core(cls, q: Any) -> "RegistrationQuality":
+        return cls(float(q.inlier_rmse), float(q.overlap), int(q.inliers), np.asarray(q.information),
+                   np.asarray(q.weak_direction), float(q.condition), float(q.radius), q.trust, q.reason)
+
+
 @dataclass(frozen=True)
 class RegistrationResult:
     """Outcome of one registration; a registration that did not converge is a result too.
 
     ``T_target_source`` (4, 4) maps source coordinates into the target's frame; ``fitness`` is
     the mean squared xyz distance (m^2) of the ``correspondences`` at that pose; ``reason``
-    names the criterion that stopped the iteration, or why it failed."""
+    names the criterion that stopped the iteration, or why it failed; ``quality`` the report
+    at that pose (fit, overlap, conditioning, trust)."""
 
     T_target_source: np.ndarray
     converged: bool
@@ -46,6 +99,7 @@ class RegistrationResult:
     fitness: float
     correspondences: int
     reason: str
+    quality: RegistrationQuality
 
 
 def _params(method: str, params: Registration | Mapping[str, Any] | None,
@@ -63,6 +117,29 @@ def _params(method: str, params: Registration | Mapping[str, Any] | None,
     return reg.to_core(method=method, threads=cfg.threads if threads is None else int(threads))
 
 
+class GicpTarget:
+    """A registration target prepared once: its xyz k-d tree, its 6D (x, y, z, s n) k-d tree
+    when it has normals, and its plane covariances (C++ ``GicpTarget``). Pass it as the
+    ``target`` of :func:`register_scans` to register many scans onto the same model without
+    rebuilding them. ``cloud`` is in the target's own frame (m); ``params`` as in
+    :func:`register_scans` (covariance_k, covariance_epsilon and normal_scale are fixed by the
+    build: registering with other values raises InvalidInputError). Raises InvalidInputError
+    for an empty or non-finite cloud or non-unit normals."""
+
+    def __init__(self, cloud: Any, params: Registration | Mapping[str, Any] | None = None,
+                 threads: int | None = None):
+        self.cloud = PointCloud.from_any(cloud)
+        self._target = _core.GicpTarget(self.cloud._core(), _params("gicp6p", params, threads))
+
+    def __len__(self) -> int:
+        return len(self._target)
+
+    @property
+    def has_normals(self) -> bool:
+        """Whether the 6D index (GICP_6P) was built: the cloud has normals."""
+        return bool(self._target.has_normals)
+
+
 def register_scans(
     source: Any,
     target: Any,
@@ -73,16 +150,22 @@ def register_scans(
 ) -> RegistrationResult:
     """Register ``source`` onto ``target`` with GICP_6P (default) or GICP_3P.
 
-    ``initial`` is the starting T_target_source (4, 4; identity when None). ``params`` is a
-    Registration section or a mapping overriding keys of the ``registration`` config section.
-    GICP_6P needs normals on both clouds (see ``prepare_scan``). Raises InvalidInputError for
-    empty or non-finite clouds, missing normals, a non-rigid ``initial`` or bad parameters."""
+    ``target`` is a cloud or a prepared :class:`GicpTarget` (its k-d trees and covariances are
+    reused). ``initial`` is the starting T_target_source (4, 4; identity when None). ``params``
+    is a Registration section or a mapping overriding keys of the ``registration`` config
+    section. GICP_6P needs normals on both clouds (see ``prepare_scan``). Raises
+    InvalidInputError for empty or non-finite clouds, missing normals, a non-rigid
+    ``initial``, bad parameters, or parameters a GicpTarget was not built with."""
     p = _params(method, params, threads)
     T0 = np.eye(4) if initial is None else as_pose(initial, "initial")
-    r = _core.register_scans(PointCloud.from_any(source)._core(), PointCloud.from_any(target)._core(), p, T0)
+    src = PointCloud.from_any(source)._core()
+    if isinstance(target, GicpTarget):
+        r = _core.register_scans_to(src, target._target, p, T0)
+    else:
+        r = _core.register_scans(src, PointCloud.from_any(target)._core(), p, T0)
     return RegistrationResult(
         np.asarray(r.T_target_source), bool(r.converged), int(r.iterations), float(r.fitness),
-        int(r.correspondences), str(r.reason)
+        int(r.correspondences), str(r.reason), RegistrationQuality._from_core(r.quality)
     )
 
 

@@ -5,10 +5,12 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <string>
 
 #include "taskgrasp/core/enum_names.hpp"
 #include "taskgrasp/core/point_cloud.hpp"
+#include "taskgrasp/registration/quality.hpp"
 
 namespace taskgrasp::registration {
 
@@ -78,8 +80,14 @@ struct GicpParams {
     /// Move only x, y and the yaw about the frame's z axis (the three degrees of freedom of a
     /// mobile base's error, z up): the other three stay as in the initial guess.
     bool planar = false;
+    /// Recompute each pair's Mahalanobis matrix (C_t + R C_s R^T)^-1 at every Levenberg-Marquardt
+    /// step (true), or fix it at the outer iteration's rotation (false: PCL's and Segal et al.'s
+    /// choice, about twice as fast; a different path to a nearby minimum, docs/registration.md).
+    bool mahalanobis_per_step = true;
     /// 0: resolve_threads(0). Results do not depend on the thread count.
     int threads = 0;
+    /// Thresholds of the quality report's trust verdict.
+    TrustParams trust;
 
     /// Throws InvalidInput naming the first parameter outside its range.
     void validate() const;
@@ -95,6 +103,34 @@ struct RegistrationResult {
     double fitness = 0.0;
     std::size_t correspondences = 0;          ///< correspondences at T_target_source
     std::string reason;                       ///< which criterion stopped it, or why it failed
+    /// Fit, overlap, conditioning in x / y / yaw and the trust verdict at T_target_source.
+    RegistrationQuality quality;
+};
+
+/// A registration target prepared once and reused by every registration to it (the modelling
+/// loop registers each new scan to the model M): its xyz k-d tree, its 6D (x, y, z, s n) k-d
+/// tree when it has normals, and its plane covariances. Immutable; copies share the data.
+class GicpTarget {
+   public:
+    /// Builds the indices and covariances of `target` (points in its own frame, m) with the
+    /// covariance_k, covariance_epsilon, normal_scale and threads of `params`. Throws
+    /// InvalidInput for an empty or non-finite cloud, normals that are not unit length, or
+    /// parameters out of range.
+    GicpTarget(const PointCloud& target, const GicpParams& params);
+
+    const PointCloud& cloud() const;
+    std::size_t size() const;
+    bool has_normals() const;
+    /// Throws InvalidInput when `params` differ from the ones the target was built with in
+    /// covariance_k, covariance_epsilon or (with normals) normal_scale, or ask for GICP_6P on
+    /// a target without normals.
+    void check_compatible(const GicpParams& params) const;
+
+    struct Impl;  ///< indices and covariances (gicp_target.cpp)
+    const Impl& impl() const { return *impl_; }
+
+   private:
+    std::shared_ptr<const Impl> impl_;
 };
 
 /// Registers `source` onto `target` (both in their own frames) starting from
@@ -102,6 +138,12 @@ struct RegistrationResult {
 /// Throws InvalidInput for empty or non-finite clouds, missing or non-unit normals where
 /// required, a non-rigid initial guess or parameters out of range.
 RegistrationResult register_scans(const PointCloud& source, const PointCloud& target,
+                                  const GicpParams& params,
+                                  const Pose& T_target_source_initial = Pose::Identity());
+
+/// As above, onto a prepared target (its k-d trees and covariances are reused). Throws
+/// InvalidInput as above and when `params` do not match the target (check_compatible).
+RegistrationResult register_scans(const PointCloud& source, const GicpTarget& target,
                                   const GicpParams& params,
                                   const Pose& T_target_source_initial = Pose::Identity());
 
