@@ -126,3 +126,11 @@ def box_surface(box_scene) -> tuple[tg.PointCloud, np.ndarray]:
 def tin_can_surface(tin_can_scene) -> tuple[tg.PointCloud, np.ndarray]:
     """3000 points (seed 1) on the standing tin can (d 0.105 m, h 0.22 m) with true normals."""
     return tin_can_scene.sample_surface(GRASP_CLOUD_POINTS, seed=1)
+
+
+@pytest.fixture(scope="module")
+def quick_config(tmp_path_factory):
+    """A --config overlay for the CLI tests: force closure for the best 30 contact sets only."""
+    path = tmp_path_factory.mktemp("cfg") / "quick.yaml"
+    path.write_text("grasp:\n  quality_limit: 30\n")
+    return path

@@ -8,26 +8,14 @@ import numpy as np
 import pytest
 
 import taskgrasp as tg
+from cli_tools import run_cli
+
 from taskgrasp.cli import main
 from taskgrasp.grasp import GraspPlanner
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 #: Options that keep a CLI plan quick: coarser voxels and two grasp types.
 FAST = ["--voxel", "0.015", "--types", "lateral,tripodal", "--table", "0.72"]
-
-
-def _run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-@pytest.fixture(scope="module")
-def quick_config(tmp_path_factory):
-    """A --config overlay: force closure for the best 30 contact sets only (the slow part)."""
-    path = tmp_path_factory.mktemp("cfg") / "quick.yaml"
-    path.write_text("grasp:\n  quality_limit: 30\n")
-    return path
 
 
 @pytest.fixture(scope="module")
@@ -41,7 +29,7 @@ def tin_can_ply(tmp_path_factory, tin_can_surface):
 
 def test_plan_writes_grasps_json(capsys, tmp_path, quick_config, tin_can_ply, tin_can_surface):
     out_json = tmp_path / "res" / "grasps.json"
-    code, out, err = _run(capsys, "--config", quick_config, "plan", tin_can_ply, *FAST,
+    code, out, err = run_cli(capsys, "--config", quick_config, "plan", tin_can_ply, *FAST,
                           "--task", "handover", "--out", out_json)
     assert code == 0, err
     assert err == ""
@@ -77,7 +65,7 @@ def test_plan_writes_grasps_json(capsys, tmp_path, quick_config, tin_can_ply, ti
 def test_plan_writes_png(capsys, tmp_path, quick_config, tin_can_ply):
     # Tripodal grasps only (a few dozen arrows): the picture is the slow part.
     out_json, out_png = tmp_path / "grasps.json", tmp_path / "pics" / "grasps.png"
-    code, out, err = _run(capsys, "--config", quick_config, "plan", tin_can_ply, "--voxel", "0.015",
+    code, out, err = run_cli(capsys, "--config", quick_config, "plan", tin_can_ply, "--voxel", "0.015",
                           "--types", "tripodal", "--table", "0.72", "--backend", "fft",
                           "--out", out_json, "--png", out_png)
     assert code == 0, err
@@ -100,7 +88,7 @@ def test_plan_cloud_without_normals_fails(capsys, tmp_path, tin_can_surface):
     bare = tmp_path / "bare.ply"
     tg.PointCloud(cloud.points).write(bare)
     out_json = tmp_path / "grasps.json"
-    code, out, err = _run(capsys, "plan", bare, "--out", out_json)
+    code, out, err = run_cli(capsys, "plan", bare, "--out", out_json)
     _assert_one_error_line(code, out, err)
     assert "normals" in err
     assert not out_json.exists()
@@ -108,7 +96,7 @@ def test_plan_cloud_without_normals_fails(capsys, tmp_path, tin_can_surface):
 
 def test_plan_unknown_type_fails(capsys, tmp_path, tin_can_ply):
     out_json = tmp_path / "grasps.json"
-    code, out, err = _run(capsys, "plan", tin_can_ply, "--types", "lateral,hook",
+    code, out, err = run_cli(capsys, "plan", tin_can_ply, "--types", "lateral,hook",
                           "--out", out_json)
     _assert_one_error_line(code, out, err)
     assert "hook" in err
@@ -121,11 +109,11 @@ def test_plan_unknown_type_fails(capsys, tmp_path, tin_can_ply):
     (["--gripper", "robotiq"], "robotiq"),
 ])
 def test_plan_bad_options_fail(capsys, tmp_path, tin_can_ply, argv, needle):
-    code, out, err = _run(capsys, "plan", tin_can_ply, *argv, "--out", tmp_path / "g.json")
+    code, out, err = run_cli(capsys, "plan", tin_can_ply, *argv, "--out", tmp_path / "g.json")
     _assert_one_error_line(code, out, err)
     assert needle in err
 
 
 def test_plan_missing_cloud_file_fails(capsys, tmp_path):
-    code, out, err = _run(capsys, "plan", tmp_path / "missing.ply", "--out", tmp_path / "g.json")
+    code, out, err = run_cli(capsys, "plan", tmp_path / "missing.ply", "--out", tmp_path / "g.json")
     _assert_one_error_line(code, out, err)

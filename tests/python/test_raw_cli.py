@@ -8,23 +8,12 @@ import json
 import numpy as np
 import pytest
 
+from cli_tools import run_cli
+
 from taskgrasp.cli import main
 from taskgrasp.grasp.grasps_file import load_frame_record, load_grasps
 
 QUICK = ["--types", "lateral,power"]
-
-
-def _run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-@pytest.fixture(scope="module")
-def quick_config(tmp_path_factory):
-    path = tmp_path_factory.mktemp("cfg") / "quick.yaml"
-    path.write_text("grasp:\n  quality_limit: 30\n")
-    return path
 
 
 @pytest.fixture(scope="module")
@@ -43,7 +32,7 @@ def test_plan_on_a_depth_camera_cloud(capsys, tmp_path, camera_scan, quick_confi
     head = scan.read_bytes()[:400].decode(errors="replace")
     assert "FIELDS x y z\n" in head and "WIDTH 640" in head and "HEIGHT 480" in head and "VIEWPOINT" in head
     out = tmp_path / "grasps.json"
-    code, stdout, err = _run(capsys, "--config", quick_config, "plan", scan, "--out", out, *QUICK)
+    code, stdout, err = run_cli(capsys, "--config", quick_config, "plan", scan, "--out", out, *QUICK)
     assert code == 0, err
     assert "raw cloud of 307200 points (640 x 480, float32)" in stdout
     grasps = load_grasps(out)
@@ -68,7 +57,7 @@ def test_plan_on_a_whole_room_scan(capsys, tmp_path, quick_config):
     assert main(["scan", "--scene", "tin_can", "--out", str(room)]) == 0
     capsys.readouterr()
     out = tmp_path / "g.json"
-    code, stdout, err = _run(capsys, "--config", quick_config, "plan", room, "--out", out, *QUICK)
+    code, stdout, err = run_cli(capsys, "--config", quick_config, "plan", room, "--out", out, *QUICK)
     assert code == 0, err
     assert "planning the object clusters instead" in stdout
     assert len(load_grasps(out)) > 0
@@ -79,7 +68,7 @@ def test_world_frame_cloud_plans_for_trial(capsys, tmp_path, quick_config):
     scan = tmp_path / "w.pcd"
     assert main(["raw-scan", "--scene", "box", "--frame", "world", "--float64", "--out", str(scan)]) == 0
     out = tmp_path / "g.json"
-    code, stdout, err = _run(capsys, "--config", quick_config, "plan", scan, "--out", out, "--object", "nearest",
+    code, stdout, err = run_cli(capsys, "--config", quick_config, "plan", scan, "--out", out, "--object", "nearest",
                              *QUICK)
     assert code == 0, err
     assert "float64" in stdout and "viewpoint file" in stdout
@@ -99,7 +88,7 @@ def test_world_frame_cloud_plans_for_trial(capsys, tmp_path, quick_config):
 ])
 def test_bad_raw_options_are_one_line_errors(capsys, tmp_path, camera_scan, option, value, message):
     scan, _ = camera_scan
-    code, _, err = _run(capsys, "plan", scan, "--out", tmp_path / "g.json", option, value)
+    code, _, err = run_cli(capsys, "plan", scan, "--out", tmp_path / "g.json", option, value)
     assert code == 2 and message in err and err.count("\n") == 1
 
 
@@ -109,19 +98,19 @@ def test_only_a_plane_and_no_plane_are_one_line_errors(capsys, tmp_path):
     rng = np.random.default_rng(0)
     flat = np.column_stack([rng.uniform(-0.5, 0.5, (4000, 2)), np.full(4000, -0.7)])  # below the sensor (C's origin)
     PointCloud(flat).write(tmp_path / "flat.ply")
-    code, _, err = _run(capsys, "plan", tmp_path / "flat.ply", "--out", tmp_path / "g.json", "--up", "0,0,1")
+    code, _, err = run_cli(capsys, "plan", tmp_path / "flat.ply", "--out", tmp_path / "g.json", "--up", "0,0,1")
     assert code == 2 and "no object on it" in err
     ball = rng.normal(size=(3000, 3))
     ball = 0.05 * ball / np.linalg.norm(ball, axis=1, keepdims=True)
     PointCloud(ball).write(tmp_path / "ball.ply")
-    code, _, err = _run(capsys, "plan", tmp_path / "ball.ply", "--out", tmp_path / "g.json")
+    code, _, err = run_cli(capsys, "plan", tmp_path / "ball.ply", "--out", tmp_path / "g.json")
     assert code == 2 and "no supporting plane" in err
 
 
 def test_raw_scan_velodyne_and_bad_output(capsys, tmp_path):
-    code, out, _ = _run(capsys, "raw-scan", "--scene", "tin_can", "--sensor", "velodyne", "--out", tmp_path / "v.pcd")
+    code, out, _ = run_cli(capsys, "raw-scan", "--scene", "tin_can", "--sensor", "velodyne", "--out", tmp_path / "v.pcd")
     assert code == 0 and "Velodyne" in out
     head = (tmp_path / "v.pcd").read_bytes()[:300].decode(errors="replace")
     assert "HEIGHT 1\n" in head
-    code, _, err = _run(capsys, "raw-scan", "--scene", "tin_can", "--out", tmp_path / "v.ply")
+    code, _, err = run_cli(capsys, "raw-scan", "--scene", "tin_can", "--out", tmp_path / "v.ply")
     assert code == 2 and ".pcd" in err
