@@ -10,7 +10,6 @@ import pytest
 import taskgrasp as tg
 from cli_tools import run_cli
 
-from taskgrasp.cli import main
 from taskgrasp.grasp import GraspPlanner
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
