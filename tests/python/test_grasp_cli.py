@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
-import taskgrasp as tg
 from cli_tools import run_cli
 
+import taskgrasp as tg
 from taskgrasp.grasp import GraspPlanner
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
