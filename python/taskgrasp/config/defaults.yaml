@@ -177,7 +177,7 @@ grasp:                        # grasp planner (thesis chapter 4, table 4.1; appe
   quality: true               # force closure and epsilon (appendix A)
   quality_limit: 0            # force closure (a linear programme) for at most this many distinct
                               # contact sets, best first (0: all)
-  epsilon_limit: 20           # epsilon (the 6-D hull) for the first this many of them in closure
+  epsilon_limit: 5            # epsilon (the 6-D hull) for the first this many of them in closure
   friction: 0.8               # mu of the friction cones (appendix A)
   cone_edges: 6               # 6 edges: the pyramid keeps >= cos(30 deg) of the cone
   patch_radius: 0.01          # finger patch radius, m (0: point contacts)

@@ -57,7 +57,7 @@ struct PlannerParams {
     std::size_t quality_limit = 0;
     /// Epsilon (a 6-D convex hull, milliseconds a set) is computed for the first this many of
     /// those sets that are in force closure (0: none); the others have epsilon_evaluated = false.
-    std::size_t epsilon_limit = 20;
+    std::size_t epsilon_limit = 5;
     ForceClosureParams force_closure;
 };
 
