@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import taskgrasp.drivers as drv
+from taskgrasp.backend import SensorUnavailableError
 from taskgrasp.errors import InvalidInputError
 from taskgrasp.backend import GroundTruth, LidarScan
 from taskgrasp.drivers import LidarBackendParts
@@ -174,3 +175,11 @@ def test_backend_parts_give_the_missions_lidar_scans(robot, scene, tmp_path):
     assert not isinstance(backend, GroundTruth)
     with pytest.raises(InvalidInputError, match="no more turns"):
         backend.velodyne_scan()
+
+
+def test_the_drivers_backend_says_it_has_no_base_laser():
+    # No SICK driver: the mission localises on the Velodyne turn alone (docs/localisation.md).
+    robot = DriverRobot(rig=None, recorder=None)
+    assert robot.has_base_laser is False
+    with pytest.raises(SensorUnavailableError, match="base laser"):
+        robot.base_laser_scan()

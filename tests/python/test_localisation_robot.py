@@ -9,9 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from taskgrasp.backend import SensorUnavailableError
 from taskgrasp.config import default_config
-from taskgrasp.drivers.backend_parts import LidarBackendParts
 from taskgrasp.errors import InvalidInputError
 from taskgrasp.localisation import planar_error
 from taskgrasp.robot import Robot
@@ -76,38 +74,6 @@ def test_correct_base_pose_makes_the_estimate_the_belief(sim):
         sim.correct_base_pose(np.diag([2.0, 1.0, 1.0, 1.0]))
     with pytest.raises(InvalidInputError):
         sim.correct_base_pose(np.full((4, 4), np.nan))
-
-
-class _DriversRobot(LidarBackendParts):
-    """The drivers' backend with the base, arm and hand a robot adds (not used here)."""
-
-    def sweep_wrist(self, T_W_E):
-        raise NotImplementedError
-
-    def base_pose(self):
-        return np.eye(4)
-
-    def correct_base_pose(self, T_W_B):
-        pass
-
-    def arm_configuration(self):
-        return np.zeros(6)
-
-    def move_base(self, waypoints, duration_s, grasping=False, short=False):
-        raise NotImplementedError
-
-    def execute_arm(self, path, duration_s):
-        raise NotImplementedError
-
-    def grasp_and_lift(self, grasp_type, T_W_Gp, T_W_Gf, approach_path=None):
-        raise NotImplementedError
-
-
-def test_the_drivers_backend_says_it_has_no_base_laser():
-    robot = _DriversRobot(rig=None)
-    assert robot.has_base_laser is False
-    with pytest.raises(SensorUnavailableError, match="base laser"):
-        robot.base_laser_scan()
 
 
 @pytest.fixture(scope="module")
