@@ -61,6 +61,20 @@ class Localisation:
     def trusted(self) -> bool:
         return self.status is LocalisationStatus.trusted
 
+    def sigma_at(self, distance_m: float) -> float:
+        """A 1-sigma bound (m) of the planar error this localisation leaves at a point
+        ``distance_m`` (m, >= 0) from the base origin: the inliers' point-to-plane RMS over the
+        root of the information in the least pinned direction of (x, y, yaw x 1 m) (``inliers`` x
+        the smallest ``information``), taken for the offset and, scaled by the distance, for the
+        yaw. Infinite when not trusted or without information. Raises InvalidInputError for a
+        negative or non-finite distance."""
+        if not (math.isfinite(distance_m) and distance_m >= 0.0):
+            raise InvalidInputError(f"sigma_at: distance must be finite and >= 0 m, got {distance_m!r}")
+        total = self.inliers * float(self.information[0]) if len(self.information) else 0.0
+        if not self.trusted or not total > 0.0:
+            return math.inf
+        return self.rmse / math.sqrt(total) * (1.0 + distance_m)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: the status, the correction (m, deg), the trust figures."""
         return {"status": self.status.name, "lidars": list(self.lidars),

@@ -31,7 +31,7 @@ from taskgrasp.names import NameEnum
 from taskgrasp.registration import (GicpTarget, RegistrationResult, TrustReason, merge_into_model, planar_search,
                                     prepare_scan, register_scans, registration_failed, transform_similarity)
 
-__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "REGISTRATIONS", "ScanDrop"]
+__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "REGISTRATIONS", "ScanDrop", "PoseSource"]
 
 
 class ScanDrop(NameEnum):
@@ -43,6 +43,14 @@ class ScanDrop(NameEnum):
     high_rmse = "high_rmse"            #: the inliers fit badly (``registration.trust.max_rmse``)
     degenerate = "degenerate"          #: a direction of x / y / yaw is free, and ``merge_degenerate`` is off
     free_space = "free_space"          #: the registered points land in M's free space (``max_free_share``)
+
+class PoseSource(NameEnum):
+    """Which estimate of the scan's pose merged it (docs/registration.md, "The localised prior")."""
+
+    registration = "registration"  #: the object registration's (GICP onto the model)
+    localised = "localised"        #: the localised base pose, as believed: the registration was
+    #: untrusted or less informed (``RegistrationQuality.sigma_m``) than the localisation
+
 
 #: Registration methods of the modelling loop; "none" merges scans at their believed poses.
 REGISTRATIONS = ("none", "gicp6p", "gicp3p")
@@ -63,7 +71,9 @@ class ViewRecord:
     ``rejected`` whether the scan was not merged into the model or M: ``dropped`` says why (a
     :class:`ScanDrop`; None when merged). ``quality`` is the report of the registration used
     (None without registration) and ``retried`` whether the first one was untrusted and GICP ran
-    again from the believed pose with a wider correspondence distance (docs/registration.md)."""
+    again from the believed pose with a wider correspondence distance (docs/registration.md);
+    ``pose_source`` which estimate placed the merged (or dropped) scan (:class:`PoseSource`),
+    ``prior_sigma_m`` the believed pose's 1-sigma bound the caller gave (m; None: unknown)."""
 
     index: int
     view: int
@@ -84,6 +94,8 @@ class ViewRecord:
     dropped: ScanDrop | None = None
     quality: Any = None
     retried: bool = False
+    pose_source: PoseSource = PoseSource.registration
+    prior_sigma_m: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -96,6 +108,7 @@ class ViewRecord:
             "free_share": self.free_share, "rejected": self.rejected,
             "dropped": None if self.dropped is None else str(self.dropped), "retried": self.retried,
             "quality": None if self.quality is None else self.quality.to_dict(),
+            "pose_source": str(self.pose_source), "prior_sigma_m": self.prior_sigma_m,
             "map_counts": self.map_counts, "timing_s": self.timing_s,
         }
 
@@ -250,15 +263,22 @@ class ObjectModeller:
         return self._integrate(index, rank, pts, origins, T_true, T_W_B, t_rank, t_scan)
 
     def integrate_scan(self, choice: tuple[int, nbv.ViewRank | None], points_W: np.ndarray, origins_W: np.ndarray,
-                       T_W_B: np.ndarray | None = None, T_W_E_true: np.ndarray | None = None) -> ViewRecord:
+                       T_W_B: np.ndarray | None = None, T_W_E_true: np.ndarray | None = None,
+                       prior_sigma: float | None = None) -> ViewRecord:
         """Registers and merges a scan the robot took from view ``choice`` (from
         :meth:`next_view`): the returns ``points_W`` and their ray origins ``origins_W``,
         (N, 3) m each, in W as the robot believes it (a :class:`RobotBackend` eye-in-hand
         scan), ``T_W_B`` the believed base pose whose box the self filter ignores in W. The same
         registration, free-space check, merge and map updates as :meth:`step`. ``T_W_E_true``
         (simulation only: where the sensor really was) adds the truth-based errors to the
-        record. Raises InvalidInputError for an unknown view, mismatched or non-finite arrays,
-        or a scan without returns."""
+        record. ``prior_sigma`` (m, > 0) is a 1-sigma bound of the believed pose's planar error
+        at the object, e.g. from a trusted base localisation at this stop
+        (:meth:`Localisation.sigma_at`): the registration is then only a refinement, which the
+        scan keeps when it is trusted and better informed than that bound (``sigma_m``), else
+        the scan is merged at its believed pose (docs/registration.md, "The localised prior");
+        None: the believed pose is not known better than ``pose_error``. Raises
+        InvalidInputError for an unknown view, mismatched or non-finite arrays, a scan without
+        returns or a prior that is not a positive number."""
         index, rank = choice
         if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.views):
             raise InvalidInputError(f"integrate_scan: view index must be in 0 .. {len(self.views) - 1}, got {index!r}")
@@ -271,11 +291,18 @@ class ObjectModeller:
             raise InvalidInputError(f"integrate_scan: the scan from view {index} has no returns")
         if not (np.isfinite(pts).all() and np.isfinite(origins).all()):
             raise InvalidInputError("integrate_scan: points_W and origins_W must be finite")
+        if prior_sigma is not None and not (isinstance(prior_sigma, (int, float)) and not isinstance(prior_sigma, bool)
+                                            and math.isfinite(prior_sigma)
+                                            and prior_sigma > 0):
+            raise InvalidInputError(f"integrate_scan: prior_sigma must be a finite number > 0 m or None, "
+                                    f"got {prior_sigma!r}")
         T_true = None if T_W_E_true is None else np.asarray(T_W_E_true, dtype=float)
-        return self._integrate(int(index), rank, pts, origins, T_true, T_W_B, 0.0, 0.0)
+        return self._integrate(int(index), rank, pts, origins, T_true, T_W_B, 0.0, 0.0,
+                               None if prior_sigma is None else float(prior_sigma))
 
     def _integrate(self, index: int, rank: nbv.ViewRank | None, pts: np.ndarray, origins: np.ndarray,
-                   T_true: np.ndarray | None, T_W_B: np.ndarray | None, t_rank: float, t_scan: float) -> ViewRecord:
+                   T_true: np.ndarray | None, T_W_B: np.ndarray | None, t_rank: float, t_scan: float,
+                   prior_sigma: float | None = None) -> ViewRecord:
         """The registration, free-space check, merge and map updates of one scan (believed W);
         with the true sensor pose also the truth-based errors."""
         T_cmd = self.views[index]
@@ -287,7 +314,7 @@ class ObjectModeller:
         t3 = time.perf_counter()
         cloud = self._prepare(pts, origins)
         ts_cm, obj_cm, failed, t_reg, free_share, rejected = None, None, False, 0.0, None, False
-        dropped, quality, retried = None, None, False
+        dropped, quality, retried, pose_source = None, None, False, PoseSource.registration
         if self.registration != "none" and self.model is not None and len(cloud) > 0:
             # 3.5: align the scan to the model. The ideal transform takes this scan's believed
             # frame to the model's (the first scan's believed frame): B0 inv(B_k).
@@ -297,10 +324,15 @@ class ObjectModeller:
             plane = self._table_plane(cloud)
             source = self._above_table(cloud, plane if plane is not None else self._model_table)
             target = self._above_table(self.model, self._model_table)
-            res, retried = self._register(source, target)
+            res, retried = self._register(source, target, localised=prior_sigma is not None)
             quality = res.quality
             t_reg = time.perf_counter() - t_r
             failed = not res.converged
+            if prior_sigma is not None and (self._drop_reason(res) is not None or quality.sigma_m > prior_sigma):
+                # The localised pose is the better estimate: keep it (T = I); the record says so.
+                pose_source = PoseSource.localised
+                res = dataclasses.replace(res, T_target_source=np.eye(4))
+                failed = False
             if believed is not None and self._B0 is not None:
                 T_ideal = self._B0 @ np.linalg.inv(believed)
                 ts = transform_similarity(res.T_target_source, T_ideal)
@@ -315,7 +347,7 @@ class ObjectModeller:
             # planar search); such a scan would smear the model, so it is not merged.
             reg = self.config.registration
             free_share = self.map.free_share(moved, reg.free_margin)
-            dropped = self._drop_reason(res)
+            dropped = self._drop_reason(res) if pose_source is PoseSource.registration else None
             if dropped is None and free_share > reg.max_free_share:
                 dropped = ScanDrop.free_space
             rejected = dropped is not None
@@ -343,28 +375,33 @@ class ObjectModeller:
             ts_cm=ts_cm, object_error_cm=obj_cm, registration_failed=failed, map_counts=self.map.counts(),
             timing_s={"rank": t_rank, "scan": t_scan, "register": t_reg, "map": t_map, "model": t_model},
             free_share=free_share, rejected=rejected, dropped=dropped, quality=quality, retried=retried,
+            pose_source=pose_source, prior_sigma_m=prior_sigma,
         )
         self.records.append(rec)
         return rec
 
-    def _register(self, source: PointCloud, target: PointCloud) -> tuple[RegistrationResult, bool]:
+    def _register(self, source: PointCloud, target: PointCloud, localised: bool = False
+                  ) -> tuple[RegistrationResult, bool]:
         """The loop's registration of ``source`` (the scan's points above the table) onto the
         model's, and whether it was retried: GICP from the planar search's guess; when that is
         not usable (:meth:`_drop_reason`), once more from the believed pose (the identity: the
         caller's initial guess, e.g. a localised base) with ``registration.retry_distance_factor``
         times the correspondence distance, searched by the planar search instead when the first
         attempt did not use it. The retry's result stands (usable or not: the caller drops the
-        scan then); the model's k-d trees and covariances are built once for both (GicpTarget)."""
+        scan then); the model's k-d trees and covariances are built once for both (GicpTarget).
+        ``localised``: the believed pose is a localised one, so the correlative search, whose
+        window covers the unlocalised pose error, is not run: its wrong peaks on small objects
+        would start GICP centimetres away from a pose that is millimetres off."""
         reg = self.config.registration
         params = reg.model_copy(update={"planar": reg.loop_planar})
         method = self.registration
         prepared = GicpTarget(target, params=params) if len(target) > 0 else target
-        initial = self._initial_guess(source, target)
+        initial = np.eye(4) if localised else self._initial_guess(source, target)
         res = register_scans(source, prepared, method=method, params=params, initial=initial)
-        if self._drop_reason(res) is None or reg.retry_distance_factor <= 1.0 and not reg.coarse.enabled:
+        if self._drop_reason(res) is None or reg.retry_distance_factor <= 1.0 and (localised or not reg.coarse.enabled):
             return res, False
-        searched = reg.coarse.enabled and len(source) > 0 and len(target) > 0
-        retry_initial = np.eye(4) if searched else self._initial_guess(source, target, force=True)
+        searched = reg.coarse.enabled and len(source) > 0 and len(target) > 0 and not localised
+        retry_initial = np.eye(4) if searched or localised else self._initial_guess(source, target, force=True)
         wide = params.model_copy(update={"max_correspondence_distance":
                                          reg.max_correspondence_distance * reg.retry_distance_factor})
         again = register_scans(source, prepared, method=method, params=wide, initial=retry_initial)

@@ -5,6 +5,7 @@ similarity TS. Lengths in m (TS is in m here; the thesis and the experiment JSON
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -71,6 +72,19 @@ class RegistrationQuality:
     @property
     def trusted(self) -> bool:
         return self.trust is Trust.trusted
+
+    @property
+    def sigma_m(self) -> float:
+        """A 1-sigma bound (m, at the inliers' scale) of the registration's planar error in its
+        least pinned direction of (x, y, yaw x ``radius``): the inliers' RMS residual over the
+        root of the information the inliers give that direction (``inliers`` x the smallest
+        ``information``, in pairs whose normals agree along it). Infinite without inliers or
+        information. A few dozen points on a small sphere: centimetres; a box's face: below a
+        millimetre (docs/registration.md, "The localised prior")."""
+        total = self.inliers * float(self.information[0]) if len(self.information) else 0.0
+        if self.inliers == 0 or not total > 0.0:
+            return math.inf
+        return self.inlier_rmse / math.sqrt(total)
 
     def to_dict(self) -> dict[str, Any]:
         return {"inlier_rmse": self.inlier_rmse, "overlap": self.overlap, "inliers": self.inliers,

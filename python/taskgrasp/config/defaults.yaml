@@ -465,6 +465,8 @@ sim_robot:                    # the simulated robot only (taskgrasp.sim.robot; d
 
 localisation:                 # base localisation at every stop (issue 19; docs/localisation.md)
   enabled: true               # off: the robot keeps believing it reached its goal
+  object_prior: true          # the modelling loop keeps a trusted localisation's pose when the object
+                              # registration is untrusted or less informed (docs/registration.md)
   lidars: [velodyne, sick]    # the scans matched: the Velodyne turn, the base SICK's (when the backend has one)
   map_min_probability: 0.75   # W leaves at or above this (hit at least once: above initial_occupancy) are the map
   min_height: 0.10            # the floor says nothing about x, y, yaw

@@ -29,7 +29,7 @@ _Lidars = tuple[Literal["velodyne", "sick"], ...]
 
 Localisation = section(
     "Localisation",
-    {py(bool): "enabled", py(Annotated[_Lidars, Field(min_length=1)]): "lidars", py(Unit): "map_min_probability",
+    {py(bool): "enabled object_prior", py(Annotated[_Lidars, Field(min_length=1)]): "lidars", py(Unit): "map_min_probability",
      float: "min_height max_height", Pos: "source_leaf max_offset grid_cell sigma max_correspondence "
                                           "min_correspondence transformation_epsilon inlier_distance",
      Annotated[float, Field(ge=0, le=180)]: "max_yaw_deg", Annotated[float, Field(gt=0, le=10)]: "yaw_step_deg",
@@ -42,7 +42,9 @@ Localisation = section(
     "point-to-plane ICP (``max_correspondence`` halved to ``min_correspondence`` m, ``max_iterations`` a "
     "stage); trusted with >= ``min_points`` matched points, an inlier fraction (within "
     "``inlier_distance`` m) >= ``min_inlier_fraction`` and the smallest per-inlier information eigenvalue "
-    "in (x, y, yaw * 1 m) >= ``min_information``. The C++ ScanToMapParams.",
+    "in (x, y, yaw * 1 m) >= ``min_information``. The C++ ScanToMapParams. ``object_prior``: the modelling "
+    "loop keeps a trusted localisation's pose over an object registration that is untrusted or less "
+    "informed (docs/registration.md, \"The localised prior\").",
     "ScanToMapParams",
     checks={"min_height must be below max_height": lambda s: s.min_height < s.max_height,
             "min_correspondence must not exceed max_correspondence":

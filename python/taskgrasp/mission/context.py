@@ -13,7 +13,7 @@ import numpy as np
 from taskgrasp.backend import RobotBackend, SceneTruth
 from taskgrasp.config import Config, Task
 from taskgrasp.grasp import Grasp, GraspPlanner
-from taskgrasp.localisation import LeafCentroids
+from taskgrasp.localisation import LeafCentroids, Localisation
 from taskgrasp.mapping import WorldOctree
 from taskgrasp.mission.log import EventLog, MissionClock
 from taskgrasp.mission.table import TableTop, table_top
@@ -63,6 +63,7 @@ class MissionContext:
     arm_world: WorldOctree | None = None                #: W as the arm planner sees it (notch())
     _arm: ArmPlanner | None = None                      #: ArmPlanner on arm_world, moved per base
     leaf_centroids: LeafCentroids | None = None         #: the returns' centroid per W leaf (localisation's map)
+    localised: Localisation | None = None               #: the trusted localisation of this stop (None once the base moves)
 
     def next_seed(self) -> int:
         """A fresh, deterministic seed for the next randomised planner call."""

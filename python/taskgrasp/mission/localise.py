@@ -50,7 +50,7 @@ def localise_stop(ctx: MissionContext, turn: LidarScan) -> LidarScan:
     base laser's scan, against W (``localisation`` config section). A trusted result corrects
     the backend's believed pose; the turn is returned re-expressed from the pose the robot now
     believes (unchanged when localisation is off, W has no structure yet or the result is not
-    trusted)."""
+    trusted). A trusted result is kept as ``ctx.localised`` until the base moves."""
     lc = ctx.config.localisation
     if not lc.enabled or ctx.world is None:
         return turn
@@ -88,6 +88,7 @@ def localise_stop(ctx: MissionContext, turn: LidarScan) -> LidarScan:
     ctx.log.note("localisation", **record)
     if not res.trusted:
         return turn
+    ctx.localised = res
     ctx.backend.correct_base_pose(res.T_W_B)
     return _moved(turn, res.T_W_B @ np.linalg.inv(T_b))
 

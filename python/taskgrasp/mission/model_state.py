@@ -185,6 +185,17 @@ def next_view_or_fallback(m: Any, fallbacks: tuple[str, ...], note: Callable[...
     return choice
 
 
+def _prior_sigma(ctx: MissionContext, T_W_B: np.ndarray) -> float | None:
+    """The 1-sigma bound (m) the stop's trusted localisation leaves at the object region's
+    centre, seen from base T_W_B (W), or None: ``localisation.object_prior`` off, or no trusted
+    localisation since the base last moved."""
+    if not ctx.config.localisation.object_prior or ctx.localised is None or ctx.object_region is None:
+        return None
+    distance = float(np.hypot(*(ctx.object_region[0][:2, 3] - T_W_B[:2, 3])))
+    sigma = ctx.localised.sigma_at(distance)
+    return sigma if np.isfinite(sigma) else None
+
+
 def model_step(ctx: MissionContext) -> ModelStep:
     """One pass of the Model state (its :class:`ModelStep`); ``terminated`` also when none of
     ``mission.views_per_step`` views is reachable."""
@@ -246,14 +257,15 @@ def model_step(ctx: MissionContext) -> ModelStep:
         ctx.log.note("scan empty", view=int(index), reason="the sweep had no returns; the view is excluded")
         return ModelStep.empty
     with ctx.clock.measure("other"):
-        rec = m.integrate_scan((index, rank), scan.points_W, scan.origins_W, T_W_B=T_B, T_W_E_true=T_true)
+        rec = m.integrate_scan((index, rank), scan.points_W, scan.origins_W, T_W_B=T_B, T_W_E_true=T_true,
+                               prior_sigma=_prior_sigma(ctx, T_B))
         ctx.notch()
     ctx.report["scans"].append({"view": int(index), "cr": float(rec.cr), "coverage": None if rec.coverage is None else float(rec.coverage),
                                 "points": int(len(m.model) if m.model is not None else 0),
                                 "ranks": None if m.last_ranks is None else [float(r.cr) for r in m.last_ranks],
                                 "T_W_B": T_B.tolist(), "T_W_E": T_W_E.tolist(),
                                 "model": None if m.model is None else m.model.points[::4].tolist()})
-    ctx.log.note("scan", view=int(index), cr=round(float(rec.cr), 2), coverage=None if rec.coverage is None else round(float(rec.coverage), 3),
+    ctx.log.note("scan", view=int(index), pose_source=str(rec.pose_source), cr=round(float(rec.cr), 2), coverage=None if rec.coverage is None else round(float(rec.coverage), 3),
                  lidar="eye_in_hand", gate=gate.comment, registration_failed=bool(rec.registration_failed),
                  free_share=None if rec.free_share is None else round(float(rec.free_share), 4),
                  rejected=bool(rec.rejected), dropped=None if rec.dropped is None else str(rec.dropped),

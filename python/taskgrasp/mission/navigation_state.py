@@ -97,6 +97,7 @@ def navigate(ctx: MissionContext, goal: np.ndarray, grasping: bool, bucket: str,
         return _done(ctx, back_to, NavOutcome(False, "goal rejected: footprint or the volume above not free in W"))
     if not path.success:
         return _done(ctx, back_to, NavOutcome(False, f"no drive to the goal: {path.status.name}"))
+    ctx.localised = None  # the stop's localisation says nothing about where the drive ends
     with ctx.clock.measure("simulation"):
         res = ctx.backend.move_base(path.waypoints, path.duration, grasping=grasping, short=short)
     ctx.clock.add_motion(res.duration_s)
