@@ -94,3 +94,29 @@ def test_a_bad_prior_is_refused_and_changes_nothing(prior):
     with pytest.raises(InvalidInputError):
         m.integrate_scan(first, pts, origins, prior_sigma=prior)
     assert m.records == [] and m.model is None
+
+
+def test_the_mission_gives_the_prior_only_while_the_stop_is_localised_and_the_object_untouched():
+    from types import SimpleNamespace
+
+    from taskgrasp.config import default_config
+    from taskgrasp.mission.model_state import _prior_sigma
+
+    T_O = np.eye(4)
+    T_O[:3, 3] = (2.0, 0.0, 0.8)
+    base = np.eye(4)
+    base[:3, 3] = (0.5, 0.0, 0.0)  # 1.5 m from O's centre
+    loc = _localisation(LocalisationStatus.trusted, 0.02, 400, [0.01, 0.1, 0.2])
+    ctx = SimpleNamespace(config=default_config(), localised=loc, object_region=(T_O, np.full(3, 0.4)),
+                          object_handled=False)
+    assert _prior_sigma(ctx, base) == pytest.approx(0.025)
+    ctx.object_handled = True  # a lift was tried: the object may have moved
+    assert _prior_sigma(ctx, base) is None
+    ctx.object_handled, ctx.localised = False, None  # the base moved since its localisation
+    assert _prior_sigma(ctx, base) is None
+    ctx.localised = _localisation(LocalisationStatus.poor_fit, 0.02, 400, [0.01, 0.1, 0.2])
+    assert _prior_sigma(ctx, base) is None
+    ctx.localised = loc
+    ctx.config = ctx.config.model_copy(update={"localisation": ctx.config.localisation.model_copy(
+        update={"object_prior": False})})
+    assert _prior_sigma(ctx, base) is None

@@ -64,6 +64,7 @@ class MissionContext:
     _arm: ArmPlanner | None = None                      #: ArmPlanner on arm_world, moved per base
     leaf_centroids: LeafCentroids | None = None         #: the returns' centroid per W leaf (localisation's map)
     localised: Localisation | None = None               #: the trusted localisation of this stop (None once the base moves)
+    object_handled: bool = False                        #: a lift was tried: the object may lie elsewhere than its model says
 
     def next_seed(self) -> int:
         """A fresh, deterministic seed for the next randomised planner call."""

@@ -187,9 +187,13 @@ def next_view_or_fallback(m: Any, fallbacks: tuple[str, ...], note: Callable[...
 
 def _prior_sigma(ctx: MissionContext, T_W_B: np.ndarray) -> float | None:
     """The 1-sigma bound (m) the stop's trusted localisation leaves at the object region's
-    centre, seen from base T_W_B (W), or None: ``localisation.object_prior`` off, or no trusted
-    localisation since the base last moved."""
-    if not ctx.config.localisation.object_prior or ctx.localised is None or ctx.object_region is None:
+    centre, seen from base T_W_B (W), or None: ``localisation.object_prior`` off, no trusted
+    localisation since the base last moved, or the hand has tried a lift: the object may have
+    moved since, and then only the object registration says where it lies relative to its model
+    (a pyramid that slipped lay 6 cm away; with the prior, every later scan of it was dropped as
+    contradicting M's free space)."""
+    if (not ctx.config.localisation.object_prior or ctx.localised is None or ctx.object_region is None
+            or ctx.object_handled):
         return None
     distance = float(np.hypot(*(ctx.object_region[0][:2, 3] - T_W_B[:2, 3])))
     sigma = ctx.localised.sigma_at(distance)

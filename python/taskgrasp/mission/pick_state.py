@@ -236,6 +236,8 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool, others
     if move_arm(ctx, to_pre.path, to_pre.duration, "the pre-grasp pose") is not ArmStatus.done:
         return PickOutcome(False, "trajectory to the pre-grasp pose aborted", grasp, l2_cm=l2)
     q_line = np.asarray([ctx.robot.arm_values(q) for q in line.q])
+    # From here the object may move (a slip, a push): its place in W is no longer the model's.
+    ctx.object_handled = True
     with ctx.clock.measure("simulation"):
         grip = ctx.backend.grasp_and_lift(grasp.type, G1p, G1f, approach_path=q_line)
     ctx.clock.add_motion(grip.duration_s)
