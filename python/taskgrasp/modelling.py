@@ -44,6 +44,7 @@ class ScanDrop(NameEnum):
     degenerate = "degenerate"          #: a direction of x / y / yaw is free, and ``merge_degenerate`` is off
     free_space = "free_space"          #: the registered points land in M's free space (``max_free_share``)
 
+
 class PoseSource(NameEnum):
     """Which estimate of the scan's pose merged it (docs/registration.md, "The localised prior")."""
 
@@ -291,9 +292,8 @@ class ObjectModeller:
             raise InvalidInputError(f"integrate_scan: the scan from view {index} has no returns")
         if not (np.isfinite(pts).all() and np.isfinite(origins).all()):
             raise InvalidInputError("integrate_scan: points_W and origins_W must be finite")
-        if prior_sigma is not None and not (isinstance(prior_sigma, (int, float)) and not isinstance(prior_sigma, bool)
-                                            and math.isfinite(prior_sigma)
-                                            and prior_sigma > 0):
+        if prior_sigma is not None and (isinstance(prior_sigma, bool) or not isinstance(prior_sigma, (int, float))
+                                        or not (math.isfinite(prior_sigma) and prior_sigma > 0)):
             raise InvalidInputError(f"integrate_scan: prior_sigma must be a finite number > 0 m or None, "
                                     f"got {prior_sigma!r}")
         T_true = None if T_W_E_true is None else np.asarray(T_W_E_true, dtype=float)
