@@ -2,9 +2,14 @@
 0.6 - 1.0 m (organised 640 x 480 PCD, NaN, camera frame, no normals), planned with
 ``plan_cloud`` with and without symmetry completion, and four views merged (azimuths 90 deg
 apart, in W); for each: whether planning succeeded, the grasp count, the top grasp's lift in
-MuJoCo (``GraspTrial``) and how far its contacts lie from the true surface.
+MuJoCo (``GraspTrial``) and how far its contacts lie from the true surface. Seeds draw each
+object's view (azimuth, distance) and the sensor noise; every row also records what a failure
+class needs (docs/raw_clouds.md "Failure classes"): the trial's failure, the top grasp's contact
+distance to the true surface, the planner frame's error against the truth (tilt of its z, height
+of its origin over the table, yaw of its x to the object's axes) and its contacts on completed
+points.
 
-    python -m taskgrasp.experiments.raw_views --out docs/experiments/raw_views
+    python -m taskgrasp.experiments.raw_views --out docs/experiments/raw_views --seeds 0 1 --workers 2
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from tqdm import tqdm
 
 from taskgrasp.cloud import PointCloud
 from taskgrasp.errors import TaskgraspError
+from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
 from taskgrasp.grasp.plan_raw import plan_cloud
 from taskgrasp.perception import estimate_normals
@@ -36,6 +42,18 @@ def _views(seed: int) -> tuple[float, float]:
     """(azimuth deg, distance m) of an object's view: drawn, so no object gets a chosen side."""
     rng = np.random.default_rng(seed)
     return float(rng.uniform(0.0, 360.0)), float(rng.uniform(0.6, 1.0))
+
+
+def _frame_error(scene: Scene, T_W_P: np.ndarray) -> dict[str, float]:
+    """The planner frame P (in W) against the truth: the tilt (deg) of its z from W's up, the
+    height (m) of its origin over the true table top, and the yaw (deg, folded into [0, 45]) of its
+    x from the object's own x (the library objects' box faces and symmetry axes are along theirs)."""
+    z = T_W_P[:3, 2]
+    tilt = float(np.degrees(np.arccos(np.clip(z[2], -1.0, 1.0))))
+    height = float(T_W_P[2, 3] - scene.table_height)
+    xo = scene.objects[0].T_W_O[:3, 0]
+    yaw = float(np.degrees(np.arctan2(T_W_P[1, 0], T_W_P[0, 0]) - np.arctan2(xo[1], xo[0]))) % 90.0
+    return {"frame_tilt_deg": tilt, "frame_height_m": height, "frame_yaw_to_object_deg": min(yaw, 90.0 - yaw)}
 
 
 def _run_condition(scene: Scene, condition: str, az: float, dist: float, seed: int, trial: GraspTrial,
@@ -61,7 +79,9 @@ def _run_condition(scene: Scene, condition: str, az: float, dist: float, seed: i
     except TaskgraspError as exc:
         row.update({"planned": False, "error": f"{type(exc).__name__}: {exc}", "grasps": 0, "lifted": False})
         return row
-    row.update({"planned": True, "grasps": len(result.grasps), "time_s": time.perf_counter() - t0})
+    row.update({"planned": True, "grasps": len(result.grasps), "time_s": time.perf_counter() - t0,
+                "object_points": int(result.prepared.objects[0].points),
+                **_frame_error(scene, T_W_cloud @ result.T_C_P)})
     if not result.grasps:
         row["lifted"] = False
         return row
@@ -70,51 +90,76 @@ def _run_condition(scene: Scene, condition: str, az: float, dist: float, seed: i
     contacts_W = top.contacts @ T_W_cloud[:3, :3].T + T_W_cloud[:3, 3]
     d, _ = truth.query(contacts_W)
     r = trial.run({"type": top.type, "T_W_Gf": T_W_Gf, "T_W_Gp": T_W_Gp}, seed=seed)
-    row.update({"top_type": top.type, "lifted": bool(r.success), "failure": r.failure_name,
-                "contact_to_surface_max_m": float(d.max()), "top_completed_contacts": result.completed_contacts[0]})
+    row.update({"top_type": top.type, "lifted": bool(r.success), "failure": r.failure_name, "pushed": bool(r.pushed),
+                "lift_m": float(r.lift_m), "contact_to_surface_max_m": float(d.max()),
+                "top_completed_contacts": result.completed_contacts[0]})
     return row
 
 
-def run(seed: int = 0, objects: list[str] | None = None) -> dict[str, Any]:
-    names = objects or library_object_names()
+def one_object(name: str, seed: int) -> list[dict[str, Any]]:
+    """The three conditions' rows of library object ``name`` for ``seed`` (a task: module level)."""
+    scene = Scene.preset(name)
+    k = library_object_names().index(name)
+    az, dist = _views(seed * 1000 + k)
+    trial = GraspTrial(scene, "sdh")
+    truth_pts, _ = scene.sample_surface(100_000, seed=seed, names=[o.name for o in scene.objects])
+    truth = cKDTree(truth_pts.points)
     rows = []
-    for k, name in enumerate(tqdm(names, desc="objects", unit="object")):
-        scene = Scene.preset(name)
-        az, dist = _views(seed + k)
-        trial = GraspTrial(scene, "sdh")
-        truth_pts, _ = scene.sample_surface(100_000, seed=seed, names=[o.name for o in scene.objects])
-        truth = cKDTree(truth_pts.points)
-        for condition in CONDITIONS:
-            row = _run_condition(scene, condition, az, dist, seed + k, trial, truth)
-            row.update({"object": name, "azimuth_deg": az, "distance_m": dist})
-            rows.append(row)
+    for condition in CONDITIONS:
+        row = _run_condition(scene, condition, az, dist, seed * 1000 + k, trial, truth)
+        row.update({"object": name, "seed": seed, "azimuth_deg": az, "distance_m": dist})
+        rows.append(row)
+    return rows
+
+
+def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per condition: trials, planned, with grasps, lifted, and the failed trials by class."""
     summary = {}
     for c in CONDITIONS:
         rs = [r for r in rows if r["condition"] == c]
+        fails: dict[str, int] = {}
+        for r in rs:
+            if not r["lifted"]:
+                key = "error" if not r["planned"] else ("no grasp" if r["grasps"] == 0 else r.get("failure") or "?")
+                fails[key] = fails.get(key, 0) + 1
         summary[c] = {"objects": len(rs), "planned": sum(r["planned"] for r in rs),
-                      "with_grasps": sum(r["grasps"] > 0 for r in rs), "lifted": sum(r["lifted"] for r in rs)}
-    return {"seed": seed, "elevation_deg": ELEVATION_DEG, "rows": rows, "summary": summary}
+                      "with_grasps": sum(r["grasps"] > 0 for r in rs), "lifted": sum(r["lifted"] for r in rs),
+                      "failures": dict(sorted(fails.items()))}
+    return summary
+
+
+def run(seeds: list[int] | None = None, objects: list[str] | None = None, client: Any = None) -> dict[str, Any]:
+    names = objects or library_object_names()
+    seeds = [0] if seeds is None else seeds
+    tasks = [Task((name, s), one_object, (name, s)) for s in seeds for name in names]
+    rows = [r for rs in run_tasks(tasks, client, desc="objects x seeds", unit="object") for r in rs]
+    return {"seeds": seeds, "elevation_deg": ELEVATION_DEG, "rows": rows, "summary": summarise(rows)}
 
 
 def markdown(res: dict[str, Any]) -> str:
     lines = ["# Raw depth-camera clouds: one view (with / without completion) and four views", "",
              f"Elevation {res['elevation_deg']:g} deg, azimuth and distance (0.6 - 1.0 m) drawn per object "
-             f"(seed {res['seed']}). Columns per condition: grasps / top grasp lifted.", "",
-             "| object | az deg | dist m | " + " | ".join(CONDITIONS) + " |",
-             "| --- | --- | --- | " + " | ".join("---" for _ in CONDITIONS) + " |"]
-    by_obj: dict[str, list] = {}
+             f"(seeds {', '.join(str(s) for s in res['seeds'])}). Columns per condition: grasps / top grasp "
+             "lifted or its failure (no grasp: none found).", "",
+             "| object | seed | az deg | dist m | " + " | ".join(CONDITIONS) + " |",
+             "| --- | --- | --- | --- | " + " | ".join("---" for _ in CONDITIONS) + " |"]
+    by_obj: dict[tuple, list] = {}
     for r in res["rows"]:
-        by_obj.setdefault(r["object"], []).append(r)
-    for name, rs in by_obj.items():
+        by_obj.setdefault((r["object"], r["seed"]), []).append(r)
+    for (name, seed), rs in by_obj.items():
         cells = []
         for c in CONDITIONS:
             r = next(x for x in rs if x["condition"] == c)
-            cells.append("error" if not r["planned"] else f"{r['grasps']} / {'yes' if r['lifted'] else 'no'}")
-        lines.append(f"| {name} | {rs[0]['azimuth_deg']:.0f} | {rs[0]['distance_m']:.2f} | " + " | ".join(cells) + " |")
-    lines += ["", "| condition | planned (exit 0) | with grasps | top grasp lifted |", "| --- | --- | --- | --- |"]
+            cells.append("error" if not r["planned"] else
+                         f"{r['grasps']} / {'yes' if r['lifted'] else (r.get('failure') or 'no')}")
+        lines.append(f"| {name} | {seed} | {rs[0]['azimuth_deg']:.0f} | {rs[0]['distance_m']:.2f} | "
+                     + " | ".join(cells) + " |")
+    lines += ["", "| condition | planned (exit 0) | with grasps | top grasp lifted | failed trials by class |",
+              "| --- | --- | --- | --- | --- |"]
     for c, s in res["summary"].items():
+        fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "-"
         lines.append(f"| {c} | {s['planned']}/{s['objects']} | {s['with_grasps']}/{s['objects']} | "
-                     f"{s['lifted']}/{s['objects']} |")
+                     f"{s['lifted']}/{s['objects']} | {fails} |")
     return "\n".join(lines) + "\n"
 
 
@@ -128,15 +173,19 @@ def plot(res: dict[str, Any], path: Path) -> None:
     ax.set_xticks(x, CONDITIONS)
     ax.set_ylabel("objects")
     ax.legend()
-    save_figure(fig, path, f"raw depth views, {len(res['rows']) // len(CONDITIONS)} library objects")
+    ax.set_ylim(0, res["summary"][CONDITIONS[0]]["objects"] * 1.15)
+    save_figure(fig, path, f"raw depth views: {len(res['rows']) // len(CONDITIONS)} trials "
+                           f"(library objects x seeds {', '.join(str(s) for s in res['seeds'])})")
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = experiment_parser(__doc__)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="seeds (each draws every object's view)")
     parser.add_argument("--objects", nargs="*", default=None)
+    add_cluster_arguments(parser)
     args = parser.parse_args(argv)
-    res = run(args.seed, args.objects)
+    with cluster_from_args(args) as client:
+        res = run(args.seeds, args.objects, client)
     write_results(args.out, res, "raw_views.json", markdown, "raw_views.md", plot, "raw_views.png")
     print(markdown(res))
 
