@@ -14,13 +14,15 @@ import json
 import numpy as np
 from numpy.typing import ArrayLike
 
+from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config
 from taskgrasp.errors import InvalidInputError
 from taskgrasp.grasp.completion import Completion, complete_by_symmetry, completed_contacts
-from taskgrasp.grasp.planner import Grasp, GraspPlan, GraspPlanner
+from taskgrasp.grasp.planner import Grasp, GraspPlan, GraspPlanner, table_band_top
+from taskgrasp.perception import estimate_normals
 from taskgrasp.raw_cloud import Prepared, frame_doc, prepare
 
-__all__ = ["RawPlan", "plan_cloud", "grasp_to_frame"]
+__all__ = ["RawPlan", "plan_cloud", "grasp_to_frame", "low_cut"]
 
 
 def grasp_to_frame(g: Grasp, T_C_P: np.ndarray) -> Grasp:
@@ -32,13 +34,51 @@ def grasp_to_frame(g: Grasp, T_C_P: np.ndarray) -> Grasp:
                    contact_normals=normals @ R.T)
 
 
+def low_cut(prep: Prepared, k: int, config: Config, threads: int | None = None) -> tuple[PointCloud, float] | None:
+    """Object ``k`` of ``prep`` cut at the table's measured noise band instead of the RANSAC band
+    (docs/raw_clouds.md "The table cut"): the observed points over its footprint (within
+    ``cluster_tolerance`` of its cluster's points, horizontally) higher than
+    :func:`table_band_top` of the plane's inliers' heights, with the file's normals or normals
+    estimated towards the viewpoint; in P (m), and the cut's height (m). None when the noise band
+    reaches the RANSAC band (the cut would keep nothing more)."""
+    from scipy.spatial import cKDTree  # deferred: SciPy's import costs ~0.2 s
+
+    thr = config.perception.table.distance_threshold
+    rc = config.perception.raw_cloud
+    pts_P = prep.to_P(prep.observed_C)
+    h = pts_P[:, 2]
+    top = table_band_top(h[np.abs(h) <= thr], thr)
+    if top >= thr:
+        return None
+    obj = pts_P[prep.clusters[k]]
+    near, _ = cKDTree(obj[:, :2]).query(pts_P[:, :2], distance_upper_bound=rc.cluster_tolerance)
+    sel = np.flatnonzero(np.isfinite(near) & (h > top) & (h <= max(obj[:, 2].max(), top)))
+    if len(sel) <= len(obj):
+        return None
+    R = prep.T_C_P[:3, :3]
+    if prep.observed_normals_C is not None:
+        cloud = PointCloud(pts_P[sel], prep.observed_normals_C[sel] @ R)
+    else:
+        cloud = estimate_normals(PointCloud(pts_P[sel]), prep.to_P(prep.viewpoint_C[None])[0], threads=threads).cloud
+    return cloud, top
+
+
+def _planner_cut_at(planner: GraspPlanner, cfg: Config, top: float) -> GraspPlanner:
+    """``planner`` whose given-table cut (``perception.table.distance_threshold``) is ``top`` (m)."""
+    table = cfg.perception.table.overridden({"distance_threshold": top}, "perception.table")
+    low = cfg.replace(perception=cfg.perception.model_copy(update={"table": table}))
+    return GraspPlanner(planner.gripper, planner.params, low)
+
+
 @dataclass(frozen=True, eq=False)
 class RawPlan:
     """Grasps planned on a raw cloud: ``grasps`` in the cloud's frame C (``T_W_Gf`` names the
     planner's key; W here is C), best first; ``objects`` the object index of each grasp (into
     ``prepared.objects``); ``plans`` the planner's result per object, in P; ``prepared`` the
     preprocessing (T_C_P, plane, stats); ``completed_contacts`` per grasp how many of its contacts
-    lie on points added by completion (0 without), ``completions`` per object (None: off)."""
+    lie on points added by completion (0 without), ``completions`` per object (None: off),
+    ``table_cuts`` per object the height (m, P) above the plane where its points began (the RANSAC
+    band, or the table's noise band when that left no grasp)."""
 
     grasps: list[Grasp]
     objects: list[int]
@@ -46,6 +86,7 @@ class RawPlan:
     prepared: Prepared
     completed_contacts: list[int]
     completions: list[Completion | None]
+    table_cuts: list[float]
 
     @property
     def T_C_P(self) -> np.ndarray:
@@ -78,12 +119,12 @@ class RawPlan:
             "table_source": "raw_cloud",
             "frame": frame_doc(self.prepared),
             "objects": [{"centroid_cloud": [float(v) for v in o.centroid_C], "size": [float(v) for v in o.size],
-                         "points": o.points,
+                         "points": o.points, "table_cut_m": float(cut),
                          "completion": None if c is None else {
                              "method": "symmetry", "added_points": int(c.completed.sum()),
                              "plane_planner": [float(v) for v in c.plane], "violations": c.violations,
                              "hypotheses": c.hypotheses}}
-                        for o, c in zip(self.prepared.objects, self.completions)],
+                        for o, c, cut in zip(self.prepared.objects, self.completions, self.table_cuts)],
         }
 
     def to_json(self, path: str | Path) -> None:
@@ -114,11 +155,23 @@ def plan_cloud(cloud: Any, planner: GraspPlanner | None = None, *, viewpoint: Ar
     observed_P = prep.to_P(prep.observed_C)
     vp_P = prep.to_P(prep.viewpoint_C[None])[0]
     grasps, objects, plans, marks, completions = [], [], [], [], []
+    cuts = []
     for k, obj in enumerate(prep.objects):
         comp = complete_by_symmetry(obj.cloud, observed_P, vp_P, cfg) if method == "symmetry" else None
-        completions.append(comp)
         plan = planner.plan(obj.cloud if comp is None else comp.cloud, types=types, task=task,
                             table=tuple(prep.plane_P), threads=threads)
+        cut = cfg.perception.table.distance_threshold
+        low = None if plan.grasps else low_cut(prep, k, cfg, threads)
+        if low is not None:
+            # Nothing above the RANSAC band: the object may be short enough that the band held
+            # most of it (a 3.3 cm tuna can). Cut at the table's measured noise instead, only
+            # then, as GraspPlanner.plan does for table "auto" (docs/grasp.md "The table cut").
+            cloud_low, cut = low
+            comp = complete_by_symmetry(cloud_low, observed_P, vp_P, cfg) if method == "symmetry" else None
+            plan = _planner_cut_at(planner, cfg, cut).plan(cloud_low if comp is None else comp.cloud, types=types,
+                                                           task=task, table=tuple(prep.plane_P), threads=threads)
+        completions.append(comp)
+        cuts.append(cut)
         plans.append(plan)
         on_completed = [0 if comp is None else completed_contacts(g.contacts, comp) for g in plan.grasps]
         # Contacts on guessed (mirrored) surface are less sure than on measured surface: such
@@ -127,4 +180,4 @@ def plan_cloud(cloud: Any, planner: GraspPlanner | None = None, *, viewpoint: Ar
         grasps += [grasp_to_frame(plan.grasps[i], prep.T_C_P) for i in order]
         marks += [on_completed[i] for i in order]
         objects += [k] * len(plan.grasps)
-    return RawPlan(grasps, objects, plans, prep, marks, completions)
+    return RawPlan(grasps, objects, plans, prep, marks, completions, cuts)

@@ -16,12 +16,14 @@ The steps, each a rule for an unknown sensor and scene (docs/raw_clouds.md gives
    one connected piece, parallel to the best-supported plane, and holds objects; the highest
    such (a table above the floor);
 5. objects: Euclidean clusters (PCL) of the points above the plane's band that rest on it, stand
-   within it, are at most half its size and fit an object's;
+   within it, are at most half its size, fit an object's and are sampled as a surface at the
+   planner's voxel (support.surface_spacing: a sparse lidar's fragments are not);
 6. normals of the chosen clusters, estimated towards the viewpoint unless the file gave them;
-   the planner frame P (z up, origin on the plane under the objects, x away from the sensor).
+   the planner frame P (z up, origin on the plane under the objects, x away from the sensor,
+   turned about z onto the objects' face directions when their side normals have any: frames.py).
 
-Modules: files.py (the file's content, argument parsing), support.py (plane and clusters), this
-one (the steps in order, :class:`Prepared`).
+Modules: files.py (the file's content, argument parsing), support.py (plane and clusters),
+frames.py (the planner frame's yaw), this one (the steps in order, :class:`Prepared`).
 """
 
 from __future__ import annotations
@@ -38,12 +40,13 @@ from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, NoObjectError, NoPlaneError
 from taskgrasp.geometry import as_pose
 from taskgrasp.perception import estimate_normals, voxel_downsample
-from taskgrasp.raw_cloud.files import (ObjectChoice, RawCloud, Source, as_vector, load_frame, parse_vector,
-                                       rotation_wxyz)
+from taskgrasp.raw_cloud.files import (ObjectChoice, RawCloud, Source, as_vector, load_cloud_pose, load_frame,
+                                       parse_vector, rotation_wxyz)
+from taskgrasp.raw_cloud.frames import face_yaw, rotation_about_z
 from taskgrasp.raw_cloud.support import find_support
 
 __all__ = ["RawCloud", "Prepared", "ObjectCluster", "ObjectChoice", "Source", "prepare", "parse_vector",
-           "load_frame", "frame_doc"]
+           "load_frame", "load_cloud_pose", "frame_doc"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,7 +66,9 @@ class Prepared:
     first by the choice), ``T_C_P`` (4, 4) the planner frame P in the cloud frame C (z up, origin
     on the plane, x away from the sensor), ``plane_C`` the supporting plane n.p + d = 0 in C (n up),
     ``viewpoint_C``, ``up_C``, ``observed_C`` (M, 3) every downsampled finite point (what the
-    sensor saw: free space for completion) and ``stats`` (counts and sources, JSON-ready)."""
+    sensor saw: free space for completion), ``observed_normals_C`` their normals when the file
+    gave them (else None), ``clusters`` per object its indices into ``observed_C``, and ``stats``
+    (counts and sources, JSON-ready)."""
 
     objects: list[ObjectCluster]
     T_C_P: np.ndarray
@@ -71,6 +76,8 @@ class Prepared:
     viewpoint_C: np.ndarray
     up_C: np.ndarray
     observed_C: np.ndarray
+    observed_normals_C: np.ndarray | None = None
+    clusters: list[np.ndarray] = field(default_factory=list)
     stats: dict[str, Any] = field(default_factory=dict)
 
     def to_P(self, points_C: np.ndarray) -> np.ndarray:
@@ -185,8 +192,9 @@ def prepare(cloud: Any, viewpoint: ArrayLike | None = None, up: ArrayLike | None
         raise NoObjectError(
             f"the cloud holds a supporting plane ({max(len(c.inliers) for c in found)} points) but no object on it: "
             f"{total_above} points above its {cfg.perception.table.distance_threshold:g} m band, no cluster of "
-            f">= {rc.min_cluster_points} points that rests on it, stands within it, is at most half its size and "
-            f"fits {rc.max_object_width:g} x {rc.max_object_width:g} x {rc.max_object_height:g} m"
+            f">= {rc.min_cluster_points} points that rests on it, stands within it, is at most half its size, "
+            f"fits {rc.max_object_width:g} x {rc.max_object_width:g} x {rc.max_object_height:g} m and is sampled "
+            f"as densely as the planner's {cfg.grasp.voxel:g} m voxels"
             + ("" if normals_ok else "; if the cloud is an object alone (no table), give it outward normals "
                "(a model: the planner then takes it as it is)"))
     plane = best.plane
@@ -199,24 +207,31 @@ def prepare(cloud: Any, viewpoint: ArrayLike | None = None, up: ArrayLike | None
     chosen = order[:1] if choice is not ObjectChoice.all else order
     origin_C = np.vstack([ds.points[clusters[i]] for i in chosen]).mean(axis=0)
     T_C_P = _planner_frame(plane, origin_C, vp)
-    T_P_C = np.linalg.inv(T_C_P)
-    objects = []
+    subs = []
     for i in chosen:
         sub = ds.select(clusters[i])
         if normals is None:
-            est = estimate_normals(sub, vp, threads=threads)
-            sub = est.cloud
-        if len(sub) == 0:
-            continue
+            sub = estimate_normals(sub, vp, threads=threads).cloud
+        if len(sub):
+            subs.append((i, sub))
+    if not subs:
+        raise NoObjectError("the object clusters got no normals (every neighbourhood degenerate)")
+    # P's x along the objects' faces (frames.py): the planner's orientation grid then holds the
+    # approaches square to them, as it does for an object standing square to W.
+    yaw, strength = face_yaw(np.vstack([s.normals for _, s in subs]) @ T_C_P[:3, :3], rc.face_alignment)
+    T_C_P = T_C_P @ rotation_about_z(yaw)
+    T_P_C = np.linalg.inv(T_C_P)
+    objects, kept = [], []
+    for i, sub in subs:
+        kept.append(clusters[i])
         in_P = sub.transformed(T_P_C)
         objects.append(ObjectCluster(in_P, centroids[i], in_P.points.max(axis=0) - in_P.points.min(axis=0),
                                      len(clusters[i])))
-    if not objects:
-        raise NoObjectError("the object clusters got no normals (every neighbourhood degenerate)")
     stats.update({"plane_inliers": len(best.inliers), "up_source": best.guess.value,
                   "clusters": len(clusters), "object_choice": choice.value,
-                  "cluster_points": [len(c) for c in clusters]})
-    return Prepared(objects, T_C_P, plane, vp, plane[:3].copy(), ds.points, stats)
+                  "cluster_points": [len(c) for c in clusters],
+                  "face_yaw_deg": float(np.degrees(yaw)), "face_alignment": strength})
+    return Prepared(objects, T_C_P, plane, vp, plane[:3].copy(), ds.points, normals, kept, stats)
 
 
 def frame_doc(prep: Prepared) -> dict[str, Any]:

@@ -18,7 +18,7 @@ from taskgrasp.files import load_json, read_text
 from taskgrasp.geometry import as_pose
 from taskgrasp.names import NameEnum
 
-__all__ = ["RawCloud", "ObjectChoice", "Source", "parse_vector", "load_frame", "as_vector", "rotation_wxyz"]
+__all__ = ["RawCloud", "ObjectChoice", "Source", "parse_vector", "load_frame", "load_cloud_pose", "as_vector", "rotation_wxyz"]
 
 
 class ObjectChoice(NameEnum):
@@ -146,6 +146,25 @@ def load_frame(path: str | Path) -> np.ndarray:
     if T.shape != (4, 4):
         raise MalformedFileError(f"frame file '{p}' must hold 4 rows of 4 numbers, got shape {T.shape}")
     return as_pose(T, f"frame file '{p}'")
+
+
+def load_cloud_pose(text: str | Path) -> np.ndarray:
+    """T_W_C (4, 4), the pose in W of a cloud that grasps were planned on: ``"world"`` (the cloud
+    was written in W: identity), the JSON ``raw-scan --pose-out`` writes (``T_W_S`` and ``frame``:
+    T_W_S for a sensor-frame cloud, identity for a world-frame one), or what :func:`load_frame`
+    reads (a 4x4 T_W_C). Raises as :func:`load_frame`."""
+    if str(text) == "world":
+        return np.eye(4)
+    p = Path(text)
+    if p.suffix.lower() == ".json":
+        doc = load_json(p, "cloud pose file")
+        if isinstance(doc, dict) and "T_W_S" in doc:
+            frame = doc.get("frame", "sensor")
+            if frame not in ("sensor", "world"):
+                raise MalformedFileError(f"cloud pose file '{p}': frame must be 'sensor' or 'world', got {frame!r}")
+            T = as_pose(doc["T_W_S"], f"cloud pose file '{p}': T_W_S")
+            return T if frame == "sensor" else np.eye(4)
+    return load_frame(p)
 
 
 def rotation_wxyz(q: np.ndarray) -> np.ndarray:

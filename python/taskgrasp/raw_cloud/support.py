@@ -15,7 +15,7 @@ from taskgrasp.errors import InvalidInputError, TaskgraspError
 from taskgrasp.perception import segment_table_plane, voxel_downsample
 from taskgrasp.raw_cloud.files import Source
 
-__all__ = ["PlaneCandidate", "find_support", "refit_plane"]
+__all__ = ["PlaneCandidate", "find_support", "refit_plane", "surface_spacing"]
 
 
 @dataclass
@@ -75,8 +75,29 @@ def _clusters_on(points: np.ndarray, plane: np.ndarray, inliers: np.ndarray, cfg
             continue  # furniture, not an object
         if 2.0 * np.max(extent) > np.max(hi - lo):
             continue  # a support is larger than what stands on it (not a strip of an object's own side)
+        if surface_spacing(points[idx]) > cfg.grasp.voxel:
+            continue  # sampled more sparsely than the planner's voxels: holes in its grids, not a surface
         out.append(idx)
     return out, int(len(band))
+
+
+def surface_spacing(points: np.ndarray) -> float:
+    """The median distance (m) from a point of ``points`` (N, 3) to its second-nearest neighbour:
+    how densely the cluster samples its surface.
+
+    A cluster is an object the planner can use when this is at most its voxel (``grasp.voxel``):
+    the planner's contacts and normals come from the points in and next to a voxel, and a point
+    whose second neighbour lies farther than a voxel leaves the voxels around it empty (the grids
+    see holes, not a surface). Measured (docs/raw_clouds.md): depth-camera objects 3.6 mm at 1 m,
+    8 mm at 2.5 m; the Velodyne fragments on the preset furniture 1.5 - 1.6 cm (rings a few cm
+    apart, 1 cm between the points of a ring). inf for fewer than 3 points."""
+    from scipy.spatial import cKDTree  # deferred: SciPy's import costs ~0.2 s
+
+    X = np.asarray(points, float).reshape(-1, 3)
+    if len(X) < 3:
+        return float("inf")
+    d, _ = cKDTree(X).query(X, k=3)
+    return float(np.median(d[:, 2]))
 
 
 def refit_plane(points: np.ndarray, plane: np.ndarray, thr: float) -> tuple[np.ndarray, np.ndarray]:
