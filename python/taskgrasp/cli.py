@@ -7,7 +7,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -17,10 +17,10 @@ from taskgrasp.cli_common import (SEED_HELP, OneLineParser, count_arg, error_pai
 from taskgrasp.cli_lidar import add_lidar_parser
 from taskgrasp.cli_raw import add_raw_plan_arguments, add_raw_scan_parser, plan_raw, wants_raw
 from taskgrasp.cloud import PointCloud
-from taskgrasp.raw_cloud import RawCloud
+from taskgrasp.raw_cloud import RawCloud, load_cloud_pose
 from taskgrasp.config import load_config
 from taskgrasp.grasp import GraspPlanner
-from taskgrasp.grasp.grasps_file import check_types, load_grasps
+from taskgrasp.grasp.grasps_file import check_types, load_grasps_in_world
 from taskgrasp.grasp.gripper import GripperModel
 from taskgrasp.inputs import SEED_MAX
 from taskgrasp.mission.report import write_report
@@ -225,10 +225,20 @@ def _cmd_mission(args: argparse.Namespace) -> int:
     return 0 if result.success else 1
 
 
+def _cloud_pose(args: argparse.Namespace) -> Any:
+    """T_W_C of ``--cloud-pose`` (None when not given): grasps planned on a raw cloud are in its frame."""
+    return None if args.cloud_pose is None else load_cloud_pose(args.cloud_pose)
+
+
+_CLOUD_POSE_HELP = ("pose in W of the cloud the grasps were planned on (grasps file with a 'frame' record): "
+                    "'world' (a cloud in W), raw-scan's --pose-out JSON, or a 4x4 T_W_C (JSON or text)")
+
+
 def _cmd_trial(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     scene = Scene.load(args.scene, config)
-    grasps = load_grasps(args.grasps, allow_empty=False)  # nothing to try: an error, as in reach
+    # nothing to try: an error, as in reach; grasps planned on a raw cloud mapped into W
+    grasps = load_grasps_in_world(args.grasps, _cloud_pose(args), allow_empty=False)
     trial = GraspTrial(scene, args.gripper or config.grasp.gripper, config)
     check_types(grasps, trial.gripper.type_names, trial.gripper.name, f"grasps file '{args.grasps}'")
     if args.seed + min(len(grasps), args.top or len(grasps)) - 1 > SEED_MAX:
@@ -260,7 +270,8 @@ def _cmd_trial(args: argparse.Namespace) -> int:
 def _cmd_reach(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     scene = Scene.load(args.scene, config)
-    grasps = reach.load_grasps(args.grasps)  # an empty list is an error here: nothing to reach
+    # an empty list is an error here: nothing to reach; grasps planned on a raw cloud mapped into W
+    grasps = load_grasps_in_world(args.grasps, _cloud_pose(args), allow_empty=False)
     gripper = GripperModel.named(config.grasp.gripper)
     check_types(grasps, gripper.type_names, gripper.name, f"grasps file '{args.grasps}'")
     report = reach.reach_report(scene, grasps, reservoir=args.reservoir, seed=args.seed, samples=args.samples,
@@ -365,6 +376,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=count_arg(1, MAX_BASE_SAMPLES, "--samples"), default=None, metavar="N",
                    help="base poses sampled in the annulus (default planning.grasp_base.samples)")
     p.add_argument("--seed", type=seed_arg, default=0, help=SEED_HELP)
+    p.add_argument("--cloud-pose", default=None, metavar="FILE|world", help=_CLOUD_POSE_HELP)
     p.add_argument("--out", required=True, type=Path, help="output reach.json")
     p.set_defaults(func=_cmd_reach)
 
@@ -391,6 +403,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=seed_arg, default=0, help="seed of the k-th trial is SEED + k; " + SEED_HELP)
     p.add_argument("--object", default=None, help="the object to grasp (default: nearest each grasp centre)")
     p.add_argument("--gripper", default=None, help="gripper of the grasps (default grasp.gripper)")
+    p.add_argument("--cloud-pose", default=None, metavar="FILE|world", help=_CLOUD_POSE_HELP)
     p.add_argument("--out", required=True, type=Path, help="output trials.json")
     p.add_argument("--png", type=png_arg, default=None, help="also write a summary plot")
     p.set_defaults(func=_cmd_trial)

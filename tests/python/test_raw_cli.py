@@ -80,6 +80,26 @@ def test_world_frame_cloud_plans_for_trial(capsys, tmp_path, quick_config):
         assert np.linalg.norm(np.asarray(g["T_W_Gf"])[:2, 3] - box.T_W_O[:2, 3]) < 0.15
 
 
+def test_trial_and_reach_read_a_cloud_frame_file_by_its_cloud_pose(capsys, tmp_path, camera_scan, quick_config):
+    """Grasps planned on a camera-frame cloud are in C: trial and reach refuse them without the
+    cloud's pose and execute them in W with it (raw-scan's --pose-out)."""
+    scan, T_W_C = camera_scan
+    grasps = tmp_path / "g.json"
+    code, _, err = run_cli(capsys, "--config", quick_config, "plan", scan, "--out", grasps, *QUICK)
+    assert code == 0, err
+    for cmd in ("trial", "reach"):
+        code, _, err = run_cli(capsys, cmd, "--scene", "tin_can", "--grasps", grasps, "--out", tmp_path / f"{cmd}.json")
+        assert code == 2 and "--cloud-pose" in err and err.count("\n") == 1
+    pose = scan.parent / "pose.json"
+    code, stdout, err = run_cli(capsys, "trial", "--scene", "tin_can", "--grasps", grasps, "--top", "1",
+                                "--cloud-pose", pose, "--out", tmp_path / "t.json")
+    assert code == 0, err
+    run = json.loads((tmp_path / "t.json").read_text())["trials"][0]
+    # Mapped by T_W_C the hand closes on the can (taken as W, the camera-frame poses lie 0.8 m in
+    # front of W's origin, in the air: nothing to touch).
+    assert run["object"] == "tin_can" and any(run["contacts"].values()), run
+
+
 @pytest.mark.parametrize("option,value,message", [
     ("--viewpoint", "1,2", "--viewpoint takes X,Y,Z"),
     ("--viewpoint", "a,b,c", "--viewpoint takes X,Y,Z"),

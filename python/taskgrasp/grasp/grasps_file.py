@@ -10,7 +10,9 @@ absent, null or a non-negative integer.
 Grasps planned on a raw sensor cloud (docs/raw_clouds.md) are in the cloud's frame C (the keys
 keep their names: W is "the frame of the cloud planned on"); the file then also holds ``frame``
 with ``T_cloud_planner``, the planner frame P (z up, origin on the supporting plane) in C, read
-by :func:`load_frame_record`."""
+by :func:`load_frame_record`. The commands that act in W (reach, trial) read such a file with
+:func:`load_grasps_in_world`, which maps its grasps by the cloud's pose T_W_C and refuses the file
+when that pose is not given (the grasps would be executed in the wrong frame)."""
 
 from __future__ import annotations
 
@@ -25,7 +27,7 @@ from taskgrasp.errors import InvalidInputError, MalformedFileError, ResourceLimi
 from taskgrasp.files import load_json
 from taskgrasp.geometry import as_pose
 
-__all__ = ["load_grasps", "load_frame_record", "check_grasp", "check_types", "MAX_GRASPS", "MAX_COORD", "MAX_APPROACH"]
+__all__ = ["load_grasps", "load_frame_record", "load_grasps_in_world", "check_grasp", "check_types", "MAX_GRASPS", "MAX_COORD", "MAX_APPROACH"]
 
 #: Grasps a file may hold: the planner writes a few hundred, a fine grid a few thousand.
 MAX_GRASPS = 100_000
@@ -105,3 +107,38 @@ def check_types(grasps: list[dict[str, Any]], type_names: list[str], gripper: st
         if g["type"] not in type_names:
             raise UnknownNameError(f"{where}: grasps[{i}] has type '{g['type']}', which gripper '{gripper}' lacks "
                                    f"(known: {', '.join(type_names)})")
+
+
+def load_grasps_in_world(path: str | Path, T_W_cloud: Any = None, allow_empty: bool = True) -> list[dict[str, Any]]:
+    """The grasp entries of ``path`` with their poses (``T_W_Gf``, ``T_W_Gp``) and ``contacts``
+    (k, 3) and ``contact_normals`` in W. A file with a ``frame`` record whose grasps are in the
+    planned cloud's frame C (``grasps_in: "cloud"``) needs ``T_W_cloud`` (4, 4), the cloud's pose
+    in W (identity for a cloud written in W), and is mapped by it; a file without one is in W
+    already and takes no ``T_W_cloud``. Raises as :func:`load_grasps`, and InvalidInputError for a
+    cloud-frame file without ``T_W_cloud``, a ``T_W_cloud`` for a file in W, or a non-rigid one."""
+    grasps = load_grasps(path, allow_empty=allow_empty)
+    rec = load_frame_record(path)
+    in_cloud = rec is not None and rec.get("grasps_in", "cloud") == "cloud"
+    if not in_cloud:
+        if T_W_cloud is not None:
+            raise InvalidInputError(f"grasps file '{path}' has no frame record: its grasps are in W already; "
+                                    "a cloud pose applies only to grasps planned on a raw cloud")
+        return grasps
+    if T_W_cloud is None:
+        raise InvalidInputError(
+            f"grasps file '{path}' holds grasps in the frame of the cloud it was planned on (frame.grasps_in "
+            "'cloud'); give that cloud's pose in W (--cloud-pose FILE: a 4x4 T_W_C, raw-scan's --pose-out, or "
+            "'world' for a cloud written in W)")
+    T = as_pose(T_W_cloud, "T_W_cloud")
+    R, t = T[:3, :3], T[:3, 3]
+    out = []
+    for i, g in enumerate(grasps):
+        m = dict(g)
+        m["T_W_Gf"] = (T @ np.asarray(g["T_W_Gf"], float)).tolist()
+        m["T_W_Gp"] = (T @ np.asarray(g["T_W_Gp"], float)).tolist()
+        for key, shift in (("contacts", True), ("contact_normals", False)):
+            if g.get(key) is not None:
+                v = np.asarray(g[key], float).reshape(-1, 3) @ R.T + (t if shift else 0.0)
+                m[key] = v.tolist()
+        out.append(check_grasp(m, f"grasps file '{path}': grasps[{i}] in W"))
+    return out
