@@ -80,13 +80,24 @@ def test_world_frame_cloud_plans_for_trial(capsys, tmp_path, quick_config):
         assert np.linalg.norm(np.asarray(g["T_W_Gf"])[:2, 3] - box.T_W_O[:2, 3]) < 0.15
 
 
-def test_trial_and_reach_read_a_cloud_frame_file_by_its_cloud_pose(capsys, tmp_path, camera_scan, quick_config):
+@pytest.fixture(scope="module")
+def camera_grasps(camera_scan, tmp_path_factory):
+    """The camera scan's grasps file (planned once: in the cloud's frame, with a frame record)."""
+    from taskgrasp.config import load_config
+    from taskgrasp.grasp.plan_raw import plan_cloud
+    from taskgrasp.raw_cloud import RawCloud
+
+    out = tmp_path_factory.mktemp("grasps") / "g.json"
+    plan_cloud(RawCloud.read(camera_scan[0]), config=load_config(overrides={"grasp": {"quality_limit": 30}}),
+               types="lateral,power").to_json(out)
+    return out
+
+
+def test_trial_and_reach_read_a_cloud_frame_file_by_its_cloud_pose(capsys, tmp_path, camera_scan, camera_grasps):
     """Grasps planned on a camera-frame cloud are in C: trial and reach refuse them without the
     cloud's pose and execute them in W with it (raw-scan's --pose-out)."""
     scan, T_W_C = camera_scan
-    grasps = tmp_path / "g.json"
-    code, _, err = run_cli(capsys, "--config", quick_config, "plan", scan, "--out", grasps, *QUICK)
-    assert code == 0, err
+    grasps = camera_grasps
     for cmd in ("trial", "reach"):
         code, _, err = run_cli(capsys, cmd, "--scene", "tin_can", "--grasps", grasps, "--out", tmp_path / f"{cmd}.json")
         assert code == 2 and "--cloud-pose" in err and err.count("\n") == 1
@@ -98,6 +109,22 @@ def test_trial_and_reach_read_a_cloud_frame_file_by_its_cloud_pose(capsys, tmp_p
     # Mapped by T_W_C the hand closes on the can (taken as W, the camera-frame poses lie 0.8 m in
     # front of W's origin, in the air: nothing to touch).
     assert run["object"] == "tin_can" and any(run["contacts"].values()), run
+
+
+@pytest.mark.parametrize("content,message", [
+    (None, "no such file"),
+    ('{"T_W_S": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], "frame": "moon"}', "frame must be"),
+    ('[[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]', "rigid"),
+    ('{"pose": 1}', "must hold a 4x4 list"),
+])
+def test_bad_cloud_pose_is_a_one_line_error(capsys, tmp_path, camera_grasps, content, message):
+    grasps = camera_grasps
+    pose = tmp_path / "pose.json"
+    if content is not None:
+        pose.write_text(content)
+    code, _, err = run_cli(capsys, "trial", "--scene", "tin_can", "--grasps", grasps, "--cloud-pose", pose,
+                           "--out", tmp_path / "t.json")
+    assert code == 2 and message in err and err.count("\n") == 1, err
 
 
 @pytest.mark.parametrize("option,value,message", [
