@@ -1,7 +1,7 @@
-"""The raw-cloud rules of the failure classes (docs/raw_clouds.md "Failure classes"): the planner
-frame turned onto the faces, the table cut at the measured noise band when the RANSAC band left
-no grasp, sparse fragments refused as objects, and grasps in a cloud's frame mapped into W by
-the commands that act in W. Each on known geometry, with its failure case."""
+"""The raw-cloud rules of the failure classes (docs/raw_clouds.md "Failure classes"): the table
+cut at the measured noise band when the RANSAC band left no grasp, sparse fragments refused as
+objects, and grasps in a cloud's frame mapped into W by the commands that act in W. Each on
+known geometry, with its failure case."""
 
 from __future__ import annotations
 
@@ -15,62 +15,11 @@ from taskgrasp.errors import InvalidInputError, NoObjectError
 from taskgrasp.grasp.grasps_file import load_grasps, load_grasps_in_world
 from taskgrasp.grasp.plan_raw import plan_cloud
 from taskgrasp.raw_cloud import load_cloud_pose, prepare
-from taskgrasp.raw_cloud.frames import face_yaw, rotation_about_z
 from taskgrasp.raw_cloud.support import surface_spacing
 from taskgrasp.sim import Scene
 from taskgrasp.sim.depth_camera import depth_view, velodyne_cloud
 
 QUICK = load_config(overrides={"grasp": {"quality_limit": 30}})
-
-
-def _box_normals(yaw_deg: float, weights=(3.0, 1.0, 0.5)) -> np.ndarray:
-    """Outward normals of a box turned by ``yaw_deg``: two side faces seen (unequal areas), the top."""
-    a = np.radians(yaw_deg)
-    f1, f2 = np.array([np.cos(a), np.sin(a), 0.0]), np.array([-np.sin(a), np.cos(a), 0.0])
-    rng = np.random.default_rng(0)
-    parts = [np.repeat(v[None], int(100 * w), 0) for v, w in zip((f1, f2, np.array([0, 0, 1.0])), weights)]
-    n = np.vstack(parts) + rng.normal(scale=0.05, size=(sum(len(p) for p in parts), 3))
-    return n / np.linalg.norm(n, axis=1, keepdims=True)
-
-
-@pytest.mark.parametrize("yaw", [0.0, 17.0, -30.0, 44.0, 73.0])
-def test_face_yaw_recovers_a_box_s_faces(yaw):
-    turn, strength = face_yaw(_box_normals(yaw), 0.5)
-    assert strength > 0.9
-    expected = (yaw + 45.0) % 90.0 - 45.0  # folded into [-45, 45): x within 45 deg of the sensor's
-    assert np.degrees(turn) == pytest.approx(expected, abs=1.0)
-    # Turned by it, the faces lie along P's axes.
-    R = rotation_about_z(turn)[:3, :3]
-    phi = np.degrees(np.arctan2(*(R.T @ [np.cos(np.radians(yaw)), np.sin(np.radians(yaw)), 0])[1::-1]))
-    assert min(phi % 90, 90 - phi % 90) < 1.0
-
-
-def test_face_yaw_leaves_a_round_object_alone():
-    """Failure case: a cylinder's seen half (normals over 180 deg) has no face direction."""
-    phi = np.linspace(-np.pi / 2, np.pi / 2, 400)
-    n = np.column_stack([np.cos(phi), np.sin(phi), np.zeros_like(phi)])
-    turn, strength = face_yaw(n, 0.5)
-    assert strength < 0.1 and turn == 0.0
-    assert face_yaw(np.tile([0.0, 0.0, 1.0], (50, 1)), 0.5) == (0.0, 0.0)  # only a top: nothing to align
-
-
-def test_planner_frame_is_square_to_a_box_seen_from_an_angle():
-    scene = Scene.preset("box")
-    box = scene.element("box")
-    for azimuth in (20.0, 200.0 + 33.0):
-        view = depth_view(scene, view=(azimuth, 35.0, 0.8), seed=3)
-        prep = prepare(view.points, config=QUICK)
-        x_W = (view.T_W_S @ prep.T_C_P)[:3, 0]
-        off = np.degrees(np.arctan2(x_W[1], x_W[0]) - np.arctan2(box.T_W_O[1, 0], box.T_W_O[0, 0])) % 90.0
-        assert min(off, 90.0 - off) < 2.0
-        assert prep.stats["face_alignment"] > 0.5
-    # Failure case: with the rule off (face_alignment 1: never strong enough), x keeps the
-    # sensor's azimuth, 20 deg off the faces.
-    off_cfg = load_config(overrides={"grasp": {"quality_limit": 30}, "perception": {"raw_cloud": {"face_alignment": 1.0}}})
-    view = depth_view(scene, view=(20.0, 35.0, 0.8), seed=3)
-    x_W = (view.T_W_S @ prepare(view.points, config=off_cfg).T_C_P)[:3, 0]
-    off = np.degrees(np.arctan2(x_W[1], x_W[0])) % 90.0
-    assert min(off, 90.0 - off) > 15.0
 
 
 def test_a_short_object_is_cut_at_the_table_s_noise_band():

@@ -67,7 +67,6 @@ perception:
     max_object_height: 0.5    # m above the plane; V_o is 0.30 m tall, a bottle 0.33 m
     max_object_width: 0.6     # m, the longest horizontal side of V_o (50 x 60 cm): wider is furniture
     rest_tolerance: 0.04      # m: an object's lowest point is this near the plane (it stands on it)
-    face_alignment: 0.5       # P's x turns onto the faces when their normals' resultant (raw_cloud/frames.py) is this strong (1: square faces, ~0: round)
     completion: symmetry      # one view: mirror the object about its best vertical symmetry plane (Bohg et al. 2011), or none
     symmetry_step_deg: 10.0   # plane normals tried about z, [0, 180)
     symmetry_offsets: [-0.02, 0.12]   # m, plane offsets from the observed centroid (the hidden half lies behind)

@@ -64,12 +64,10 @@ RawCloud = section("RawCloud", {Pos: "leaf plane_leaf cluster_tolerance max_obje
                                 Annotated[int, Field(ge=3, le=1_000_000)]: "min_plane_points min_cluster_points",
                                 Literal["symmetry", "none"]: "completion",
                                 Annotated[float, Field(ge=1, le=90)]: "symmetry_step_deg",
-                                tuple[float, float]: "symmetry_offsets",
-                                Annotated[float, Field(ge=0, le=1)]: "face_alignment"},
+                                tuple[float, float]: "symmetry_offsets"},
                    "Raw sensor clouds (docs/raw_clouds.md): downsampling leaf, supporting-plane search (tolerance "
                    "from the guessed up, planes tried, inliers), object clusters (tolerance, points, height, "
-                   "how near the plane they rest), m; the planner frame's turn onto the faces (least resultant, 0 - 1); "
-                   "one-view completion by a symmetry plane (hypotheses, m, deg).",
+                   "how near the plane they rest), m; one-view completion by a symmetry plane (hypotheses, m, deg).",
                    checks={"perception.raw_cloud.symmetry_offsets must be [low, high] with low <= high":
                            lambda s: s.symmetry_offsets[0] <= s.symmetry_offsets[1]})
 Perception = section("Perception", {Int3: "normals_k", Pos: "voxel_leaf outlier_std", PosInt: "outlier_k",

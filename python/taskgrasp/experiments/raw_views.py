@@ -165,15 +165,27 @@ def markdown(res: dict[str, Any]) -> str:
 
 def plot(res: dict[str, Any], path: Path) -> None:
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7, 3.5))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 3.8))
     keys = ("planned", "with_grasps", "lifted")
     x = np.arange(len(CONDITIONS))
+    labels = [c.replace(", ", ",\n") for c in CONDITIONS]
     for i, k in enumerate(keys):
         ax.bar(x + (i - 1) * 0.27, [res["summary"][c][k] for c in CONDITIONS], 0.27, label=k.replace("_", " "))
-    ax.set_xticks(x, CONDITIONS)
-    ax.set_ylabel("objects")
-    ax.legend()
+    ax.set_xticks(x, labels)
+    ax.set_ylabel("trials")
     ax.set_ylim(0, res["summary"][CONDITIONS[0]]["objects"] * 1.15)
+    ax.legend(fontsize=8)
+    # The failed trials by class, stacked per condition.
+    classes = sorted({k for c in CONDITIONS for k in res["summary"][c]["failures"]})
+    bottom = np.zeros(len(CONDITIONS))
+    for k in classes:
+        v = np.array([res["summary"][c]["failures"].get(k, 0) for c in CONDITIONS], float)
+        bx.bar(x, v, 0.5, bottom=bottom, label=k)
+        bottom += v
+    bx.set_xticks(x, labels)
+    bx.set_ylabel("failed trials")
+    bx.set_title("failures by class", fontsize=10)
+    bx.legend(fontsize=8)
     save_figure(fig, path, f"raw depth views: {len(res['rows']) // len(CONDITIONS)} trials "
                            f"(library objects x seeds {', '.join(str(s) for s in res['seeds'])})")
 

@@ -19,11 +19,10 @@ The steps, each a rule for an unknown sensor and scene (docs/raw_clouds.md gives
    within it, are at most half its size, fit an object's and are sampled as a surface at the
    planner's voxel (support.surface_spacing: a sparse lidar's fragments are not);
 6. normals of the chosen clusters, estimated towards the viewpoint unless the file gave them;
-   the planner frame P (z up, origin on the plane under the objects, x away from the sensor,
-   turned about z onto the objects' face directions when their side normals have any: frames.py).
+   the planner frame P (z up, origin on the plane under the objects, x away from the sensor).
 
-Modules: files.py (the file's content, argument parsing), support.py (plane and clusters),
-frames.py (the planner frame's yaw), this one (the steps in order, :class:`Prepared`).
+Modules: files.py (the file's content, argument parsing), support.py (plane and clusters), this
+one (the steps in order, :class:`Prepared`).
 """
 
 from __future__ import annotations
@@ -42,7 +41,6 @@ from taskgrasp.geometry import as_pose
 from taskgrasp.perception import estimate_normals, voxel_downsample
 from taskgrasp.raw_cloud.files import (ObjectChoice, RawCloud, Source, as_vector, load_cloud_pose, load_frame,
                                        parse_vector, rotation_wxyz)
-from taskgrasp.raw_cloud.frames import face_yaw, rotation_about_z
 from taskgrasp.raw_cloud.support import find_support
 
 __all__ = ["RawCloud", "Prepared", "ObjectCluster", "ObjectChoice", "Source", "prepare", "parse_vector",
@@ -216,10 +214,6 @@ def prepare(cloud: Any, viewpoint: ArrayLike | None = None, up: ArrayLike | None
             subs.append((i, sub))
     if not subs:
         raise NoObjectError("the object clusters got no normals (every neighbourhood degenerate)")
-    # P's x along the objects' faces (frames.py): the planner's orientation grid then holds the
-    # approaches square to them, as it does for an object standing square to W.
-    yaw, strength = face_yaw(np.vstack([s.normals for _, s in subs]) @ T_C_P[:3, :3], rc.face_alignment)
-    T_C_P = T_C_P @ rotation_about_z(yaw)
     T_P_C = np.linalg.inv(T_C_P)
     objects, kept = [], []
     for i, sub in subs:
@@ -229,8 +223,7 @@ def prepare(cloud: Any, viewpoint: ArrayLike | None = None, up: ArrayLike | None
                                      len(clusters[i])))
     stats.update({"plane_inliers": len(best.inliers), "up_source": best.guess.value,
                   "clusters": len(clusters), "object_choice": choice.value,
-                  "cluster_points": [len(c) for c in clusters],
-                  "face_yaw_deg": float(np.degrees(yaw)), "face_alignment": strength})
+                  "cluster_points": [len(c) for c in clusters]})
     return Prepared(objects, T_C_P, plane, vp, plane[:3].copy(), ds.points, normals, kept, stats)
 
 
