@@ -36,7 +36,7 @@ def grasp_to_frame(g: Grasp, T_C_P: np.ndarray) -> Grasp:
 
 def low_cut(prep: Prepared, k: int, config: Config, threads: int | None = None) -> tuple[PointCloud, float] | None:
     """Object ``k`` of ``prep`` cut at the table's measured noise band instead of the RANSAC band
-    (docs/raw_clouds.md "The table cut"): the observed points over its footprint (within
+    (docs/raw_clouds.md, pipeline step 8): the observed points over its footprint (within
     ``cluster_tolerance`` of its cluster's points, horizontally) higher than
     :func:`table_band_top` of the plane's inliers' heights, with the file's normals or normals
     estimated towards the viewpoint; in P (m), and the cut's height (m). None when the noise band
