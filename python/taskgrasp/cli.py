@@ -189,11 +189,12 @@ def _cmd_model(args: argparse.Namespace) -> int:
     config = load_config(args.config)
     scene = Scene.load(args.scene, config)
     modeller = ObjectModeller(scene, config, omega=args.omega, selector=args.selector,
-                              registration=args.registration, pose_error=args.pose_error, seed=args.seed)
+                              registration=args.registration, pose_error=args.pose_error, seed=args.seed,
+                              localise={"auto": None, "on": True, "off": False}[args.localisation])
     result = modeller.run(max_views=args.max_views, progress=_progress())
     doc = result.to_dict()
     doc.update({"scene": scene.name, "omega": modeller.omega, "selector": modeller.selector,
-                "registration": modeller.registration, "seed": args.seed,
+                "registration": modeller.registration, "seed": args.seed, "localised": modeller.localises,
                 "pose_error": {"max_m": args.pose_error[0], "max_deg": args.pose_error[1]}})
     with Outputs() as out:
         if result.model is not None:
@@ -201,9 +202,12 @@ def _cmd_model(args: argparse.Namespace) -> int:
         write_json(out.stage(args.out / "model.json"), doc)
         _picture(out, args.png, lambda png: plot_model_png(
             png, modeller, f"{scene.name}: {len(result.views)} views, coverage {result.coverage:.2f}"))
-    print(f"model {scene.name}: {len(result.views)} views, coverage {result.coverage:.3f}, "
-          f"terminated {result.terminated}, views to 90 % {result.views_to_90}, to 95 % {result.views_to_95} "
-          f"-> {args.out}/model.ply, model.json")
+    acc, regs = result.accuracy, result.registration_counts()
+    dist = "n/a" if acc is None or acc.p95_m is None else f"{100 * acc.p95_m:.2f} cm (median {100 * acc.median_m:.2f})"
+    print(f"model {scene.name}: {len(result.views)} views, coverage {result.coverage:.3f}, distance to the true "
+          f"surface p95 {dist}, registrations {regs['registrations']} (failed {regs['failed']}, dropped "
+          f"{regs['dropped']}), localised {'yes' if modeller.localises else 'no'}, terminated {result.terminated}, "
+          f"views to 90 % {result.views_to_90}, to 95 % {result.views_to_95} -> {args.out}/model.ply, model.json")
     return 0
 
 
@@ -352,6 +356,9 @@ def build_parser() -> argparse.ArgumentParser:
                    default=(0.0, 0.0), metavar="M,DEG",
                    help="simulated base-pose error: max offset (m) and yaw (deg)")
     p.add_argument("--max-views", type=count_arg(1, MAX_MODEL_VIEWS, "--max-views"), default=10, help="stop after this many scans")
+    p.add_argument("--localisation", choices=["auto", "on", "off"], default="auto",
+                   help="localise the base against the room map W at every view, as the mission does (auto: "
+                        "when localisation.enabled and there is a pose error)")
     p.add_argument("--seed", type=seed_arg, default=0, help=SEED_HELP)
     p.add_argument("--out", required=True, type=Path, help="output directory (model.ply, model.json)")
     p.add_argument("--png", type=png_arg, default=None, help="also write the views (coloured by rank) and the model")

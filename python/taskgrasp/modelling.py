@@ -26,12 +26,14 @@ from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
 from taskgrasp.geometry import as_box, perturb_planar
 from taskgrasp.mapping import ObjectMap, WorldOctree
+from taskgrasp.modelling_localise import ViewLocaliser, base_below_view, localisation_record
 from taskgrasp.perception import segment_table_plane
 from taskgrasp.names import NameEnum
 from taskgrasp.registration import (GicpTarget, RegistrationResult, TrustReason, merge_into_model, planar_search,
                                     prepare_scan, register_scans, registration_failed, transform_similarity)
+from taskgrasp.surface_distance import point_mesh_distance
 
-__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "REGISTRATIONS", "ScanDrop"]
+__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "ModelAccuracy", "AlignedScan", "REGISTRATIONS", "ScanDrop"]
 
 
 class ScanDrop(NameEnum):
@@ -63,7 +65,12 @@ class ViewRecord:
     ``rejected`` whether the scan was not merged into the model or M: ``dropped`` says why (a
     :class:`ScanDrop`; None when merged). ``quality`` is the report of the registration used
     (None without registration) and ``retried`` whether the first one was untrusted and GICP ran
-    again from the believed pose with a wider correspondence distance (docs/registration.md)."""
+    again from the believed pose with a wider correspondence distance (docs/registration.md).
+    ``localisation`` the base localisation at this view's stop (None when the loop does not
+    localise): its figures and, from the simulation, the planar error before / after;
+    ``prior_kept`` whether the scan was merged at its localised pose because the registration
+    was not usable or strayed beyond ``registration.localised`` (the TS and object error are
+    those of the pose used)."""
 
     index: int
     view: int
@@ -84,6 +91,8 @@ class ViewRecord:
     dropped: ScanDrop | None = None
     quality: Any = None
     retried: bool = False
+    localisation: dict[str, Any] | None = None
+    prior_kept: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -96,14 +105,55 @@ class ViewRecord:
             "free_share": self.free_share, "rejected": self.rejected,
             "dropped": None if self.dropped is None else str(self.dropped), "retried": self.retried,
             "quality": None if self.quality is None else self.quality.to_dict(),
+            "localisation": self.localisation, "prior_kept": self.prior_kept,
             "map_counts": self.map_counts, "timing_s": self.timing_s,
         }
 
 
+@dataclass(frozen=True)
+class AlignedScan:
+    """A scan registered against the model without being merged (:meth:`ObjectModeller.align_scan`):
+    ``result`` (T_target_source maps the scan's frame onto the model's), the scan's points used
+    (``source``, scan frame) and the model's (``target``), whether the first registration was not
+    usable and GICP ran again (``retried``), and ``refused``: why the result must not be used
+    (a :class:`ScanDrop` by the loop's rule, None when it may)."""
+
+    result: RegistrationResult
+    source: PointCloud
+    target: PointCloud
+    retried: bool
+    refused: ScanDrop | None
+
+
+@dataclass(frozen=True)
+class ModelAccuracy:
+    """How far the model's object points lie from the true surface (simulation only): the
+    exact point-to-mesh distance (m) of each model point inside O and more than
+    ``perception.table.distance_threshold`` above the model's table plane to the nearest true
+    object surface, mapped into the model's frame (:meth:`ObjectModeller.accuracy`). ``points``
+    counted; ``median_m``, ``p95_m``, ``mean_m``, ``max_m`` (None without points)."""
+
+    points: int
+    median_m: float | None
+    p95_m: float | None
+    mean_m: float | None
+    max_m: float | None
+
+    @classmethod
+    def of(cls, d: np.ndarray) -> "ModelAccuracy":
+        if len(d) == 0:
+            return cls(0, None, None, None, None)
+        return cls(int(len(d)), float(np.median(d)), float(np.percentile(d, 95)), float(d.mean()), float(d.max()))
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
 @dataclass
 class ModellingResult:
-    """Every view, the final coverage, whether the loop terminated (all CR zero), and the
-    views needed to reach 90 % / 95 % coverage (None if never)."""
+    """Every view, the final coverage, whether the loop terminated (all CR zero), the views
+    needed to reach 90 % / 95 % coverage (None if never) and the model's accuracy (None
+    without a simulated scene)."""
 
     views: list[ViewRecord]
     coverage: float
@@ -111,11 +161,21 @@ class ModellingResult:
     views_to_90: int | None
     views_to_95: int | None
     model: PointCloud | None = field(repr=False, default=None)
+    accuracy: ModelAccuracy | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {"views": [v.to_dict() for v in self.views], "coverage": self.coverage,
                 "terminated": self.terminated, "views_to_90": self.views_to_90,
-                "views_to_95": self.views_to_95}
+                "views_to_95": self.views_to_95,
+                "accuracy": None if self.accuracy is None else self.accuracy.to_dict(),
+                "registrations": self.registration_counts()}
+
+    def registration_counts(self) -> dict[str, int]:
+        """Registrations, those flagged failed (TS against the truth > ``registration.failure_ts``),
+        those retried and the scans dropped (not merged)."""
+        reg = [v for v in self.views if v.quality is not None]
+        return {"registrations": len(reg), "failed": sum(v.registration_failed for v in reg),
+                "retried": sum(v.retried for v in reg), "dropped": sum(v.rejected for v in reg)}
 
 
 class ObjectModeller:
@@ -133,12 +193,17 @@ class ObjectModeller:
     the object box and the volume over the robot's start footprint freed, one Velodyne turn from
     the start pose (the robot's B = W origin, mast at ``sensors.velodyne.mast_height``) and every
     wrist scan inserted; a view whose ray to the object passes an occupied or unseen leaf of W
-    before the object box is blocked (3.4.2). This stands in for the mission's Clear Room state."""
+    before the object box is blocked (3.4.2). This stands in for the mission's Clear Room state.
+
+    ``localise`` (needs W and the simulated scene): at every view the base is localised against
+    W as the mission does at its stops (:mod:`taskgrasp.modelling_localise`), and the sensor
+    reaches the view from the localised belief. None (default): on when ``localisation.enabled``,
+    W is kept and there is a simulated base error to correct (``pose_error`` not zero)."""
 
     def __init__(self, scene: Any, config: Config | None = None, omega: float | None = None,
                  selector: str | None = None, registration: str = "none",
                  pose_error: tuple[float, float] = (0.0, 0.0), seed: int = 0, use_world: bool = True,
-                 region: tuple[np.ndarray, np.ndarray] | None = None):
+                 region: tuple[np.ndarray, np.ndarray] | None = None, localise: bool | None = None):
         self.config = config or default_config()
         self.scene = scene
         if scene is None and region is None:
@@ -176,6 +241,7 @@ class ObjectModeller:
             if table_z is not None:
                 keep = ~((truth.normals[:, 2] < -0.9) & (truth.points[:, 2] < table_z + 0.01))
             self._truth = truth.points[keep]
+        self._truth_mesh = None if scene is None else _object_mesh(scene)
         self.last_ranks: list[nbv.ViewRank] | None = None
         #: (N,) views a caller has ruled out (the mission: no base pose or arm plan reaches them).
         self.excluded = np.zeros(len(self.views), bool)
@@ -188,7 +254,15 @@ class ObjectModeller:
             self.world.free_footprint(np.eye(4))
             T_W_V = np.eye(4)
             T_W_V[2, 3] = self.config.sensors.velodyne.mast_height
-            self.world.insert_scan(scene.velodyne_scan(T_W_V, seed=self.seed), ignore_boxes=[self.world.base_box(np.eye(4))])
+            turn = scene.velodyne_scan(T_W_V, seed=self.seed)
+            self.world.insert_scan(turn, ignore_boxes=[self.world.base_box(np.eye(4))])
+        auto = self.config.localisation.enabled and self.pose_error != (0.0, 0.0)
+        if localise and self.world is None:
+            raise InvalidInputError("localise matches the base's scans against W: it needs use_world (and a scene)")
+        self._localiser = None
+        if (auto if localise is None else localise) and self.world is not None:
+            self._localiser = ViewLocaliser(scene, self.world, self.region, self.config, self.seed)
+            self._localiser.add_returns(turn.points_W)
 
     # -- one view -------------------------------------------------------------------------
     def next_view(self) -> tuple[int, nbv.ViewRank | None] | None:
@@ -233,9 +307,15 @@ class ObjectModeller:
         if self.scene is None:
             raise InvalidInputError("step() scans the simulated scene; without one, scan with the robot and "
                                     "pass the sweep to integrate_scan()")
+        loc, t_loc = None, 0.0
         if T_W_E_true is None:
             # The error moves the whole base: rotate about the vertical through the sensor.
             T_true = perturb_planar(T_cmd, self._rng, *self.pose_error)
+            if self._localiser is not None:
+                t_l = time.perf_counter()
+                T_true, T_B_loc, loc = self._localise_stop(T_cmd, T_true)
+                T_W_B = T_B_loc if T_W_B is None else T_W_B
+                t_loc = time.perf_counter() - t_l
         else:
             T_true = np.asarray(T_W_E_true, dtype=float)
         t1 = time.perf_counter()
@@ -247,7 +327,32 @@ class ObjectModeller:
         believed = T_cmd @ np.linalg.inv(T_true)
         pts = scan.points_W @ believed[:3, :3].T + believed[:3, 3]
         origins = scan.origins_W @ believed[:3, :3].T + believed[:3, 3]
-        return self._integrate(index, rank, pts, origins, T_true, T_W_B, t_rank, t_scan)
+        localised = loc is not None and loc["status"] == "trusted"
+        rec = self._integrate(index, rank, pts, origins, T_true, T_W_B, t_rank, t_scan, localised=localised)
+        if self._localiser is not None and loc is not None:
+            rec = dataclasses.replace(rec, localisation=loc, timing_s={**rec.timing_s, "localise": t_loc})
+            self.records[-1] = rec
+        return rec
+
+    def _localise_stop(self, T_cmd: np.ndarray, T_true: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
+        """The stop at view T_cmd whose sensor the base error put at T_true (both W): the base
+        below the view, off by the same planar motion, localises against W
+        (:class:`ViewLocaliser`); the Velodyne turn goes into W from the belief it gives; the arm
+        then puts the sensor at T_cmd as the robot believes it. Returns (the sensor's true pose,
+        the believed base pose, the stop's record)."""
+        D = T_true @ np.linalg.inv(T_cmd)  # the base's error at this stop: a planar motion of W
+        B_cmd = base_below_view(T_cmd, self.region[0][:3, 3])
+        B_true = D @ B_cmd
+        scans = self._localiser.stop_scans(B_true, B_cmd)  # the simulator's part
+        res = self._localiser.localise(scans, B_cmd)       # the robot's: scans and W only
+        B_est = res.T_W_B if res is not None and res.trusted else B_cmd
+        C = B_est @ np.linalg.inv(B_cmd)
+        for s in scans:
+            if s.lidar == "velodyne":  # the mission's table 2.1: the turn updates W, the SICK does not
+                pts, origins = s.points_W @ C[:3, :3].T + C[:3, 3], s.origins_W @ C[:3, :3].T + C[:3, 3]
+                self.world.insert_scan(origins, pts, ignore_boxes=[self.world.base_box(B_est)])
+                self._localiser.add_returns(pts)
+        return B_true @ np.linalg.inv(B_est) @ T_cmd, B_est, localisation_record(res, B_true, B_cmd)
 
     def integrate_scan(self, choice: tuple[int, nbv.ViewRank | None], points_W: np.ndarray, origins_W: np.ndarray,
                        T_W_B: np.ndarray | None = None, T_W_E_true: np.ndarray | None = None) -> ViewRecord:
@@ -275,9 +380,11 @@ class ObjectModeller:
         return self._integrate(int(index), rank, pts, origins, T_true, T_W_B, 0.0, 0.0)
 
     def _integrate(self, index: int, rank: nbv.ViewRank | None, pts: np.ndarray, origins: np.ndarray,
-                   T_true: np.ndarray | None, T_W_B: np.ndarray | None, t_rank: float, t_scan: float) -> ViewRecord:
+                   T_true: np.ndarray | None, T_W_B: np.ndarray | None, t_rank: float, t_scan: float,
+                   localised: bool = False) -> ViewRecord:
         """The registration, free-space check, merge and map updates of one scan (believed W);
-        with the true sensor pose also the truth-based errors."""
+        with the true sensor pose also the truth-based errors. ``localised``: the scan was taken
+        from a base pose a trusted localisation gave (``registration.localised``)."""
         T_cmd = self.views[index]
         base_box = None if self.world is None else self.world.base_box(np.eye(4) if T_W_B is None else T_W_B)
         believed = None if T_true is None else T_cmd @ np.linalg.inv(T_true)
@@ -287,7 +394,7 @@ class ObjectModeller:
         t3 = time.perf_counter()
         cloud = self._prepare(pts, origins)
         ts_cm, obj_cm, failed, t_reg, free_share, rejected = None, None, False, 0.0, None, False
-        dropped, quality, retried = None, None, False
+        dropped, quality, retried, prior_kept = None, None, False, False
         if self.registration != "none" and self.model is not None and len(cloud) > 0:
             # 3.5: align the scan to the model. The ideal transform takes this scan's believed
             # frame to the model's (the first scan's believed frame): B0 inv(B_k).
@@ -297,30 +404,39 @@ class ObjectModeller:
             plane = self._table_plane(cloud)
             source = self._above_table(cloud, plane if plane is not None else self._model_table)
             target = self._above_table(self.model, self._model_table)
-            res, retried = self._register(source, target)
+            window = self._localised_window() if localised else None
+            res, retried = self._register(source, target, window=window)
             quality = res.quality
+            T_used = res.T_target_source
+            if localised and (self.drop_reason(res) is not None or not _within(T_used, source, window)):
+                # A trusted localisation is a better prior than this registration can resolve:
+                # a result that is not usable or strays beyond the localisation's window is not
+                # used, and the scan stays at the localised pose (docs/modelling.md).
+                T_used, prior_kept = np.eye(4), True
             t_reg = time.perf_counter() - t_r
-            failed = not res.converged
+            failed = not res.converged and not prior_kept
             if believed is not None and self._B0 is not None:
                 T_ideal = self._B0 @ np.linalg.inv(believed)
-                ts = transform_similarity(res.T_target_source, T_ideal)
+                ts = transform_similarity(T_used, T_ideal)
                 ts_cm = 100.0 * ts
                 if self._truth is not None:
                     truth_k = self._truth @ believed[:3, :3].T + believed[:3, 3]
-                    obj_cm = 100.0 * transform_similarity(res.T_target_source, T_ideal, points=truth_k)
+                    obj_cm = 100.0 * transform_similarity(T_used, T_ideal, points=truth_k)
                 failed = failed or registration_failed(ts, self.config.registration.failure_ts)
-            moved = source.points @ res.T_target_source[:3, :3].T + res.T_target_source[:3, 3]
+            moved = source.points @ T_used[:3, :3].T + T_used[:3, 3]
             # The robot's own check of the result (no ground truth): registered points where
             # earlier rays passed through free space mean a wrong alignment (a wrong peak of the
             # planar search); such a scan would smear the model, so it is not merged.
             reg = self.config.registration
             free_share = self.map.free_share(moved, reg.free_margin)
-            dropped = self._drop_reason(res)
-            if dropped is None and free_share > reg.max_free_share:
+            dropped = None if prior_kept else self.drop_reason(res)
+            # The free-space check is for a registration's peak; a scan kept at its localised
+            # pose was not moved, and its free share is M's noise at grazing faces (a can's top).
+            if dropped is None and not prior_kept and free_share > reg.max_free_share:
                 dropped = ScanDrop.free_space
             rejected = dropped is not None
             if not rejected:
-                T = res.T_target_source
+                T = T_used
                 cloud = cloud.transformed(T)
                 pts = pts @ T[:3, :3].T + T[:3, 3]
                 origins = origins @ T[:3, :3].T + T[:3, 3]
@@ -334,6 +450,8 @@ class ObjectModeller:
             self.map.insert_rays(origins, pts)
         if self.world is not None:
             self.world.insert_scan(origins, pts, ignore_boxes=[base_box])
+            if self._localiser is not None:
+                self._localiser.add_returns(pts)
         t_map = time.perf_counter() - t2
         coverage = self.coverage()
         rec = ViewRecord(
@@ -343,34 +461,43 @@ class ObjectModeller:
             ts_cm=ts_cm, object_error_cm=obj_cm, registration_failed=failed, map_counts=self.map.counts(),
             timing_s={"rank": t_rank, "scan": t_scan, "register": t_reg, "map": t_map, "model": t_model},
             free_share=free_share, rejected=rejected, dropped=dropped, quality=quality, retried=retried,
+            prior_kept=prior_kept,
         )
         self.records.append(rec)
         return rec
 
-    def _register(self, source: PointCloud, target: PointCloud) -> tuple[RegistrationResult, bool]:
+    def _register(self, source: PointCloud, target: PointCloud, window: tuple[float, float] | None = None,
+                  method: str | None = None) -> tuple[RegistrationResult, bool]:
         """The loop's registration of ``source`` (the scan's points above the table) onto the
         model's, and whether it was retried: GICP from the planar search's guess; when that is
-        not usable (:meth:`_drop_reason`), once more from the believed pose (the identity: the
+        not usable (:meth:`drop_reason`), once more from the believed pose (the identity: the
         caller's initial guess, e.g. a localised base) with ``registration.retry_distance_factor``
         times the correspondence distance, searched by the planar search instead when the first
         attempt did not use it. The retry's result stands (usable or not: the caller drops the
-        scan then); the model's k-d trees and covariances are built once for both (GicpTarget)."""
+        scan then); the model's k-d trees and covariances are built once for both (GicpTarget).
+        ``window`` (max offset m, max yaw rad) of the planar search: default the pose-error
+        model's (:meth:`_initial_guess`); ``method`` default the loop's registration."""
         reg = self.config.registration
         params = reg.model_copy(update={"planar": reg.loop_planar})
-        method = self.registration
+        method = method or self.registration
         prepared = GicpTarget(target, params=params) if len(target) > 0 else target
-        initial = self._initial_guess(source, target)
+        initial = self._initial_guess(source, target, window=window)
         res = register_scans(source, prepared, method=method, params=params, initial=initial)
-        if self._drop_reason(res) is None or reg.retry_distance_factor <= 1.0 and not reg.coarse.enabled:
+        if self.drop_reason(res) is None or reg.retry_distance_factor <= 1.0 and not reg.coarse.enabled:
             return res, False
         searched = reg.coarse.enabled and len(source) > 0 and len(target) > 0
-        retry_initial = np.eye(4) if searched else self._initial_guess(source, target, force=True)
+        retry_initial = np.eye(4) if searched else self._initial_guess(source, target, force=True, window=window)
         wide = params.model_copy(update={"max_correspondence_distance":
                                          reg.max_correspondence_distance * reg.retry_distance_factor})
         again = register_scans(source, prepared, method=method, params=wide, initial=retry_initial)
         return again, True
 
-    def _drop_reason(self, res: RegistrationResult) -> ScanDrop | None:
+    def _localised_window(self) -> tuple[float, float]:
+        """(max offset m, max yaw rad) a registration may move a scan taken from a localised base."""
+        w = self.config.registration.localised
+        return w.max_offset, w.max_yaw
+
+    def drop_reason(self, res: RegistrationResult) -> ScanDrop | None:
         """Why the registration ``res`` may not be merged (None: it may): its quality report's
         reason when untrusted, except a registration untrusted only as degenerate when
         ``registration.merge_degenerate`` is set (the scan cannot fix its free direction, and
@@ -381,13 +508,14 @@ class ObjectModeller:
         return ScanDrop(q.reason.name)
 
     def align_scan(self, points_W: np.ndarray, origins_W: np.ndarray, max_offset: float, max_yaw: float
-                   ) -> tuple[Any, PointCloud, PointCloud]:
+                   ) -> AlignedScan:
         """Registers a scan that is not merged (the mission's correction scan, 3.6) against the
-        model as :meth:`step` registers its scans: cropped to O and prepared, the points above
-        the table, the planar search over +-``max_offset`` (m) / +-``max_yaw`` (rad), then the
-        loop's GICP. Returns (RegistrationResult with T_model_scan, the scan's registered
-        points (source, in the scan's frame), the model's (target)). Raises InvalidInputError
-        before the first scan or when the scan has no point in O."""
+        model as the loop registers its scans (:meth:`_register`): cropped to O and prepared,
+        the points above the table, the planar search over +-``max_offset`` (m) / +-``max_yaw``
+        (rad), the loop's GICP, and the same retry from the believed pose when that result is
+        not usable. Returns an :class:`AlignedScan` (T_model_scan, the points used, whether it
+        was retried and, by the loop's rule :meth:`drop_reason`, why it must not be used).
+        Raises InvalidInputError before the first scan or when the scan has no point in O."""
         if self.model is None or len(self.model) == 0:
             raise InvalidInputError("align_scan: there is no model yet")
         cloud = self._prepare(np.asarray(points_W, float), np.asarray(origins_W, float))
@@ -397,15 +525,13 @@ class ObjectModeller:
         source = self._above_table(cloud, plane if plane is not None else self._model_table)
         target = self._above_table(self.model, self._model_table)
         method = self.registration if self.registration != "none" else "gicp3p"
-        cc = self.config.registration.coarse
-        initial = np.eye(4)
-        if cc.enabled:
-            initial = planar_search(source, target, config=self.config, max_offset=float(max_offset),
-                                    max_yaw=float(max_yaw)).T_target_source
-        reg = self.config.registration
-        res = register_scans(source, target, method=method, params=reg.model_copy(update={"planar": reg.loop_planar}),
-                             initial=initial)
-        return res, source, target
+        res, retried = self._register(source, target, window=(float(max_offset), float(max_yaw)), method=method)
+        return AlignedScan(res, source, target, retried, self.drop_reason(res))
+
+    @property
+    def localises(self) -> bool:
+        """Whether the loop localises its base against W at every view (``localise``)."""
+        return self._localiser is not None
 
     @property
     def first_base_pose(self) -> np.ndarray | None:
@@ -449,17 +575,22 @@ class ObjectModeller:
             return PointCloud(np.zeros((0, 3)), np.zeros((0, 3)))
         return prepare_scan(PointCloud(pts[inside]), origins[inside], config=self.config).cloud
 
-    def _initial_guess(self, source: PointCloud, target: PointCloud, force: bool = False) -> np.ndarray:
+    def _initial_guess(self, source: PointCloud, target: PointCloud, force: bool = False,
+                       window: tuple[float, float] | None = None) -> np.ndarray:
         """GICP's starting T_model_scan: the believed pose (identity) refined by the correlative
         x / y / yaw search of ``registration.coarse`` when it is enabled. Its window is what the
         pose-error model allows between two views, each off by up to the offset and the yaw
         (about the sensor, so the object, up to ``nbv.outer_radius`` away, moves by range x
         sin yaw): +-2 (offset + range x sin yaw) plus a step, +-(2 yaw + a step). At 15 cm /
         5 deg that is +-0.57 m, far beyond GICP's 12.5 cm correspondence distance. ``force``
-        runs the search even when it is disabled (the retry of an untrusted registration)."""
+        runs the search even when it is disabled (the retry of an untrusted registration);
+        ``window`` = (max offset m, max yaw rad) replaces the window derived here."""
         cc = self.config.registration.coarse
         if not (cc.enabled or force) or len(source) == 0 or len(target) == 0:
             return np.eye(4)
+        if window is not None:
+            return planar_search(source, target, config=self.config, max_offset=window[0],
+                                 max_yaw=window[1]).T_target_source
         offset, yaw = self.pose_error
         reach = 2.0 * (offset + self.config.nbv.outer_radius * math.sin(yaw)) + cc.offset_step
         return planar_search(source, target, config=self.config, max_offset=reach,
@@ -506,6 +637,34 @@ class ObjectModeller:
         d, _ = cKDTree(self.model.points).query(truth, distance_upper_bound=tolerance)
         return float(np.mean(np.isfinite(d)))
 
+    def accuracy(self) -> ModelAccuracy | None:
+        """The model's distance to the true surface (:class:`ModelAccuracy`; None without a
+        simulated scene). The points: the model's inside O and more than
+        ``perception.table.distance_threshold`` above the table plane the first scan segmented
+        (the object as the robot sees it; the true table mapped into the model's frame when the
+        scan held none); the truth: the objects' meshes mapped into the model's frame by B0 as
+        :meth:`coverage` maps its samples; exact point-to-mesh distances, so no sampling
+        spacing inflates them."""
+        if self._truth_mesh is None:
+            return None
+        if self.model is None or len(self.model) == 0:
+            return ModelAccuracy.of(np.zeros(0))
+        B0 = np.eye(4) if self._B0 is None else self._B0
+        V, F = self._truth_mesh
+        V = V @ B0[:3, :3].T + B0[:3, 3]
+        pts = self.model.points
+        T_O, size = self.region
+        rel = (pts - T_O[:3, 3]) @ T_O[:3, :3]
+        keep = np.all(np.abs(rel) <= np.asarray(size) / 2, axis=1)
+        plane = self._model_table
+        if plane is None and getattr(self.scene, "table_plane", None) is not None:
+            n, d = np.asarray(self.scene.table_plane[:3], float), float(self.scene.table_plane[3])
+            n_m = B0[:3, :3] @ n
+            plane = np.concatenate([n_m, [d - n_m @ B0[:3, 3]]])
+        if plane is not None:
+            keep &= pts @ plane[:3] + plane[3] > self.config.perception.table.distance_threshold
+        return ModelAccuracy.of(point_mesh_distance(pts[keep], V, F))
+
     def run(self, max_views: int = 10, progress: bool = False) -> ModellingResult:
         """Steps until termination or ``max_views`` scans."""
         if max_views < 1:
@@ -525,4 +684,29 @@ class ObjectModeller:
         cov = [r.coverage for r in self.records]
         first = lambda thr: next((i + 1 for i, c in enumerate(cov) if c >= thr), None)  # noqa: E731
         return ModellingResult(self.records, cov[-1] if cov else 0.0, self.terminated, first(0.9), first(0.95),
-                               self.model)
+                               self.model, self.accuracy())
+
+
+def _within(T: np.ndarray, source: PointCloud, window: tuple[float, float]) -> bool:
+    """Whether the planar motion T moves the centroid of ``source`` by at most window[0] m and
+    turns it by at most window[1] rad about the vertical."""
+    if len(source) == 0:
+        return True
+    c = source.points.mean(axis=0)
+    shift = float(np.linalg.norm(T[:3, :3] @ c + T[:3, 3] - c))
+    return shift <= window[0] and abs(math.atan2(T[1, 0], T[0, 0])) <= window[1]
+
+
+def _object_mesh(scene: Any) -> tuple[np.ndarray, np.ndarray] | None:
+    """(vertices (V, 3) W m, triangles (T, 3)) of the scene's objects' true meshes (None when the
+    scene has no mesh access or no object)."""
+    merged = getattr(getattr(scene, "core", None), "merged_mesh_W", None)
+    if merged is None:
+        return None
+    mesh, element_of = merged()
+    ids = set(int(i) for i in scene.core.object_ids())
+    F = np.asarray(mesh.triangles, dtype=np.int64)
+    F = F[np.isin(np.asarray(element_of), list(ids))]
+    if len(F) == 0:
+        return None
+    return np.asarray(mesh.vertices, dtype=float), F

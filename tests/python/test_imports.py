@@ -19,11 +19,11 @@ PACKAGE = Path(__file__).resolve().parents[2] / "python" / "taskgrasp"
 #: layer may use them; ``nbv`` wraps the core like perception does.
 LAYERS = {
     "_core": 0, "errors": 0, "names": 0, "geometry": 0, "cloud": 0, "config": 0, "viz": 0, "viz3d": 0,
-    "inputs": 0, "files": 0, "outputs": 0,
+    "inputs": 0, "files": 0, "outputs": 0, "surface_distance": 0,
     "perception": 1, "registration": 1, "mapping": 1, "grasp": 1, "robot": 1, "planning": 1,
     "drivers": 1, "nbv": 1, "backend": 1, "localisation": 1, "raw_cloud": 1,
     "sim": 2, "physics": 2,
-    "modelling": 3,
+    "modelling": 3, "modelling_localise": 3,
     "mission": 4,
     "experiments": 5, "cli": 5, "cli_lidar": 5, "cli_raw": 5, "cli_common": 5, "simulation": 5, "__init__": 5, "__main__": 5,
 }

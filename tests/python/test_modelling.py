@@ -60,7 +60,7 @@ def test_registration_recovers_coverage_lost_to_base_pose_error():
     # correlative search plus GICP_3P puts the scans back (measured 0.62 -> 0.91 mean over these
     # seeds; docs/modelling.md).
     scene = tg.Scene.preset("tin_can")
-    cov = {reg: np.mean([ObjectModeller(scene, registration=reg, pose_error=(0.05, 2.0), seed=s)
+    cov = {reg: np.mean([ObjectModeller(scene, registration=reg, pose_error=(0.05, 2.0), seed=s, localise=False)
                          .run(max_views=8).coverage for s in (0, 1)]) for reg in ("none", "gicp3p")}
     assert cov["gicp3p"] > cov["none"] + 0.15
 
@@ -91,7 +91,7 @@ def test_the_same_seed_gives_the_same_run(tin_can_run):
 
 
 def test_pose_error_moves_the_true_sensor_pose_within_the_bounds():
-    m = ObjectModeller(tg.Scene.preset("box"), pose_error=(0.05, 5.0), seed=3)
+    m = ObjectModeller(tg.Scene.preset("box"), pose_error=(0.05, 5.0), seed=3, localise=False)
     rec = m.step()
     d = rec.T_W_E_true[:3, 3] - rec.T_W_E[:3, 3]
     assert 0 < np.hypot(d[0], d[1]) <= 0.05 + 1e-12 and abs(d[2]) < 1e-12

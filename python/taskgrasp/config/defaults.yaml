@@ -117,6 +117,10 @@ registration:                 # GICP_3P / GICP_6P (3.5, appendix B); prepare_sca
                               # with this times max_correspondence_distance (and the planar search)
   merge_degenerate: true      # a registration untrusted only as degenerate is merged: the scan cannot
                               # fix its free direction, and the model is the same along it
+  localised:                  # a scan from a base a trusted localisation gave (docs/modelling.md): the
+    max_offset: 0.01          # planar search spans this window, and a registration that is not usable
+    max_yaw_deg: 0.5          # or moves the scan further (m at its centroid, deg) is not used: the
+                              # localised pose stands (localisation error p95 0.3 cm / 0.04 deg)
 
 scene:                        # defaults of preset and YAML scenes
   room:

@@ -14,7 +14,7 @@ from taskgrasp.config.localisation import Sick
 from taskgrasp.config.schema import (Core, Count, Names, NonNeg, Pos, PosInt, PosVec3, Prob, Section, Unit,
                                      Vec2, Vec3, py, section)
 
-__all__ = ["Hokuyo", "Velodyne", "DepthCamera", "RawCloud", "Sensors", "Perception", "TableSegmentation", "Coarse", "Trust", "Registration",
+__all__ = ["Hokuyo", "Velodyne", "DepthCamera", "RawCloud", "Sensors", "Perception", "TableSegmentation", "Coarse", "Trust", "Localised", "Registration",
            "SceneDefaults", "Scan", "Grasp", "ObjectMap", "Nbv", "WorldOctree", "Ik", "RobotSection",
            "Planning"]
 
@@ -82,6 +82,8 @@ Trust = section("Trust", {Pos: "inlier_distance max_rmse", Unit: "min_overlap",
                           Annotated[float, Field(ge=1)]: "max_condition"},
                 "Thresholds of the registration quality report (m; shares in [0, 1]): the C++ TrustParams.",
                 "TrustParams")
+Localised = section("Localised", {Pos: "max_offset max_yaw_deg"},
+                    "How far (m, deg) a registration may move a scan taken from a localised base.")
 Registration = section("Registration", {
     Bounded: "max_iterations", PosInt: "max_inner_iterations", Pos: "max_correspondence_distance",
     NonNeg: "transformation_epsilon fitness_epsilon normal_scale", bool: "planar mahalanobis_per_step",
@@ -89,7 +91,7 @@ Registration = section("Registration", {
     py(bool): "loop_planar exclude_table merge_degenerate", py(NonNeg): "free_margin", py(Unit): "max_free_share",
     Literal["gicp3p", "gicp6p"]: "method", Literal["feature", "xyz"]: "gate",
     Annotated[float, Field(gt=0, le=1)]: "covariance_epsilon", py(Coarse): "coarse", Trust: "trust",
-    py(Annotated[float, Field(ge=1, le=10)]): "retry_distance_factor"},
+    py(Annotated[float, Field(ge=1, le=10)]): "retry_distance_factor", py(Localised): "localised"},
     "GICP_3P / GICP_6P (3.5, appendix B): m; ``transformation_epsilon`` m^2 and 1 - cos.", "GicpParams")
 
 Room = section("Room", {Vec2: "center_xy", Pos2: "size", Pos: "wall_height wall_thickness floor_thickness"})

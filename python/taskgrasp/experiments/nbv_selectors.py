@@ -43,7 +43,7 @@ def one_run(scene: str, selector: str, seed: int, max_views: int, omega: float |
     coverage after each and the views to 90 % / 95 %. ``pose_error`` (m, deg) bounds the base's
     error at every view."""
     modeller = ObjectModeller(_scene(scene), omega=omega, selector=selector, registration=registration,
-                              pose_error=pose_error, seed=seed)
+                              pose_error=pose_error, seed=seed, localise=False)  # as documented (odometry)
     result = modeller.run(max_views=max_views)
     return {"seed": seed, "views": len(result.views), "coverage": [v.coverage for v in result.views],
             "views_to_90": result.views_to_90, "views_to_95": result.views_to_95,

@@ -56,7 +56,7 @@ def one_run(scene_name: str, omega: float, method: str, seed: int, scans: int,
     and errors of its registrations, the coverage and each registration's time (s)."""
     scene, config = _setup(scene_name, range_sigma)
     modeller = ObjectModeller(scene, config=config, omega=omega, selector="cr", registration=method,
-                              pose_error=pose_error, seed=seed)
+                              pose_error=pose_error, seed=seed, localise=False)  # the thesis's table: odometry only
     result = modeller.run(max_views=scans)
     registered = [v for v in result.views if v.ts_cm is not None]
     return {

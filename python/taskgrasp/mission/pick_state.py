@@ -104,7 +104,9 @@ def _rescan_view(ctx: MissionContext, T_W_B: np.ndarray):
 
 def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | None, str]:
     """3.6: scan again and register against the model; (T_corr mapping the planned model onto
-    the re-scan, "") or (None, why)."""
+    the re-scan, "") or (None, why). A registration the modelling loop would not merge (its
+    trust verdict, after the loop's retry: :meth:`ObjectModeller.align_scan`) is refused and
+    moves nothing: the event "laser servoing" names the :class:`ScanDrop` (docs/mission.md)."""
     mc = ctx.config.mission
     T_W_E, plan = _rescan_view(ctx, T_W_B)
     if T_W_E is None:
@@ -117,10 +119,11 @@ def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | N
     feed_world(ctx, scan, base_stationary=True, manipulator_moving=True, predefined=True)
     with ctx.clock.measure("other"):
         try:
-            res, src, tgt = ctx.modeller.align_scan(scan.points_W, scan.origins_W, mc.rescan_max_offset,
-                                                    mc.rescan_max_yaw)
+            aligned = ctx.modeller.align_scan(scan.points_W, scan.origins_W, mc.rescan_max_offset,
+                                              mc.rescan_max_yaw)
         except ValueError as exc:  # InvalidInputError: nothing of the object in the scan
             return None, f"laser servoing failed: {exc}"
+        res, src, tgt = aligned.result, aligned.source, aligned.target
         T = res.T_target_source
         moved = src.points @ T[:3, :3].T + T[:3, 3]
         d, _ = cKDTree(tgt.points).query(moved, distance_upper_bound=mc.rescan_overlap_radius)
@@ -130,10 +133,16 @@ def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | N
     T_corr = np.linalg.inv(T)
     c = tgt.points.mean(axis=0)
     shift = float(np.linalg.norm(T_corr[:3, :3] @ c + T_corr[:3, 3] - c))
+    refused = aligned.refused
     ctx.log.note("laser servoing", converged=bool(res.converged), overlap=round(overlap, 3),
-                 free_share=round(free_share, 4), object_shift_cm=round(100 * shift, 2), fitness=float(res.fitness))
-    if not res.converged:
-        return None, f"laser servoing failed: registration did not converge ({res.reason})"
+                 free_share=round(free_share, 4), object_shift_cm=round(100 * shift, 2), fitness=float(res.fitness),
+                 trust=res.quality.reason.name, retried=aligned.retried,
+                 refused=None if refused is None else str(refused))
+    if refused is not None:
+        # Untrusted even after the retry: the correction is refused (the grasp is not moved by a
+        # transform the registration itself does not vouch for); Pick gives this attempt up.
+        return None, (f"laser servoing failed: the correction scan's registration is not trusted ({refused}"
+                      f"{', after a retry' if aligned.retried else ''}): no correction applied")
     if overlap < mc.rescan_min_overlap:
         return None, (f"laser servoing failed: only {overlap:.0%} of the re-scan lies on the model "
                       f"(< {mc.rescan_min_overlap:.0%})")

@@ -12,7 +12,10 @@ from taskgrasp.config import default_config
 from taskgrasp.config.sections import Hokuyo, Velodyne
 from taskgrasp.perception import NormalResult, estimate_normals
 
-__all__ = ["Scan", "hokuyo_params", "velodyne_params"]
+__all__ = ["Scan", "hokuyo_params", "velodyne_params", "velodyne_mast_pose", "MAST_OFFSET_B"]
+
+#: Where the Velodyne's mast stands in the base frame B (m, x y): behind the arm, on the base's back.
+MAST_OFFSET_B = np.array([-0.40, 0.0])
 
 
 def hokuyo_params(cfg: Hokuyo | None = None) -> _core.HokuyoParams:
@@ -23,6 +26,15 @@ def hokuyo_params(cfg: Hokuyo | None = None) -> _core.HokuyoParams:
 def velodyne_params(cfg: Velodyne | None = None) -> _core.VelodyneParams:
     """C++ parameters of the Velodyne (``sensors.velodyne``; defaults.yaml when None)."""
     return (cfg or default_config().sensors.velodyne).to_core()
+
+
+def velodyne_mast_pose(T_W_B: np.ndarray, mast_height: float) -> np.ndarray:
+    """T_W_V (4, 4) of the Velodyne on its mast: the base pose T_W_B (4, 4, W) moved by
+    :data:`MAST_OFFSET_B` in B, at ``mast_height`` m above the floor (``sensors.velodyne``)."""
+    T = np.array(T_W_B, dtype=float)
+    T[:3, 3] += T[:3, :3] @ np.array([MAST_OFFSET_B[0], MAST_OFFSET_B[1], 0.0])
+    T[2, 3] = float(mast_height)
+    return T
 
 
 @dataclass(frozen=True, eq=False)

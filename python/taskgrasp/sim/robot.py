@@ -54,6 +54,7 @@ from taskgrasp.geometry import as_pose, perturb_planar
 from taskgrasp.physics import GraspTrial
 from taskgrasp.robot import Robot
 from taskgrasp.sim.contact import ArmContactChecker, BaseContactChecker, densify_path
+from taskgrasp.sim.lidar import velodyne_mast_pose
 from taskgrasp.sim.sick import sick_scan
 
 __all__ = ["SimulatedRobot", "planar_pose", "sweep_duration", "drive_samples"]
@@ -285,9 +286,7 @@ class SimulatedRobot(RobotBackend):
 
     def velodyne_scan(self) -> LidarScan:
         self._scans += 1
-        T = self._true.copy()
-        T[:3, 3] += T[:3, :3] @ np.array([-0.40, 0.0, 0.0])
-        T[2, 3] = self.config.sensors.velodyne.mast_height
+        T = velodyne_mast_pose(self._true, self.config.sensors.velodyne.mast_height)
         scan = self.scene.velodyne_scan(T, seed=self._seed + 50000 + self._scans)
         return self._believed_scan("velodyne", scan.points_W, scan.origins_W, self.config.mission.scan_turn_s)
 
