@@ -23,7 +23,7 @@ LAYERS = {
     "perception": 1, "registration": 1, "mapping": 1, "grasp": 1, "robot": 1, "planning": 1,
     "drivers": 1, "nbv": 1, "backend": 1, "localisation": 1, "raw_cloud": 1,
     "sim": 2, "physics": 2,
-    "modelling": 3, "modelling_localise": 3,
+    "modelling": 3, "modelling_localise": 3, "modelling_records": 3,
     "mission": 4,
     "experiments": 5, "cli": 5, "cli_lidar": 5, "cli_raw": 5, "cli_common": 5, "simulation": 5, "__init__": 5, "__main__": 5,
 }
