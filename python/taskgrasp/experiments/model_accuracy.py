@@ -146,7 +146,6 @@ def plot(result: dict, path: Path) -> None:
         ax.set_xticks(np.arange(len(objects)))
         ax.set_xticklabels(objects, rotation=20)
         ax.set_ylabel(label)
-    ax_d.set_yscale("log")
     ax_d.legend(fontsize=8)
     pe = result["pose_error"]
     save_figure(fig, path, f"taskgrasp model at {100 * pe['max_offset_m']:.0f} cm / {pe['max_yaw_deg']:.0f} deg, "
