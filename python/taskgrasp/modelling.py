@@ -26,14 +26,15 @@ from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
 from taskgrasp.geometry import as_box, perturb_planar
 from taskgrasp.mapping import ObjectMap, WorldOctree
 from taskgrasp.modelling_localise import ViewLocaliser, base_below_view, localisation_record
-from taskgrasp.modelling_records import (REGISTRATIONS, AlignedScan, ModelAccuracy, ModellingResult, ScanDrop,
-                                         ViewRecord, object_mesh)
+from taskgrasp.modelling_records import (REGISTRATIONS, AlignedScan, ModelAccuracy, ModellingResult, PoseSource,
+                                         ScanDrop, ViewRecord, object_mesh)
 from taskgrasp.perception import segment_table_plane
 from taskgrasp.registration import (GicpTarget, RegistrationResult, TrustReason, merge_into_model, planar_search,
                                     prepare_scan, register_scans, registration_failed, transform_similarity)
 from taskgrasp.surface_distance import point_mesh_distance
 
-__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "ModelAccuracy", "AlignedScan", "REGISTRATIONS", "ScanDrop"]
+__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "ModelAccuracy", "AlignedScan", "REGISTRATIONS", "ScanDrop",
+           "PoseSource"]
 
 
 class ObjectModeller:
@@ -165,13 +166,13 @@ class ObjectModeller:
         if self.scene is None:
             raise InvalidInputError("step() scans the simulated scene; without one, scan with the robot and "
                                     "pass the sweep to integrate_scan()")
-        loc, t_loc = None, 0.0
+        loc, t_loc, prior_sigma = None, 0.0, None
         if T_W_E_true is None:
             # The error moves the whole base: rotate about the vertical through the sensor.
             T_true = perturb_planar(T_cmd, self._rng, *self.pose_error)
             if self._localiser is not None:
                 t_l = time.perf_counter()
-                T_true, T_B_loc, loc = self._localise_stop(T_cmd, T_true)
+                T_true, T_B_loc, loc, prior_sigma = self._localise_stop(T_cmd, T_true)
                 T_W_B = T_B_loc if T_W_B is None else T_W_B
                 t_loc = time.perf_counter() - t_l
         else:
@@ -185,19 +186,21 @@ class ObjectModeller:
         believed = T_cmd @ np.linalg.inv(T_true)
         pts = scan.points_W @ believed[:3, :3].T + believed[:3, 3]
         origins = scan.origins_W @ believed[:3, :3].T + believed[:3, 3]
-        localised = loc is not None and loc["status"] == "trusted"
-        rec = self._integrate(index, rank, pts, origins, T_true, T_W_B, t_rank, t_scan, localised=localised)
+        rec = self._integrate(index, rank, pts, origins, T_true, T_W_B, t_rank, t_scan, prior_sigma)
         if self._localiser is not None and loc is not None:
             rec = dataclasses.replace(rec, localisation=loc, timing_s={**rec.timing_s, "localise": t_loc})
             self.records[-1] = rec
         return rec
 
-    def _localise_stop(self, T_cmd: np.ndarray, T_true: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
+    def _localise_stop(self, T_cmd: np.ndarray, T_true: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray, dict[str, Any], float | None]:
         """The stop at view T_cmd whose sensor the base error put at T_true (both W): the base
         below the view, off by the same planar motion, localises against W
         (:class:`ViewLocaliser`); the Velodyne turn goes into W from the belief it gives; the arm
         then puts the sensor at T_cmd as the robot believes it. Returns (the sensor's true pose,
-        the believed base pose, the stop's record)."""
+        the believed base pose, the stop's record, the localised prior's 1-sigma bound at O's
+        centre for :meth:`integrate_scan`'s ``prior_sigma``, None when not trusted or
+        ``localisation.object_prior`` is off), as the mission's Model state gives it."""
         D = T_true @ np.linalg.inv(T_cmd)  # the base's error at this stop: a planar motion of W
         B_cmd = base_below_view(T_cmd, self.region[0][:3, 3])
         B_true = D @ B_cmd
@@ -210,18 +213,29 @@ class ObjectModeller:
                 pts, origins = s.points_W @ C[:3, :3].T + C[:3, 3], s.origins_W @ C[:3, :3].T + C[:3, 3]
                 self.world.insert_scan(origins, pts, ignore_boxes=[self.world.base_box(B_est)])
                 self._localiser.add_returns(pts)
-        return B_true @ np.linalg.inv(B_est) @ T_cmd, B_est, localisation_record(res, B_true, B_cmd)
+        sigma = None
+        if res is not None and res.trusted and self.config.localisation.object_prior:
+            sigma = res.sigma_at(float(np.hypot(*(self.region[0][:2, 3] - B_est[:2, 3]))))
+            sigma = sigma if math.isfinite(sigma) else None
+        return B_true @ np.linalg.inv(B_est) @ T_cmd, B_est, localisation_record(res, B_true, B_cmd), sigma
 
     def integrate_scan(self, choice: tuple[int, nbv.ViewRank | None], points_W: np.ndarray, origins_W: np.ndarray,
-                       T_W_B: np.ndarray | None = None, T_W_E_true: np.ndarray | None = None) -> ViewRecord:
+                       T_W_B: np.ndarray | None = None, T_W_E_true: np.ndarray | None = None,
+                       prior_sigma: float | None = None) -> ViewRecord:
         """Registers and merges a scan the robot took from view ``choice`` (from
         :meth:`next_view`): the returns ``points_W`` and their ray origins ``origins_W``,
         (N, 3) m each, in W as the robot believes it (a :class:`RobotBackend` eye-in-hand
         scan), ``T_W_B`` the believed base pose whose box the self filter ignores in W. The same
         registration, free-space check, merge and map updates as :meth:`step`. ``T_W_E_true``
         (simulation only: where the sensor really was) adds the truth-based errors to the
-        record. Raises InvalidInputError for an unknown view, mismatched or non-finite arrays,
-        or a scan without returns."""
+        record. ``prior_sigma`` (m, > 0) is a 1-sigma bound of the believed pose's planar error
+        at the object, e.g. from a trusted base localisation at this stop
+        (:meth:`Localisation.sigma_at`): the registration is then only a refinement, which the
+        scan keeps when it is trusted and better informed than that bound (``sigma_m``), else
+        the scan is merged at its believed pose (docs/registration.md, "The localised prior");
+        None: the believed pose is not known better than ``pose_error``. Raises
+        InvalidInputError for an unknown view, mismatched or non-finite arrays, a scan without
+        returns or a prior that is not a positive number."""
         index, rank = choice
         if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.views):
             raise InvalidInputError(f"integrate_scan: view index must be in 0 .. {len(self.views) - 1}, got {index!r}")
@@ -234,15 +248,21 @@ class ObjectModeller:
             raise InvalidInputError(f"integrate_scan: the scan from view {index} has no returns")
         if not (np.isfinite(pts).all() and np.isfinite(origins).all()):
             raise InvalidInputError("integrate_scan: points_W and origins_W must be finite")
+        if prior_sigma is not None and not (isinstance(prior_sigma, (int, float)) and not isinstance(prior_sigma, bool)
+                                            and math.isfinite(prior_sigma)
+                                            and prior_sigma > 0):
+            raise InvalidInputError(f"integrate_scan: prior_sigma must be a finite number > 0 m or None, "
+                                    f"got {prior_sigma!r}")
         T_true = None if T_W_E_true is None else np.asarray(T_W_E_true, dtype=float)
-        return self._integrate(int(index), rank, pts, origins, T_true, T_W_B, 0.0, 0.0)
+        return self._integrate(int(index), rank, pts, origins, T_true, T_W_B, 0.0, 0.0,
+                               None if prior_sigma is None else float(prior_sigma))
 
     def _integrate(self, index: int, rank: nbv.ViewRank | None, pts: np.ndarray, origins: np.ndarray,
                    T_true: np.ndarray | None, T_W_B: np.ndarray | None, t_rank: float, t_scan: float,
-                   localised: bool = False) -> ViewRecord:
+                   prior_sigma: float | None = None) -> ViewRecord:
         """The registration, free-space check, merge and map updates of one scan (believed W);
-        with the true sensor pose also the truth-based errors. ``localised``: the scan was taken
-        from a base pose a trusted localisation gave (``registration.localised``)."""
+        with the true sensor pose also the truth-based errors; ``prior_sigma`` as in
+        :meth:`integrate_scan`."""
         T_cmd = self.views[index]
         base_box = None if self.world is None else self.world.base_box(np.eye(4) if T_W_B is None else T_W_B)
         believed = None if T_true is None else T_cmd @ np.linalg.inv(T_true)
@@ -252,7 +272,7 @@ class ObjectModeller:
         t3 = time.perf_counter()
         cloud = self._prepare(pts, origins)
         ts_cm, obj_cm, failed, t_reg, free_share, rejected = None, None, False, 0.0, None, False
-        dropped, quality, retried, prior_kept = None, None, False, False
+        dropped, quality, retried, pose_source = None, None, False, PoseSource.registration
         if self.registration != "none" and self.model is not None and len(cloud) > 0:
             # 3.5: align the scan to the model. The ideal transform takes this scan's believed
             # frame to the model's (the first scan's believed frame): B0 inv(B_k).
@@ -262,17 +282,14 @@ class ObjectModeller:
             plane = self._table_plane(cloud)
             source = self._above_table(cloud, plane if plane is not None else self._model_table)
             target = self._above_table(self.model, self._model_table)
-            window = self._localised_window() if localised else None
-            res, retried = self._register(source, target, window=window)
+            res, retried = self._register(source, target, localised=prior_sigma is not None)
             quality = res.quality
             T_used = res.T_target_source
-            if localised and (self.drop_reason(res) is not None or not _within(T_used, source, window)):
-                # A trusted localisation is a better prior than this registration can resolve:
-                # a result that is not usable or strays beyond the localisation's window is not
-                # used, and the scan stays at the localised pose (docs/modelling.md).
-                T_used, prior_kept = np.eye(4), True
             t_reg = time.perf_counter() - t_r
-            failed = not res.converged and not prior_kept
+            failed = not res.converged
+            if prior_sigma is not None and (self.drop_reason(res) is not None or quality.sigma_m > prior_sigma):
+                # The localised pose is the better estimate: keep it (T = I); the record says so.
+                pose_source, T_used, failed = PoseSource.localised, np.eye(4), False
             if believed is not None and self._B0 is not None:
                 T_ideal = self._B0 @ np.linalg.inv(believed)
                 ts = transform_similarity(T_used, T_ideal)
@@ -287,10 +304,12 @@ class ObjectModeller:
             # planar search); such a scan would smear the model, so it is not merged.
             reg = self.config.registration
             free_share = self.map.free_share(moved, reg.free_margin)
-            dropped = None if prior_kept else self.drop_reason(res)
+            kept = pose_source is PoseSource.localised
+            dropped = None if kept else self.drop_reason(res)
             # The free-space check is for a registration's peak; a scan kept at its localised
-            # pose was not moved, and its free share is M's noise at grazing faces (a can's top).
-            if dropped is None and not prior_kept and free_share > reg.max_free_share:
+            # pose was not moved, and its free share is M's noise at grazing faces (a can's top:
+            # docs/modelling.md, "Localisation in the modelling loop").
+            if dropped is None and not kept and free_share > reg.max_free_share:
                 dropped = ScanDrop.free_space
             rejected = dropped is not None
             if not rejected:
@@ -319,13 +338,13 @@ class ObjectModeller:
             ts_cm=ts_cm, object_error_cm=obj_cm, registration_failed=failed, map_counts=self.map.counts(),
             timing_s={"rank": t_rank, "scan": t_scan, "register": t_reg, "map": t_map, "model": t_model},
             free_share=free_share, rejected=rejected, dropped=dropped, quality=quality, retried=retried,
-            prior_kept=prior_kept,
+            pose_source=pose_source, prior_sigma_m=prior_sigma,
         )
         self.records.append(rec)
         return rec
 
     def _register(self, source: PointCloud, target: PointCloud, window: tuple[float, float] | None = None,
-                  method: str | None = None) -> tuple[RegistrationResult, bool]:
+                  method: str | None = None, localised: bool = False) -> tuple[RegistrationResult, bool]:
         """The loop's registration of ``source`` (the scan's points above the table) onto the
         model's, and whether it was retried: GICP from the planar search's guess; when that is
         not usable (:meth:`drop_reason`), once more from the believed pose (the identity: the
@@ -334,26 +353,25 @@ class ObjectModeller:
         attempt did not use it. The retry's result stands (usable or not: the caller drops the
         scan then); the model's k-d trees and covariances are built once for both (GicpTarget).
         ``window`` (max offset m, max yaw rad) of the planar search: default the pose-error
-        model's (:meth:`_initial_guess`); ``method`` default the loop's registration."""
+        model's (:meth:`_initial_guess`); ``method`` default the loop's registration.
+        ``localised``: the believed pose is a localised one, so the correlative search, whose
+        window covers the unlocalised pose error, is not run: its wrong peaks on small objects
+        would start GICP centimetres away from a pose that is millimetres off."""
         reg = self.config.registration
         params = reg.model_copy(update={"planar": reg.loop_planar})
         method = method or self.registration
         prepared = GicpTarget(target, params=params) if len(target) > 0 else target
-        initial = self._initial_guess(source, target, window=window)
+        initial = np.eye(4) if localised else self._initial_guess(source, target, window=window)
         res = register_scans(source, prepared, method=method, params=params, initial=initial)
-        if self.drop_reason(res) is None or reg.retry_distance_factor <= 1.0 and not reg.coarse.enabled:
+        if self.drop_reason(res) is None or reg.retry_distance_factor <= 1.0 and (localised or not reg.coarse.enabled):
             return res, False
-        searched = reg.coarse.enabled and len(source) > 0 and len(target) > 0
-        retry_initial = np.eye(4) if searched else self._initial_guess(source, target, force=True, window=window)
+        searched = reg.coarse.enabled and len(source) > 0 and len(target) > 0 and not localised
+        retry_initial = (np.eye(4) if searched or localised
+                         else self._initial_guess(source, target, force=True, window=window))
         wide = params.model_copy(update={"max_correspondence_distance":
                                          reg.max_correspondence_distance * reg.retry_distance_factor})
         again = register_scans(source, prepared, method=method, params=wide, initial=retry_initial)
         return again, True
-
-    def _localised_window(self) -> tuple[float, float]:
-        """(max offset m, max yaw rad) a registration may move a scan taken from a localised base."""
-        w = self.config.registration.localised
-        return w.max_offset, w.max_yaw
 
     def drop_reason(self, res: RegistrationResult) -> ScanDrop | None:
         """Why the registration ``res`` may not be merged (None: it may): its quality report's
@@ -543,13 +561,3 @@ class ObjectModeller:
         first = lambda thr: next((i + 1 for i, c in enumerate(cov) if c >= thr), None)  # noqa: E731
         return ModellingResult(self.records, cov[-1] if cov else 0.0, self.terminated, first(0.9), first(0.95),
                                self.model, self.accuracy())
-
-
-def _within(T: np.ndarray, source: PointCloud, window: tuple[float, float]) -> bool:
-    """Whether the planar motion T moves the centroid of ``source`` by at most window[0] m and
-    turns it by at most window[1] rad about the vertical."""
-    if len(source) == 0:
-        return True
-    c = source.points.mean(axis=0)
-    shift = float(np.linalg.norm(T[:3, :3] @ c + T[:3, 3] - c))
-    return shift <= window[0] and abs(math.atan2(T[1, 0], T[0, 0])) <= window[1]

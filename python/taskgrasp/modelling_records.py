@@ -14,7 +14,7 @@ from taskgrasp.cloud import PointCloud
 from taskgrasp.names import NameEnum
 from taskgrasp.registration import RegistrationResult
 
-__all__ = ["ScanDrop", "REGISTRATIONS", "ViewRecord", "AlignedScan", "ModelAccuracy", "ModellingResult",
+__all__ = ["ScanDrop", "PoseSource", "REGISTRATIONS", "ViewRecord", "AlignedScan", "ModelAccuracy", "ModellingResult",
            "object_mesh"]
 
 class ScanDrop(NameEnum):
@@ -26,6 +26,14 @@ class ScanDrop(NameEnum):
     high_rmse = "high_rmse"            #: the inliers fit badly (``registration.trust.max_rmse``)
     degenerate = "degenerate"          #: a direction of x / y / yaw is free, and ``merge_degenerate`` is off
     free_space = "free_space"          #: the registered points land in M's free space (``max_free_share``)
+
+class PoseSource(NameEnum):
+    """Which estimate of the scan's pose merged it (docs/registration.md, "The localised prior")."""
+
+    registration = "registration"  #: the object registration's (GICP onto the model)
+    localised = "localised"        #: the localised base pose, as believed: the registration was
+    #: untrusted or less informed (``RegistrationQuality.sigma_m``) than the localisation
+
 
 #: Registration methods of the modelling loop; "none" merges scans at their believed poses.
 REGISTRATIONS = ("none", "gicp6p", "gicp3p")
@@ -47,11 +55,11 @@ class ViewRecord:
     :class:`ScanDrop`; None when merged). ``quality`` is the report of the registration used
     (None without registration) and ``retried`` whether the first one was untrusted and GICP ran
     again from the believed pose with a wider correspondence distance (docs/registration.md).
-    ``localisation`` the base localisation at this view's stop (None when the loop does not
-    localise): its figures and, from the simulation, the planar error before / after;
-    ``prior_kept`` whether the scan was merged at its localised pose because the registration
-    was not usable or strayed beyond ``registration.localised`` (the TS and object error are
-    those of the pose used)."""
+    ``pose_source`` which estimate placed the merged (or dropped) scan (:class:`PoseSource`; the
+    TS and object error are those of the pose used), ``prior_sigma_m`` the believed pose's
+    1-sigma bound the caller gave (m; None: unknown). ``localisation`` the base localisation at
+    this view's stop in the loop's own localisation (None otherwise): its figures and, from the
+    simulation, the planar error before / after."""
 
     index: int
     view: int
@@ -72,8 +80,9 @@ class ViewRecord:
     dropped: ScanDrop | None = None
     quality: Any = None
     retried: bool = False
+    pose_source: PoseSource = PoseSource.registration
+    prior_sigma_m: float | None = None
     localisation: dict[str, Any] | None = None
-    prior_kept: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -86,7 +95,8 @@ class ViewRecord:
             "free_share": self.free_share, "rejected": self.rejected,
             "dropped": None if self.dropped is None else str(self.dropped), "retried": self.retried,
             "quality": None if self.quality is None else self.quality.to_dict(),
-            "localisation": self.localisation, "prior_kept": self.prior_kept,
+            "pose_source": str(self.pose_source), "prior_sigma_m": self.prior_sigma_m,
+            "localisation": self.localisation,
             "map_counts": self.map_counts, "timing_s": self.timing_s,
         }
 

@@ -8,7 +8,7 @@ import pytest
 
 import taskgrasp as tg
 from taskgrasp.errors import InvalidInputError
-from taskgrasp.modelling import ObjectModeller, ScanDrop
+from taskgrasp.modelling import ObjectModeller, PoseSource, ScanDrop
 from taskgrasp.modelling_localise import base_below_view
 
 
@@ -38,7 +38,8 @@ def test_scans_from_a_localised_base_stay_near_their_true_pose(runs):
     _, res = runs[True]
     merged = [v for v in res.views if v.object_error_cm is not None and not v.rejected]
     assert merged and all(v.object_error_cm < 1.0 for v in merged)
-    assert all(v.prior_kept or v.object_error_cm < 1.0 for v in merged)
+    assert all(v.pose_source is PoseSource.localised or v.object_error_cm < 1.0 for v in merged)
+    assert all(v.prior_sigma_m is not None and 0 < v.prior_sigma_m < 0.01 for v in res.views[1:])
     assert not any(v.registration_failed for v in merged)
 
 

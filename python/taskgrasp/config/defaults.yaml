@@ -117,10 +117,6 @@ registration:                 # GICP_3P / GICP_6P (3.5, appendix B); prepare_sca
                               # with this times max_correspondence_distance (and the planar search)
   merge_degenerate: true      # a registration untrusted only as degenerate is merged: the scan cannot
                               # fix its free direction, and the model is the same along it
-  localised:                  # a scan from a base a trusted localisation gave (docs/modelling.md): the
-    max_offset: 0.01          # planar search spans this window, and a registration that is not usable
-    max_yaw_deg: 0.5          # or moves the scan further (m at its centroid, deg) is not used: the
-                              # localised pose stands (localisation error p95 0.3 cm / 0.04 deg)
 
 scene:                        # defaults of preset and YAML scenes
   room:
@@ -469,6 +465,8 @@ sim_robot:                    # the simulated robot only (taskgrasp.sim.robot; d
 
 localisation:                 # base localisation at every stop (issue 19; docs/localisation.md)
   enabled: true               # off: the robot keeps believing it reached its goal
+  object_prior: true          # the modelling loop keeps a trusted localisation's pose when the object
+                              # registration is untrusted or less informed (docs/registration.md)
   lidars: [velodyne, sick]    # the scans matched: the Velodyne turn, the base SICK's (when the backend has one)
   map_min_probability: 0.75   # W leaves at or above this (hit at least once: above initial_occupancy) are the map
   min_height: 0.10            # the floor says nothing about x, y, yaw

@@ -26,7 +26,7 @@ import numpy as np
 import taskgrasp as tg
 from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
-from taskgrasp.modelling import ObjectModeller
+from taskgrasp.modelling import ObjectModeller, PoseSource
 from taskgrasp.viz import pyplot
 
 #: The issue's two objects first, then four others of the library.
@@ -55,7 +55,7 @@ def one_run(scene: str, variant: str, seed: int, max_views: int, registration: s
     return {"seed": seed, "views": len(r.views), "coverage": r.coverage,
             "p95_cm": None if acc.p95_m is None else 100 * acc.p95_m,
             "median_cm": None if acc.median_m is None else 100 * acc.median_m, "points": acc.points,
-            **r.registration_counts(), "prior_kept": sum(v.prior_kept for v in r.views),
+            **r.registration_counts(), "prior_kept": sum(v.pose_source is PoseSource.localised for v in r.views),
             "localisation_trusted": sum(loc["status"] == "trusted" for loc in locs),
             "localisation_error_after_cm": [100 * loc["error_after_m"] for loc in locs]}
 
