@@ -13,7 +13,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -26,110 +25,16 @@ from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
 from taskgrasp.geometry import as_box, perturb_planar
 from taskgrasp.mapping import ObjectMap, WorldOctree
+from taskgrasp.modelling_localise import ViewLocaliser, base_below_view, localisation_record
+from taskgrasp.modelling_records import (REGISTRATIONS, AlignedScan, ModelAccuracy, ModellingResult, PoseSource,
+                                         ScanDrop, ViewRecord, object_mesh)
 from taskgrasp.perception import segment_table_plane
-from taskgrasp.names import NameEnum
 from taskgrasp.registration import (GicpTarget, RegistrationResult, TrustReason, merge_into_model, planar_search,
                                     prepare_scan, register_scans, registration_failed, transform_similarity)
+from taskgrasp.surface_distance import point_mesh_distance
 
-__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "REGISTRATIONS", "ScanDrop", "PoseSource"]
-
-
-class ScanDrop(NameEnum):
-    """Why a registered scan was not merged into the model and M (after its retry)."""
-
-    too_few_points = "too_few_points"  #: too few points to register (``registration.min_points``)
-    not_converged = "not_converged"    #: GICP stopped without meeting its epsilons
-    low_overlap = "low_overlap"        #: too few inliers (``registration.trust.min_overlap``)
-    high_rmse = "high_rmse"            #: the inliers fit badly (``registration.trust.max_rmse``)
-    degenerate = "degenerate"          #: a direction of x / y / yaw is free, and ``merge_degenerate`` is off
-    free_space = "free_space"          #: the registered points land in M's free space (``max_free_share``)
-
-
-class PoseSource(NameEnum):
-    """Which estimate of the scan's pose merged it (docs/registration.md, "The localised prior")."""
-
-    registration = "registration"  #: the object registration's (GICP onto the model)
-    localised = "localised"        #: the localised base pose, as believed: the registration was
-    #: untrusted or less informed (``RegistrationQuality.sigma_m``) than the localisation
-
-
-#: Registration methods of the modelling loop; "none" merges scans at their believed poses.
-REGISTRATIONS = ("none", "gicp6p", "gicp3p")
-
-
-@dataclass(frozen=True)
-class ViewRecord:
-    """One scan of the loop. ``T_W_E`` is the commanded (believed) sensor pose, ``T_W_E_true``
-    where the sensor really was (None for a scan from a robot, which does not know it; the
-    truth-based ``ts_cm`` and ``object_error_cm`` are None then too); ``cr``, ``occupied``,
-    ``frontier`` the chosen view's rank and counts (0 for the first, unranked view);
-    ``coverage`` the model's coverage after this scan (None without a simulated scene); ``ts_cm`` the transform similarity of
-    the registration against the ideal (None without registration), taken at the origin of W
-    as in the thesis; ``object_error_cm`` the same difference averaged over the object's true
-    surface, which a rotation about a distant W origin does not inflate; ``timing_s`` the
-    seconds of each step; ``free_share`` the share of the registered points that land where the
-    object map M held free space (the robot's own check, :meth:`ObjectMap.free_share`), and
-    ``rejected`` whether the scan was not merged into the model or M: ``dropped`` says why (a
-    :class:`ScanDrop`; None when merged). ``quality`` is the report of the registration used
-    (None without registration) and ``retried`` whether the first one was untrusted and GICP ran
-    again from the believed pose with a wider correspondence distance (docs/registration.md);
-    ``pose_source`` which estimate placed the merged (or dropped) scan (:class:`PoseSource`),
-    ``prior_sigma_m`` the believed pose's 1-sigma bound the caller gave (m; None: unknown)."""
-
-    index: int
-    view: int
-    T_W_E: np.ndarray
-    T_W_E_true: np.ndarray | None
-    cr: float
-    occupied: int
-    frontier: int
-    points: int
-    coverage: float | None
-    ts_cm: float | None
-    object_error_cm: float | None
-    registration_failed: bool
-    map_counts: dict[str, int]
-    timing_s: dict[str, float]
-    free_share: float | None = None
-    rejected: bool = False
-    dropped: ScanDrop | None = None
-    quality: Any = None
-    retried: bool = False
-    pose_source: PoseSource = PoseSource.registration
-    prior_sigma_m: float | None = None
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "index": self.index, "view": self.view, "T_W_E": self.T_W_E.tolist(),
-            "T_W_E_true": None if self.T_W_E_true is None else self.T_W_E_true.tolist(),
-            "cr": self.cr, "occupied": self.occupied,
-            "frontier": self.frontier, "points": self.points, "coverage": self.coverage,
-            "ts_cm": self.ts_cm, "object_error_cm": self.object_error_cm,
-            "registration_failed": self.registration_failed,
-            "free_share": self.free_share, "rejected": self.rejected,
-            "dropped": None if self.dropped is None else str(self.dropped), "retried": self.retried,
-            "quality": None if self.quality is None else self.quality.to_dict(),
-            "pose_source": str(self.pose_source), "prior_sigma_m": self.prior_sigma_m,
-            "map_counts": self.map_counts, "timing_s": self.timing_s,
-        }
-
-
-@dataclass
-class ModellingResult:
-    """Every view, the final coverage, whether the loop terminated (all CR zero), and the
-    views needed to reach 90 % / 95 % coverage (None if never)."""
-
-    views: list[ViewRecord]
-    coverage: float
-    terminated: bool
-    views_to_90: int | None
-    views_to_95: int | None
-    model: PointCloud | None = field(repr=False, default=None)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"views": [v.to_dict() for v in self.views], "coverage": self.coverage,
-                "terminated": self.terminated, "views_to_90": self.views_to_90,
-                "views_to_95": self.views_to_95}
+__all__ = ["ObjectModeller", "ViewRecord", "ModellingResult", "ModelAccuracy", "AlignedScan", "REGISTRATIONS", "ScanDrop",
+           "PoseSource"]
 
 
 class ObjectModeller:
@@ -147,12 +52,17 @@ class ObjectModeller:
     the object box and the volume over the robot's start footprint freed, one Velodyne turn from
     the start pose (the robot's B = W origin, mast at ``sensors.velodyne.mast_height``) and every
     wrist scan inserted; a view whose ray to the object passes an occupied or unseen leaf of W
-    before the object box is blocked (3.4.2). This stands in for the mission's Clear Room state."""
+    before the object box is blocked (3.4.2). This stands in for the mission's Clear Room state.
+
+    ``localise`` (needs W and the simulated scene): at every view the base is localised against
+    W as the mission does at its stops (:mod:`taskgrasp.modelling_localise`), and the sensor
+    reaches the view from the localised belief. None (default): on when ``localisation.enabled``,
+    W is kept and there is a simulated base error to correct (``pose_error`` not zero)."""
 
     def __init__(self, scene: Any, config: Config | None = None, omega: float | None = None,
                  selector: str | None = None, registration: str = "none",
                  pose_error: tuple[float, float] = (0.0, 0.0), seed: int = 0, use_world: bool = True,
-                 region: tuple[np.ndarray, np.ndarray] | None = None):
+                 region: tuple[np.ndarray, np.ndarray] | None = None, localise: bool | None = None):
         self.config = config or default_config()
         self.scene = scene
         if scene is None and region is None:
@@ -190,6 +100,7 @@ class ObjectModeller:
             if table_z is not None:
                 keep = ~((truth.normals[:, 2] < -0.9) & (truth.points[:, 2] < table_z + 0.01))
             self._truth = truth.points[keep]
+        self._truth_mesh = None if scene is None else object_mesh(scene)
         self.last_ranks: list[nbv.ViewRank] | None = None
         #: (N,) views a caller has ruled out (the mission: no base pose or arm plan reaches them).
         self.excluded = np.zeros(len(self.views), bool)
@@ -202,7 +113,15 @@ class ObjectModeller:
             self.world.free_footprint(np.eye(4))
             T_W_V = np.eye(4)
             T_W_V[2, 3] = self.config.sensors.velodyne.mast_height
-            self.world.insert_scan(scene.velodyne_scan(T_W_V, seed=self.seed), ignore_boxes=[self.world.base_box(np.eye(4))])
+            turn = scene.velodyne_scan(T_W_V, seed=self.seed)
+            self.world.insert_scan(turn, ignore_boxes=[self.world.base_box(np.eye(4))])
+        auto = self.config.localisation.enabled and self.pose_error != (0.0, 0.0)
+        if localise and self.world is None:
+            raise InvalidInputError("localise matches the base's scans against W: it needs use_world (and a scene)")
+        self._localiser = None
+        if (auto if localise is None else localise) and self.world is not None:
+            self._localiser = ViewLocaliser(scene, self.world, self.region, self.config, self.seed)
+            self._localiser.add_returns(turn.points_W)
 
     # -- one view -------------------------------------------------------------------------
     def next_view(self) -> tuple[int, nbv.ViewRank | None] | None:
@@ -247,9 +166,15 @@ class ObjectModeller:
         if self.scene is None:
             raise InvalidInputError("step() scans the simulated scene; without one, scan with the robot and "
                                     "pass the sweep to integrate_scan()")
+        loc, t_loc, prior_sigma = None, 0.0, None
         if T_W_E_true is None:
             # The error moves the whole base: rotate about the vertical through the sensor.
             T_true = perturb_planar(T_cmd, self._rng, *self.pose_error)
+            if self._localiser is not None:
+                t_l = time.perf_counter()
+                T_true, T_B_loc, loc, prior_sigma = self._localise_stop(T_cmd, T_true)
+                T_W_B = T_B_loc if T_W_B is None else T_W_B
+                t_loc = time.perf_counter() - t_l
         else:
             T_true = np.asarray(T_W_E_true, dtype=float)
         t1 = time.perf_counter()
@@ -261,7 +186,38 @@ class ObjectModeller:
         believed = T_cmd @ np.linalg.inv(T_true)
         pts = scan.points_W @ believed[:3, :3].T + believed[:3, 3]
         origins = scan.origins_W @ believed[:3, :3].T + believed[:3, 3]
-        return self._integrate(index, rank, pts, origins, T_true, T_W_B, t_rank, t_scan)
+        rec = self._integrate(index, rank, pts, origins, T_true, T_W_B, t_rank, t_scan, prior_sigma)
+        if self._localiser is not None and loc is not None:
+            rec = dataclasses.replace(rec, localisation=loc, timing_s={**rec.timing_s, "localise": t_loc})
+            self.records[-1] = rec
+        return rec
+
+    def _localise_stop(self, T_cmd: np.ndarray, T_true: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray, dict[str, Any], float | None]:
+        """The stop at view T_cmd whose sensor the base error put at T_true (both W): the base
+        below the view, off by the same planar motion, localises against W
+        (:class:`ViewLocaliser`); the Velodyne turn goes into W from the belief it gives; the arm
+        then puts the sensor at T_cmd as the robot believes it. Returns (the sensor's true pose,
+        the believed base pose, the stop's record, the localised prior's 1-sigma bound at O's
+        centre for :meth:`integrate_scan`'s ``prior_sigma``, None when not trusted or
+        ``localisation.object_prior`` is off), as the mission's Model state gives it."""
+        D = T_true @ np.linalg.inv(T_cmd)  # the base's error at this stop: a planar motion of W
+        B_cmd = base_below_view(T_cmd, self.region[0][:3, 3])
+        B_true = D @ B_cmd
+        scans = self._localiser.stop_scans(B_true, B_cmd)  # the simulator's part
+        res = self._localiser.localise(scans, B_cmd)       # the robot's: scans and W only
+        B_est = res.T_W_B if res is not None and res.trusted else B_cmd
+        C = B_est @ np.linalg.inv(B_cmd)
+        for s in scans:
+            if s.lidar == "velodyne":  # the mission's table 2.1: the turn updates W, the SICK does not
+                pts, origins = s.points_W @ C[:3, :3].T + C[:3, 3], s.origins_W @ C[:3, :3].T + C[:3, 3]
+                self.world.insert_scan(origins, pts, ignore_boxes=[self.world.base_box(B_est)])
+                self._localiser.add_returns(pts)
+        sigma = None
+        if res is not None and res.trusted and self.config.localisation.object_prior:
+            sigma = res.sigma_at(float(np.hypot(*(self.region[0][:2, 3] - B_est[:2, 3]))))
+            sigma = sigma if math.isfinite(sigma) else None
+        return B_true @ np.linalg.inv(B_est) @ T_cmd, B_est, localisation_record(res, B_true, B_cmd), sigma
 
     def integrate_scan(self, choice: tuple[int, nbv.ViewRank | None], points_W: np.ndarray, origins_W: np.ndarray,
                        T_W_B: np.ndarray | None = None, T_W_E_true: np.ndarray | None = None,
@@ -304,7 +260,8 @@ class ObjectModeller:
                    T_true: np.ndarray | None, T_W_B: np.ndarray | None, t_rank: float, t_scan: float,
                    prior_sigma: float | None = None) -> ViewRecord:
         """The registration, free-space check, merge and map updates of one scan (believed W);
-        with the true sensor pose also the truth-based errors."""
+        with the true sensor pose also the truth-based errors; ``prior_sigma`` as in
+        :meth:`integrate_scan`."""
         T_cmd = self.views[index]
         base_box = None if self.world is None else self.world.base_box(np.eye(4) if T_W_B is None else T_W_B)
         believed = None if T_true is None else T_cmd @ np.linalg.inv(T_true)
@@ -326,33 +283,36 @@ class ObjectModeller:
             target = self._above_table(self.model, self._model_table)
             res, retried = self._register(source, target, localised=prior_sigma is not None)
             quality = res.quality
+            T_used = res.T_target_source
             t_reg = time.perf_counter() - t_r
             failed = not res.converged
-            if prior_sigma is not None and (self._drop_reason(res) is not None or quality.sigma_m > prior_sigma):
+            if prior_sigma is not None and (self.drop_reason(res) is not None or quality.sigma_m > prior_sigma):
                 # The localised pose is the better estimate: keep it (T = I); the record says so.
-                pose_source = PoseSource.localised
-                res = dataclasses.replace(res, T_target_source=np.eye(4))
-                failed = False
+                pose_source, T_used, failed = PoseSource.localised, np.eye(4), False
             if believed is not None and self._B0 is not None:
                 T_ideal = self._B0 @ np.linalg.inv(believed)
-                ts = transform_similarity(res.T_target_source, T_ideal)
+                ts = transform_similarity(T_used, T_ideal)
                 ts_cm = 100.0 * ts
                 if self._truth is not None:
                     truth_k = self._truth @ believed[:3, :3].T + believed[:3, 3]
-                    obj_cm = 100.0 * transform_similarity(res.T_target_source, T_ideal, points=truth_k)
+                    obj_cm = 100.0 * transform_similarity(T_used, T_ideal, points=truth_k)
                 failed = failed or registration_failed(ts, self.config.registration.failure_ts)
-            moved = source.points @ res.T_target_source[:3, :3].T + res.T_target_source[:3, 3]
+            moved = source.points @ T_used[:3, :3].T + T_used[:3, 3]
             # The robot's own check of the result (no ground truth): registered points where
             # earlier rays passed through free space mean a wrong alignment (a wrong peak of the
             # planar search); such a scan would smear the model, so it is not merged.
             reg = self.config.registration
             free_share = self.map.free_share(moved, reg.free_margin)
-            dropped = self._drop_reason(res) if pose_source is PoseSource.registration else None
-            if dropped is None and free_share > reg.max_free_share:
+            kept = pose_source is PoseSource.localised
+            dropped = None if kept else self.drop_reason(res)
+            # The free-space check is for a registration's peak; a scan kept at its localised
+            # pose was not moved, and its free share is M's noise at grazing faces (a can's top:
+            # docs/modelling.md, "Localisation in the modelling loop").
+            if dropped is None and not kept and free_share > reg.max_free_share:
                 dropped = ScanDrop.free_space
             rejected = dropped is not None
             if not rejected:
-                T = res.T_target_source
+                T = T_used
                 cloud = cloud.transformed(T)
                 pts = pts @ T[:3, :3].T + T[:3, 3]
                 origins = origins @ T[:3, :3].T + T[:3, 3]
@@ -366,6 +326,8 @@ class ObjectModeller:
             self.map.insert_rays(origins, pts)
         if self.world is not None:
             self.world.insert_scan(origins, pts, ignore_boxes=[base_box])
+            if self._localiser is not None:
+                self._localiser.add_returns(pts)
         t_map = time.perf_counter() - t2
         coverage = self.coverage()
         rec = ViewRecord(
@@ -380,34 +342,37 @@ class ObjectModeller:
         self.records.append(rec)
         return rec
 
-    def _register(self, source: PointCloud, target: PointCloud, localised: bool = False
-                  ) -> tuple[RegistrationResult, bool]:
+    def _register(self, source: PointCloud, target: PointCloud, window: tuple[float, float] | None = None,
+                  method: str | None = None, localised: bool = False) -> tuple[RegistrationResult, bool]:
         """The loop's registration of ``source`` (the scan's points above the table) onto the
         model's, and whether it was retried: GICP from the planar search's guess; when that is
-        not usable (:meth:`_drop_reason`), once more from the believed pose (the identity: the
+        not usable (:meth:`drop_reason`), once more from the believed pose (the identity: the
         caller's initial guess, e.g. a localised base) with ``registration.retry_distance_factor``
         times the correspondence distance, searched by the planar search instead when the first
         attempt did not use it. The retry's result stands (usable or not: the caller drops the
         scan then); the model's k-d trees and covariances are built once for both (GicpTarget).
+        ``window`` (max offset m, max yaw rad) of the planar search: default the pose-error
+        model's (:meth:`_initial_guess`); ``method`` default the loop's registration.
         ``localised``: the believed pose is a localised one, so the correlative search, whose
         window covers the unlocalised pose error, is not run: its wrong peaks on small objects
         would start GICP centimetres away from a pose that is millimetres off."""
         reg = self.config.registration
         params = reg.model_copy(update={"planar": reg.loop_planar})
-        method = self.registration
+        method = method or self.registration
         prepared = GicpTarget(target, params=params) if len(target) > 0 else target
-        initial = np.eye(4) if localised else self._initial_guess(source, target)
+        initial = np.eye(4) if localised else self._initial_guess(source, target, window=window)
         res = register_scans(source, prepared, method=method, params=params, initial=initial)
-        if self._drop_reason(res) is None or reg.retry_distance_factor <= 1.0 and (localised or not reg.coarse.enabled):
+        if self.drop_reason(res) is None or reg.retry_distance_factor <= 1.0 and (localised or not reg.coarse.enabled):
             return res, False
         searched = reg.coarse.enabled and len(source) > 0 and len(target) > 0 and not localised
-        retry_initial = np.eye(4) if searched or localised else self._initial_guess(source, target, force=True)
+        retry_initial = (np.eye(4) if searched or localised
+                         else self._initial_guess(source, target, force=True, window=window))
         wide = params.model_copy(update={"max_correspondence_distance":
                                          reg.max_correspondence_distance * reg.retry_distance_factor})
         again = register_scans(source, prepared, method=method, params=wide, initial=retry_initial)
         return again, True
 
-    def _drop_reason(self, res: RegistrationResult) -> ScanDrop | None:
+    def drop_reason(self, res: RegistrationResult) -> ScanDrop | None:
         """Why the registration ``res`` may not be merged (None: it may): its quality report's
         reason when untrusted, except a registration untrusted only as degenerate when
         ``registration.merge_degenerate`` is set (the scan cannot fix its free direction, and
@@ -418,13 +383,14 @@ class ObjectModeller:
         return ScanDrop(q.reason.name)
 
     def align_scan(self, points_W: np.ndarray, origins_W: np.ndarray, max_offset: float, max_yaw: float
-                   ) -> tuple[Any, PointCloud, PointCloud]:
+                   ) -> AlignedScan:
         """Registers a scan that is not merged (the mission's correction scan, 3.6) against the
-        model as :meth:`step` registers its scans: cropped to O and prepared, the points above
-        the table, the planar search over +-``max_offset`` (m) / +-``max_yaw`` (rad), then the
-        loop's GICP. Returns (RegistrationResult with T_model_scan, the scan's registered
-        points (source, in the scan's frame), the model's (target)). Raises InvalidInputError
-        before the first scan or when the scan has no point in O."""
+        model as the loop registers its scans (:meth:`_register`): cropped to O and prepared,
+        the points above the table, the planar search over +-``max_offset`` (m) / +-``max_yaw``
+        (rad), the loop's GICP, and the same retry from the believed pose when that result is
+        not usable. Returns an :class:`AlignedScan` (T_model_scan, the points used, whether it
+        was retried and, by the loop's rule :meth:`drop_reason`, why it must not be used).
+        Raises InvalidInputError before the first scan or when the scan has no point in O."""
         if self.model is None or len(self.model) == 0:
             raise InvalidInputError("align_scan: there is no model yet")
         cloud = self._prepare(np.asarray(points_W, float), np.asarray(origins_W, float))
@@ -434,15 +400,13 @@ class ObjectModeller:
         source = self._above_table(cloud, plane if plane is not None else self._model_table)
         target = self._above_table(self.model, self._model_table)
         method = self.registration if self.registration != "none" else "gicp3p"
-        cc = self.config.registration.coarse
-        initial = np.eye(4)
-        if cc.enabled:
-            initial = planar_search(source, target, config=self.config, max_offset=float(max_offset),
-                                    max_yaw=float(max_yaw)).T_target_source
-        reg = self.config.registration
-        res = register_scans(source, target, method=method, params=reg.model_copy(update={"planar": reg.loop_planar}),
-                             initial=initial)
-        return res, source, target
+        res, retried = self._register(source, target, window=(float(max_offset), float(max_yaw)), method=method)
+        return AlignedScan(res, source, target, retried, self.drop_reason(res))
+
+    @property
+    def localises(self) -> bool:
+        """Whether the loop localises its base against W at every view (``localise``)."""
+        return self._localiser is not None
 
     @property
     def first_base_pose(self) -> np.ndarray | None:
@@ -486,17 +450,22 @@ class ObjectModeller:
             return PointCloud(np.zeros((0, 3)), np.zeros((0, 3)))
         return prepare_scan(PointCloud(pts[inside]), origins[inside], config=self.config).cloud
 
-    def _initial_guess(self, source: PointCloud, target: PointCloud, force: bool = False) -> np.ndarray:
+    def _initial_guess(self, source: PointCloud, target: PointCloud, force: bool = False,
+                       window: tuple[float, float] | None = None) -> np.ndarray:
         """GICP's starting T_model_scan: the believed pose (identity) refined by the correlative
         x / y / yaw search of ``registration.coarse`` when it is enabled. Its window is what the
         pose-error model allows between two views, each off by up to the offset and the yaw
         (about the sensor, so the object, up to ``nbv.outer_radius`` away, moves by range x
         sin yaw): +-2 (offset + range x sin yaw) plus a step, +-(2 yaw + a step). At 15 cm /
         5 deg that is +-0.57 m, far beyond GICP's 12.5 cm correspondence distance. ``force``
-        runs the search even when it is disabled (the retry of an untrusted registration)."""
+        runs the search even when it is disabled (the retry of an untrusted registration);
+        ``window`` = (max offset m, max yaw rad) replaces the window derived here."""
         cc = self.config.registration.coarse
         if not (cc.enabled or force) or len(source) == 0 or len(target) == 0:
             return np.eye(4)
+        if window is not None:
+            return planar_search(source, target, config=self.config, max_offset=window[0],
+                                 max_yaw=window[1]).T_target_source
         offset, yaw = self.pose_error
         reach = 2.0 * (offset + self.config.nbv.outer_radius * math.sin(yaw)) + cc.offset_step
         return planar_search(source, target, config=self.config, max_offset=reach,
@@ -543,6 +512,34 @@ class ObjectModeller:
         d, _ = cKDTree(self.model.points).query(truth, distance_upper_bound=tolerance)
         return float(np.mean(np.isfinite(d)))
 
+    def accuracy(self) -> ModelAccuracy | None:
+        """The model's distance to the true surface (:class:`ModelAccuracy`; None without a
+        simulated scene). The points: the model's inside O and more than
+        ``perception.table.distance_threshold`` above the table plane the first scan segmented
+        (the object as the robot sees it; the true table mapped into the model's frame when the
+        scan held none); the truth: the objects' meshes mapped into the model's frame by B0 as
+        :meth:`coverage` maps its samples; exact point-to-mesh distances, so no sampling
+        spacing inflates them."""
+        if self._truth_mesh is None:
+            return None
+        if self.model is None or len(self.model) == 0:
+            return ModelAccuracy.of(np.zeros(0))
+        B0 = np.eye(4) if self._B0 is None else self._B0
+        V, F = self._truth_mesh
+        V = V @ B0[:3, :3].T + B0[:3, 3]
+        pts = self.model.points
+        T_O, size = self.region
+        rel = (pts - T_O[:3, 3]) @ T_O[:3, :3]
+        keep = np.all(np.abs(rel) <= np.asarray(size) / 2, axis=1)
+        plane = self._model_table
+        if plane is None and getattr(self.scene, "table_plane", None) is not None:
+            n, d = np.asarray(self.scene.table_plane[:3], float), float(self.scene.table_plane[3])
+            n_m = B0[:3, :3] @ n
+            plane = np.concatenate([n_m, [d - n_m @ B0[:3, 3]]])
+        if plane is not None:
+            keep &= pts @ plane[:3] + plane[3] > self.config.perception.table.distance_threshold
+        return ModelAccuracy.of(point_mesh_distance(pts[keep], V, F))
+
     def run(self, max_views: int = 10, progress: bool = False) -> ModellingResult:
         """Steps until termination or ``max_views`` scans."""
         if max_views < 1:
@@ -562,4 +559,4 @@ class ObjectModeller:
         cov = [r.coverage for r in self.records]
         first = lambda thr: next((i + 1 for i, c in enumerate(cov) if c >= thr), None)  # noqa: E731
         return ModellingResult(self.records, cov[-1] if cov else 0.0, self.terminated, first(0.9), first(0.95),
-                               self.model)
+                               self.model, self.accuracy())
