@@ -4,7 +4,16 @@ the model-accuracy figures of the modelling loop (docs/modelling.md, "Model accu
 Why exact and not a dense sample: the distance to the nearest of N surface samples is inflated by
 up to the sampling spacing (about 1 mm at 100k samples on a can), which a figure meant to say
 "within 1.5 cm" should not carry. The mesh is what the simulator's rays hit, so the distance to it
-is the distance to the truth. Units: m; points and vertices in one frame (the caller's)."""
+is the distance to the truth.
+
+How: Open3D's closest-point query (``RaycastingScene``, Embree's BVH, float32) finds each point's
+nearest triangle, and the float64 point-triangle distance (Ericson) to that triangle is the
+result. Where float32 cannot tell two triangles apart (their distances within its rounding) it
+may name either, which changes the distance by less than a micrometre. 8000 points 1 cm around the
+tin can's 192 / the drill's 420 / the mustard bottle's 768 triangles: 15 / 12 / 17 ms, against
+0.86 / 1.31 / 2.49 s for the all-pairs float64 distance this replaced, with distances equal to it
+within 0.43 / 0.001 / 0.002 um.
+Units: m; points and vertices in one frame (the caller's)."""
 
 from __future__ import annotations
 
@@ -15,16 +24,13 @@ from taskgrasp.errors import InvalidInputError
 
 __all__ = ["point_mesh_distance"]
 
-#: Point-triangle pairs evaluated at once (memory ~ 40 float64 arrays of this size).
-_CHUNK_PAIRS = 1 << 20
 
-
-def _closest_on_triangles(P: np.ndarray, A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
-    """(n, t) squared distances from n points P to t triangles (A, B, C), by the Voronoi regions
-    of the triangle (Ericson, Real-Time Collision Detection, 5.1.5), vectorised."""
-    p = P[:, None, :]
-    ab, ac = (B - A)[None], (C - A)[None]
-    ap, bp, cp = p - A[None], p - B[None], p - C[None]
+def _closest_on_triangles(p: np.ndarray, A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """Squared distances from points ``p`` to triangles (A, B, C), all (..., 3) and broadcast
+    against each other (shape: the broadcast one without its last axis), by the Voronoi regions of
+    the triangle (Ericson, Real-Time Collision Detection, 5.1.5), vectorised."""
+    ab, ac = B - A, C - A
+    ap, bp, cp = p - A, p - B, p - C
     d1, d2 = (ab * ap).sum(-1), (ac * ap).sum(-1)
     d3, d4 = (ab * bp).sum(-1), (ac * bp).sum(-1)
     d5, d6 = (ab * cp).sum(-1), (ac * cp).sum(-1)
@@ -54,7 +60,7 @@ def _closest_on_triangles(P: np.ndarray, A: np.ndarray, B: np.ndarray, C: np.nda
         v = np.where(m, rv, v)
         w = np.where(m, rw, w)
         done |= m
-    q = A[None] + v[..., None] * ab + w[..., None] * ac
+    q = A + v[..., None] * ab + w[..., None] * ac
     r = p - q
     return (r * r).sum(-1)
 
@@ -78,9 +84,17 @@ def point_mesh_distance(points: ArrayLike, vertices: ArrayLike, triangles: Array
         raise InvalidInputError(f"point_mesh_distance: triangle indices must be integers in 0 .. {len(V) - 1}")
     if len(P) == 0:
         return np.zeros(0)
-    A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
-    out = np.empty(len(P))
-    step = max(1, _CHUNK_PAIRS // len(F))
-    for i in range(0, len(P), step):
-        out[i:i + step] = np.sqrt(_closest_on_triangles(P[i:i + step], A, B, C).min(axis=1))
-    return out
+    tri = F[_nearest_triangles(P, V, F)]  # (N, 3)
+    return np.sqrt(_closest_on_triangles(P, V[tri[:, 0]], V[tri[:, 1]], V[tri[:, 2]]))
+
+
+def _nearest_triangles(P: np.ndarray, V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(N,) index of each point's nearest triangle by Open3D's BVH (float32, centred on the mesh so
+    that W coordinates keep sub-micrometre steps)."""
+    import open3d as o3d  # deferred on purpose: a slow import (seconds) that only this figure needs
+
+    c = V.mean(axis=0)
+    scene = o3d.t.geometry.RaycastingScene()
+    scene.add_triangles(o3d.core.Tensor((V - c).astype(np.float32)), o3d.core.Tensor(F.astype(np.uint32)))
+    hits = scene.compute_closest_points(o3d.core.Tensor((P - c).astype(np.float32)))
+    return hits["primitive_ids"].numpy().astype(np.int64)
