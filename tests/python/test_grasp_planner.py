@@ -875,6 +875,23 @@ def test_a_short_object_the_table_band_swallows_is_cut_at_the_tables_noise(tuna_
         assert np.all(np.linalg.norm(g.contacts[:, :2] - centre[:2], axis=1) < radius + 0.01)
 
 
+def test_a_given_table_is_cut_where_the_caller_says(tuna_can_view):
+    # The given plane at the true table top: the points up to the caller's cut are the table's
+    # (the default cut: perception.table.distance_threshold), the rest are planned on.
+    scene, cloud = tuna_can_view
+    planner = GraspPlanner("sdh", {"hand_check": False})
+    plane = (0.0, 0.0, 1.0, -scene.table_height)
+    height = PointCloud.from_any(cloud).points[:, 2] - scene.table_height
+    default = planner.plan(cloud, types=["lateral"], table=plane, task=None)
+    low = planner.plan(cloud, types=["lateral"], table=plane, task=None, table_cut=0.005)
+    assert default.table.removed_points == int(np.sum(height <= tg.default_config().perception.table.distance_threshold))
+    assert low.table.removed_points == int(np.sum(height <= 0.005)) < default.table.removed_points
+    assert low.grasps and min(g.contacts[:, 2].min() for g in low.grasps) > scene.table_height
+    for bad in (-0.01, float("nan"), float("inf"), "5 mm", True):
+        with pytest.raises(InvalidInputError):
+            planner.plan(cloud, types=["lateral"], table=plane, task=None, table_cut=bad)
+
+
 def test_the_noise_cut_is_only_a_fallback():
     # An object the RANSAC band leaves grasps on (the 9 cm box, scanned like the tuna can) keeps
     # the RANSAC cut.

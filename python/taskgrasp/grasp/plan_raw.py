@@ -63,13 +63,6 @@ def low_cut(prep: Prepared, k: int, config: Config, threads: int | None = None) 
     return cloud, top
 
 
-def _planner_cut_at(planner: GraspPlanner, cfg: Config, top: float) -> GraspPlanner:
-    """``planner`` whose given-table cut (``perception.table.distance_threshold``) is ``top`` (m)."""
-    table = cfg.perception.table.overridden({"distance_threshold": top}, "perception.table")
-    low = cfg.replace(perception=cfg.perception.model_copy(update={"table": table}))
-    return GraspPlanner(planner.gripper, planner.params, low)
-
-
 @dataclass(frozen=True, eq=False)
 class RawPlan:
     """Grasps planned on a raw cloud: ``grasps`` in the cloud's frame C (``T_W_Gf`` names the
@@ -168,8 +161,8 @@ def plan_cloud(cloud: Any, planner: GraspPlanner | None = None, *, viewpoint: Ar
             # then, as GraspPlanner.plan does for table "auto" (docs/grasp.md "The table cut").
             cloud_low, cut = low
             comp = complete_by_symmetry(cloud_low, observed_P, vp_P, cfg) if method == "symmetry" else None
-            plan = _planner_cut_at(planner, cfg, cut).plan(cloud_low if comp is None else comp.cloud, types=types,
-                                                           task=task, table=tuple(prep.plane_P), threads=threads)
+            plan = planner.plan(cloud_low if comp is None else comp.cloud, types=types, task=task,
+                                table=tuple(prep.plane_P), threads=threads, table_cut=cut)
         completions.append(comp)
         cuts.append(cut)
         plans.append(plan)

@@ -10,6 +10,7 @@ ranks of 4.6.6. All poses are in W (the cloud's frame), lengths in m, angles in 
 from __future__ import annotations
 
 import json
+import math
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -287,10 +288,12 @@ class GraspPlanner:
             cp.table_tolerance = self.params.table_tolerance
         return _core.plan_grasps(objects._core(), self._core_gripper, names, cp)
 
-    def _table(self, cloud: PointCloud, table: Any, band: str = "ransac") -> tuple[PointCloud, TablePlaneUsed]:
+    def _table(self, cloud: PointCloud, table: Any, band: str = "ransac",
+               cut: float | None = None) -> tuple[PointCloud, TablePlaneUsed]:
         """The object points and the table plane to filter against. A segmented table's points
         are those within its RANSAC inlier band (``band`` "ransac") or, with "noise", below
-        :func:`table_band_top`: the top of its measured noise band."""
+        :func:`table_band_top`: the top of its measured noise band. A given table's are those
+        up to ``cut`` (m) above it (default ``perception.table.distance_threshold``)."""
         if table is None or (isinstance(table, str) and table == "none"):
             return cloud, TablePlaneUsed(None, "none")
         if isinstance(table, str):
@@ -332,7 +335,7 @@ class GraspPlanner:
         if not np.all(np.isfinite(plane)):
             raise InvalidInputError("table height must be finite")
         dist = cloud.points @ plane[:3] + plane[3]
-        keep = dist > self._config.perception.table.distance_threshold
+        keep = dist > (self._config.perception.table.distance_threshold if cut is None else cut)
         if not np.any(keep):
             raise InvalidInputError("no point of the cloud lies above the given table")
         return cloud.select(np.flatnonzero(keep)), TablePlaneUsed(plane, "given", int(np.sum(~keep)))
@@ -344,6 +347,7 @@ class GraspPlanner:
         task: str | None = "config",
         table: Any = "config",
         threads: int | None = None,
+        table_cut: float | None = None,
     ) -> GraspPlan:
         """Grasps on ``cloud`` (a PointCloud, Open3D cloud, or (points, normals) arrays in W,
         normals required and unit, pointing out of the objects).
@@ -352,6 +356,9 @@ class GraspPlanner:
         the ``grasp.types`` setting, or all. ``task``: "handover", "secure" or None (default
         ``grasp.task``). ``table``: "auto" (segment it from the cloud and drop its points),
         None, a table height (m) or a plane (n_x, n_y, n_z, d); default ``grasp.table``.
+        ``table_cut`` (m, >= 0): with a given table, the height above it where the object
+        points begin (default ``perception.table.distance_threshold``; a caller that measured
+        the table's noise band gives its top, e.g. :func:`table_band_top`).
         Raises InvalidInputError for a cloud without normals, NaNs, an empty cloud or a bad
         option; UnknownNameError for an unknown grasp type or task; ResourceLimitError when
         the voxel grids would exceed ``grasp.max_memory_mib``."""
@@ -376,7 +383,10 @@ class GraspPlanner:
             self.gripper.type(n)  # UnknownNameError before any work
         if table == "config":
             table = self.params.table_height
-        objects, used = self._table(pc, table)
+        if table_cut is not None and not (isinstance(table_cut, (int, float)) and not isinstance(table_cut, bool)
+                                          and math.isfinite(table_cut) and table_cut >= 0):
+            raise InvalidInputError(f"table_cut must be a finite height >= 0 m or None, got {table_cut!r}")
+        objects, used = self._table(pc, table, cut=table_cut)
         result = self._search(objects, used, names, threads)
         if not result.grasps and used.source == "segmented":
             # Nothing found above the RANSAC band: the object may be short enough that the band
