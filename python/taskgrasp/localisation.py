@@ -21,7 +21,7 @@ from taskgrasp.errors import InvalidInputError
 from taskgrasp.geometry import as_pose
 
 __all__ = ["LocalisationStatus", "Localisation", "BaseLocaliser", "LeafCentroids", "map_points", "planar_error",
-           "region_box"]
+           "error_record", "object_prior_sigma", "region_box"]
 
 
 #: Whether a localisation can be trusted, and why not (the C++ enum): trusted, too_few_points
@@ -94,6 +94,27 @@ def planar_error(T_true: ArrayLike, T_est: ArrayLike) -> tuple[float, float]:
     d = float(np.hypot(*(A[:2, 3] - B[:2, 3])))
     ya, yb = math.atan2(A[1, 0], A[0, 0]), math.atan2(B[1, 0], B[0, 0])
     return d, abs(math.atan2(math.sin(ya - yb), math.cos(ya - yb)))
+
+
+def error_record(T_true: ArrayLike, T_before: ArrayLike, T_after: ArrayLike) -> dict[str, float]:
+    """The planar error (simulation: against the true base T_true) of the believed base before
+    and after a localisation, JSON-ready: ``error_before_m`` / ``_deg``, ``error_after_m`` / ``_deg``."""
+    d0, a0 = planar_error(T_true, T_before)
+    d1, a1 = planar_error(T_true, T_after)
+    return {"error_before_m": round(d0, 4), "error_before_deg": round(math.degrees(a0), 3),
+            "error_after_m": round(d1, 4), "error_after_deg": round(math.degrees(a1), 3)}
+
+
+def object_prior_sigma(loc: Localisation | None, T_W_O: ArrayLike, config: Config) -> float | None:
+    """The localised prior for the modelling loop (``ObjectModeller.integrate_scan``'s
+    ``prior_sigma``, m): :meth:`Localisation.sigma_at` at the object region's centre (T_W_O, W)
+    seen from the localised base, or None when there is no trusted localisation, its bound is
+    infinite or ``localisation.object_prior`` is off."""
+    if loc is None or not loc.trusted or not config.localisation.object_prior:
+        return None
+    T = as_pose(T_W_O, "T_W_O")
+    sigma = loc.sigma_at(float(np.hypot(*(T[:2, 3] - loc.T_W_B[:2, 3]))))
+    return sigma if math.isfinite(sigma) else None
 
 
 def map_points(world: Any, min_probability: float) -> np.ndarray:

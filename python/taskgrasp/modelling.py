@@ -24,6 +24,7 @@ from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
 from taskgrasp.geometry import as_box, perturb_planar
+from taskgrasp.localisation import object_prior_sigma
 from taskgrasp.mapping import ObjectMap, WorldOctree
 from taskgrasp.modelling_localise import ViewLocaliser, base_below_view, localisation_record
 from taskgrasp.modelling_records import (REGISTRATIONS, AlignedScan, ModelAccuracy, ModellingResult, PoseSource,
@@ -100,7 +101,7 @@ class ObjectModeller:
             if table_z is not None:
                 keep = ~((truth.normals[:, 2] < -0.9) & (truth.points[:, 2] < table_z + 0.01))
             self._truth = truth.points[keep]
-        self._truth_mesh = None if scene is None else object_mesh(scene)
+        self._truth_mesh: tuple[np.ndarray, np.ndarray] | None | bool = False  # read on first accuracy()
         self.last_ranks: list[nbv.ViewRank] | None = None
         #: (N,) views a caller has ruled out (the mission: no base pose or arm plan reaches them).
         self.excluded = np.zeros(len(self.views), bool)
@@ -213,10 +214,7 @@ class ObjectModeller:
                 pts, origins = s.points_W @ C[:3, :3].T + C[:3, 3], s.origins_W @ C[:3, :3].T + C[:3, 3]
                 self.world.insert_scan(origins, pts, ignore_boxes=[self.world.base_box(B_est)])
                 self._localiser.add_returns(pts)
-        sigma = None
-        if res is not None and res.trusted and self.config.localisation.object_prior:
-            sigma = res.sigma_at(float(np.hypot(*(self.region[0][:2, 3] - B_est[:2, 3]))))
-            sigma = sigma if math.isfinite(sigma) else None
+        sigma = object_prior_sigma(res, self.region[0], self.config)
         return B_true @ np.linalg.inv(B_est) @ T_cmd, B_est, localisation_record(res, B_true, B_cmd), sigma
 
     def integrate_scan(self, choice: tuple[int, nbv.ViewRank | None], points_W: np.ndarray, origins_W: np.ndarray,
@@ -443,12 +441,16 @@ class ObjectModeller:
     def _prepare(self, pts: np.ndarray, origins: np.ndarray) -> PointCloud:
         """The scan's points inside O through the appendix-B pipeline (voxel filter, outlier
         removal, normals oriented to the sensor): registration.prepare_scan."""
-        T_O, size = self.region
-        rel = (pts - T_O[:3, 3]) @ T_O[:3, :3]
-        inside = np.all(np.abs(rel) <= np.asarray(size) / 2, axis=1)
+        inside = self._inside_region(pts)
         if not np.any(inside):
             return PointCloud(np.zeros((0, 3)), np.zeros((0, 3)))
         return prepare_scan(PointCloud(pts[inside]), origins[inside], config=self.config).cloud
+
+    def _inside_region(self, pts: np.ndarray) -> np.ndarray:
+        """(N,) whether each point (N, 3, W) lies inside the object region O."""
+        T_O, size = self.region
+        rel = (pts - T_O[:3, 3]) @ T_O[:3, :3]
+        return np.all(np.abs(rel) <= np.asarray(size) / 2, axis=1)
 
     def _initial_guess(self, source: PointCloud, target: PointCloud, force: bool = False,
                        window: tuple[float, float] | None = None) -> np.ndarray:
@@ -520,6 +522,8 @@ class ObjectModeller:
         scan held none); the truth: the objects' meshes mapped into the model's frame by B0 as
         :meth:`coverage` maps its samples; exact point-to-mesh distances, so no sampling
         spacing inflates them."""
+        if self._truth_mesh is False:  # the simulator's meshes are merged once, when first asked for
+            self._truth_mesh = None if self.scene is None else object_mesh(self.scene)
         if self._truth_mesh is None:
             return None
         if self.model is None or len(self.model) == 0:
@@ -528,9 +532,7 @@ class ObjectModeller:
         V, F = self._truth_mesh
         V = V @ B0[:3, :3].T + B0[:3, 3]
         pts = self.model.points
-        T_O, size = self.region
-        rel = (pts - T_O[:3, 3]) @ T_O[:3, :3]
-        keep = np.all(np.abs(rel) <= np.asarray(size) / 2, axis=1)
+        keep = self._inside_region(pts)
         plane = self._model_table
         if plane is None and getattr(self.scene, "table_plane", None) is not None:
             n, d = np.asarray(self.scene.table_plane[:3], float), float(self.scene.table_plane[3])

@@ -25,7 +25,7 @@ import numpy as np
 
 from taskgrasp.backend import LidarScan
 from taskgrasp.config import Config
-from taskgrasp.localisation import BaseLocaliser, LeafCentroids, Localisation, planar_error, region_box
+from taskgrasp.localisation import BaseLocaliser, LeafCentroids, Localisation, error_record, region_box
 from taskgrasp.sim.lidar import velodyne_mast_pose
 from taskgrasp.sim.sick import sick_scan
 
@@ -100,9 +100,6 @@ def localisation_record(loc: Localisation | None, B_true: np.ndarray, B_believed
     nothing was matched) and, from the simulation's truth, the planar error before and after
     (m, deg; for the report only: the loop never reads it)."""
     out: dict[str, Any] = {"status": "skipped"} if loc is None else loc.to_dict()
-    after = B_believed if loc is None or not loc.trusted else loc.T_W_B
-    d0, a0 = planar_error(B_true, B_believed)
-    d1, a1 = planar_error(B_true, after)
-    out.update({"error_before_m": round(d0, 4), "error_before_deg": round(math.degrees(a0), 3),
-                "error_after_m": round(d1, 4), "error_after_deg": round(math.degrees(a1), 3)})
+    # Localisation.T_W_B is the believed pose when not trusted: "after" is what the robot believes.
+    out.update(error_record(B_true, B_believed, B_believed if loc is None else loc.T_W_B))
     return out

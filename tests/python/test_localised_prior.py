@@ -20,9 +20,9 @@ def _quality(rmse, inliers, info):
                                Trust.trusted, TrustReason.ok)
 
 
-def _localisation(status, rmse, inliers, info):
-    I = np.eye(4)
-    return Localisation(status, I, I, np.zeros(3), np.zeros(3), 1.0, rmse, 0.9, np.asarray(info, float),
+def _localisation(status, rmse, inliers, info, T_W_B=None):
+    T = np.eye(4) if T_W_B is None else T_W_B
+    return Localisation(status, T, T, np.zeros(3), np.zeros(3), 1.0, rmse, 0.9, np.asarray(info, float),
                         np.array([1.0, 0, 0]), 1000, 1000, inliers, 5)
 
 
@@ -106,17 +106,35 @@ def test_the_mission_gives_the_prior_only_while_the_stop_is_localised_and_the_ob
     T_O[:3, 3] = (2.0, 0.0, 0.8)
     base = np.eye(4)
     base[:3, 3] = (0.5, 0.0, 0.0)  # 1.5 m from O's centre
-    loc = _localisation(LocalisationStatus.trusted, 0.02, 400, [0.01, 0.1, 0.2])
+    loc = _localisation(LocalisationStatus.trusted, 0.02, 400, [0.01, 0.1, 0.2], T_W_B=base)
     ctx = SimpleNamespace(config=default_config(), localised=loc, object_region=(T_O, np.full(3, 0.4)),
                           object_handled=False)
-    assert _prior_sigma(ctx, base) == pytest.approx(0.025)
+    assert _prior_sigma(ctx) == pytest.approx(0.025)
     ctx.object_handled = True  # a lift was tried: the object may have moved
-    assert _prior_sigma(ctx, base) is None
+    assert _prior_sigma(ctx) is None
     ctx.object_handled, ctx.localised = False, None  # the base moved since its localisation
-    assert _prior_sigma(ctx, base) is None
-    ctx.localised = _localisation(LocalisationStatus.poor_fit, 0.02, 400, [0.01, 0.1, 0.2])
-    assert _prior_sigma(ctx, base) is None
+    assert _prior_sigma(ctx) is None
+    ctx.localised = _localisation(LocalisationStatus.poor_fit, 0.02, 400, [0.01, 0.1, 0.2], T_W_B=base)
+    assert _prior_sigma(ctx) is None
     ctx.localised = loc
     ctx.config = ctx.config.model_copy(update={"localisation": ctx.config.localisation.model_copy(
         update={"object_prior": False})})
-    assert _prior_sigma(ctx, base) is None
+    assert _prior_sigma(ctx) is None
+
+
+def test_the_prior_is_taken_at_the_objects_distance_from_the_localised_base():
+    from taskgrasp.config import default_config
+    from taskgrasp.localisation import object_prior_sigma
+
+    base = np.eye(4)
+    base[:3, 3] = (1.0, 1.0, 0.0)
+    T_O = np.eye(4)
+    T_O[:3, 3] = (1.0, 3.0, 0.8)  # 2 m away in the floor plane (its height does not count)
+    loc = _localisation(LocalisationStatus.trusted, 0.02, 400, [0.01, 0.1, 0.2], T_W_B=base)
+    cfg = default_config()
+    assert object_prior_sigma(loc, T_O, cfg) == pytest.approx(0.01 * 3.0)
+    assert object_prior_sigma(None, T_O, cfg) is None
+    assert object_prior_sigma(_localisation(LocalisationStatus.trusted, 0.02, 0, [0.0, 0.1, 0.2], T_W_B=base),
+                              T_O, cfg) is None  # no information: no bound
+    off = cfg.model_copy(update={"localisation": cfg.localisation.model_copy(update={"object_prior": False})})
+    assert object_prior_sigma(loc, T_O, off) is None

@@ -8,14 +8,13 @@ before and after. Poses (4, 4) T_W_B in W; m, deg in the records."""
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from typing import Any
 
 import numpy as np
 
 from taskgrasp.backend import GroundTruth, LidarScan
-from taskgrasp.localisation import BaseLocaliser, planar_error, region_box
+from taskgrasp.localisation import BaseLocaliser, error_record, region_box
 from taskgrasp.mission.context import MissionContext
 
 __all__ = ["localise_stop", "summarise_localisation"]
@@ -80,10 +79,7 @@ def localise_stop(ctx: MissionContext, turn: LidarScan) -> LidarScan:
     record.update(res.to_dict())
     T_true = _true_base(ctx, T_b)
     if T_true is not None:
-        d0, a0 = planar_error(T_true, T_b)
-        d1, a1 = planar_error(T_true, res.T_W_B)
-        record.update({"error_before_m": round(d0, 4), "error_before_deg": round(math.degrees(a0), 3),
-                       "error_after_m": round(d1, 4), "error_after_deg": round(math.degrees(a1), 3)})
+        record.update(error_record(T_true, T_b, res.T_W_B))
     ctx.report["localisation"].append(record)
     ctx.log.note("localisation", **record)
     if not res.trusted:

@@ -16,6 +16,7 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
+from taskgrasp.localisation import object_prior_sigma
 from taskgrasp.mapping import lidar_gate
 from taskgrasp.backend import ArmStatus, GroundTruth
 from taskgrasp.grasp.planner import hand_blocked
@@ -185,19 +186,16 @@ def next_view_or_fallback(m: Any, fallbacks: tuple[str, ...], note: Callable[...
     return choice
 
 
-def _prior_sigma(ctx: MissionContext, T_W_B: np.ndarray) -> float | None:
+def _prior_sigma(ctx: MissionContext) -> float | None:
     """The 1-sigma bound (m) the stop's trusted localisation leaves at the object region's
-    centre, seen from base T_W_B (W), or None: ``localisation.object_prior`` off, no trusted
+    centre, seen from the localised base (:func:`object_prior_sigma`), or None: ``localisation.object_prior`` off, no trusted
     localisation since the base last moved, or the hand has tried a lift: the object may have
     moved since, and then only the object registration says where it lies relative to its model
     (a pyramid that slipped lay 6 cm away; with the prior, every later scan of it was dropped as
     contradicting M's free space)."""
-    if (not ctx.config.localisation.object_prior or ctx.localised is None or ctx.object_region is None
-            or ctx.object_handled):
+    if ctx.object_region is None or ctx.object_handled:
         return None
-    distance = float(np.hypot(*(ctx.object_region[0][:2, 3] - T_W_B[:2, 3])))
-    sigma = ctx.localised.sigma_at(distance)
-    return sigma if np.isfinite(sigma) else None
+    return object_prior_sigma(ctx.localised, ctx.object_region[0], ctx.config)
 
 
 def model_step(ctx: MissionContext) -> ModelStep:
@@ -262,7 +260,7 @@ def model_step(ctx: MissionContext) -> ModelStep:
         return ModelStep.empty
     with ctx.clock.measure("other"):
         rec = m.integrate_scan((index, rank), scan.points_W, scan.origins_W, T_W_B=T_B, T_W_E_true=T_true,
-                               prior_sigma=_prior_sigma(ctx, T_B))
+                               prior_sigma=_prior_sigma(ctx))
         ctx.notch()
     ctx.report["scans"].append({"view": int(index), "cr": float(rec.cr), "coverage": None if rec.coverage is None else float(rec.coverage),
                                 "points": int(len(m.model) if m.model is not None else 0),
