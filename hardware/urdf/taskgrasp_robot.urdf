@@ -339,7 +339,7 @@
   <joint name="grasp_frame_joint" type="fixed">
     <parent link="sdh_palm"/>
     <child link="grasp_frame"/>
-    <origin xyz="0 0 0.150" rpy="0 0 1.5707963267948966"/>
+    <origin xyz="0 0 0.150" rpy="0 0 -1.5707963267948966"/>
   </joint>
 
   <link name="grasp_frame"/>

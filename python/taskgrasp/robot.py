@@ -79,6 +79,8 @@ class Robot:
             model.link_index(link)  # UnknownNameError when the URDF lacks a configured frame
         self.arm_indices: tuple[int, ...] = tuple(model.variable_index(j) for j in rc.arm_joints)
         self._hand = {model.variable_index(j): v for j, v in rc.hand_open.items()}
+        self._hand_joints = {f: tuple(model.variable_index(j) for j in js) for f, js in rc.hand_joints.items()}
+        self._preshapes: dict[str, dict[int, float]] = {}
         self._collision = _core.RobotCollision(model, rc.collision_padding)
         self._solvers: dict[str, _core.IkSolver] = {}
 
@@ -127,11 +129,28 @@ class Robot:
         """A link name, with the thesis frame letters B, A, E, G resolved."""
         return self.frames.get(name, name)
 
-    def configuration(self, arm: ArrayLike | None = None) -> np.ndarray:
+    def preshape(self, grasp_type: str) -> dict[int, float]:
+        """The hand joints (variable index -> rad) of ``grasp_type``'s open posture, the one the
+        MuJoCo trial opens the hand to at G_p (:func:`taskgrasp.grasp.sdh_hand.hand_posture` of
+        ``physics.hand``, mapped to the URDF by ``robot.hand_joints``). Raises UnknownNameError
+        for a type ``physics.hand.types`` does not shape."""
+        if grasp_type not in self._preshapes:
+            from taskgrasp.grasp.sdh_hand import hand_posture  # grasp/ is this layer's; loaded on first use
+            posture = hand_posture(self._config.physics.hand, grasp_type)
+            joints = {self._hand_joints["rotation"][0]: posture.rotation}
+            for finger, (proximal, distal) in posture.open.items():
+                i, k = self._hand_joints[finger]
+                joints[i], joints[k] = proximal, distal
+            self._preshapes[grasp_type] = joints
+        return self._preshapes[grasp_type]
+
+    def configuration(self, arm: ArrayLike | None = None, hand: str | None = None) -> np.ndarray:
         """Full configuration: the arm's values (default: the folded home of ``robot.home_deg``,
-        rad) with the hand open (``robot.hand_open_deg``) and every other joint at 0."""
+        rad) with the hand open as it is while the arm moves (``robot.hand_open_deg``), or with
+        ``hand`` a grasp type, pre-shaped for it (:meth:`preshape`), and every other joint at 0.
+        Raises UnknownNameError for an unknown grasp type."""
         q = np.zeros(self.dof)
-        for i, v in self._hand.items():
+        for i, v in (self._hand if hand is None else self.preshape(hand)).items():
             q[i] = v
         a = np.asarray(self._config.robot.home if arm is None else arm, dtype=float)
         if a.shape != (len(self.arm_indices),):

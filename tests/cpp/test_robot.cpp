@@ -71,20 +71,20 @@ TEST(RobotModel, LoadsTheUrdf) {
 TEST(RobotModel, ForwardKinematicsMatchesHandComputedPoses) {
     const RobotModel& m = the_robot();
     const double top = kAz + kShoulder + kUpper + kFore + kFlange + kGrasp;
-    expect_pose(m.fk(arm(0, 0, 0, 0, 0, 0), "grasp_frame"), {kAx, 0, top}, Rz(M_PI / 2));
+    expect_pose(m.fk(arm(0, 0, 0, 0, 0, 0), "grasp_frame"), {kAx, 0, top}, Rz(-M_PI / 2));  // G: palm yaw -90 deg (+y_G = +x_palm)
     expect_pose(m.fk(arm(0, 0, 0, 0, 0, 0), "arm_base_link"), {kAx, 0, kAz}, Eigen::Matrix3d::Identity());
     // Shoulder pitched forward by 90 deg: the arm lies along +x at shoulder height.
     const double reach = kUpper + kFore + kFlange + kGrasp;
     expect_pose(m.fk(arm(0, M_PI / 2, 0, 0, 0, 0), "grasp_frame"), {kAx + reach, 0, kAz + kShoulder},
-                Ry(M_PI / 2) * Rz(M_PI / 2));
+                Ry(M_PI / 2) * Rz(-M_PI / 2));
     // ... and turned by joint 1 to +y.
     expect_pose(m.fk(arm(M_PI / 2, M_PI / 2, 0, 0, 0, 0), "grasp_frame"), {kAx, reach, kAz + kShoulder},
-                Rz(M_PI / 2) * Ry(M_PI / 2) * Rz(M_PI / 2));
+                Rz(M_PI / 2) * Ry(M_PI / 2) * Rz(-M_PI / 2));
     // Elbow at 90 deg: forearm horizontal at elbow height.
     expect_pose(m.fk(arm(0, 0, M_PI / 2, 0, 0, 0), "grasp_frame"),
-                {kAx + kFore + kFlange + kGrasp, 0, kAz + kShoulder + kUpper}, Ry(M_PI / 2) * Rz(M_PI / 2));
+                {kAx + kFore + kFlange + kGrasp, 0, kAz + kShoulder + kUpper}, Ry(M_PI / 2) * Rz(-M_PI / 2));
     // Wrist roll turns G about the approach only.
-    expect_pose(m.fk(arm(0, 0, 0, 0, 0, 0.3), "grasp_frame"), {kAx, 0, top}, Rz(0.3 + M_PI / 2));
+    expect_pose(m.fk(arm(0, 0, 0, 0, 0, 0.3), "grasp_frame"), {kAx, 0, top}, Rz(0.3 - M_PI / 2));
     // E: on link 6 at (0.085, 0, 0.15 + 0.02) from the wrist, x_E along the approach.
     expect_pose(m.fk(arm(0, 0, 0, 0, 0, 0), "hokuyo_frame"), {kAx + 0.085, 0, kAz + kShoulder + kUpper + kFore + 0.17},
                 Ry(-M_PI / 2));

@@ -40,8 +40,9 @@ def test_the_next_grasp_is_tried_corrected_when_the_planned_one_has_no_plan(monk
     grasps = [_grasp(1.0), _grasp(1.1), _grasp(1.2)]
     tried = []
 
-    def plan(ctx, T_W_B, q, Gp, Gf):
+    def plan(ctx, T_W_B, q, Gp, Gf, grasp_type):
         tried.append((Gp, Gf))
+        assert grasp_type == "lateral"  # the line is checked in the grasp's own pre-shape
         if len(tried) == 1:
             return None, "no arm plan to G_p (goal_invalid: world_collision)", StateCheck.world_collision
         return ("to_pre", "line"), "", None
@@ -147,16 +148,17 @@ def test_a_blocked_corrected_base_pose_is_replaced_by_the_best_free_one_nearby(m
     monkeypatch.setattr(ps, "base_pose_free", lambda world, T, cfg: T[0, 3] > 1.0 + 1e-9)
     seen = {}
 
-    def rank(robot, poses, grasps, reservoir, seed, config, planners):
-        seen["poses"], seen["grasps"], seen["planners"] = poses, grasps, planners
+    def rank(ctx, poses, grasps, reservoir, seed):
+        seen["poses"], seen["grasps"], seen["reservoir"] = poses, grasps, reservoir
         return [SimpleNamespace(T_W_B=T, rank=2 if T[1, 3] > -0.5 else 1) for T in poses]
 
-    monkeypatch.setattr(ps, "rank_grasp_base_poses", rank)
+    monkeypatch.setattr(ps, "rank_in_preshape", rank)
     T = _t_corr()
     g = _grasp(1.2)
     goal = ps._corrected_base(_search_ctx(0.25), B1, T, [g])
     poses = seen["poses"]
-    assert poses and all(P[0, 3] > 1.0 for P in poses) and seen["planners"] == poses
+    assert poses and all(P[0, 3] > 1.0 for P in poses) and seen["reservoir"] is None
+    assert seen["grasps"][0].type == g.type  # ranked in the corrected grasp's own pre-shape
     for P in poses:  # within the search radius and the base error's yaw of B_1
         assert np.hypot(*(P[:2, 3] - B1[:2, 3])) <= 0.25 + 1e-9
         assert abs(np.degrees(np.arctan2(P[1, 0], P[0, 0]))) <= 5.0 + 1e-9
@@ -165,7 +167,7 @@ def test_a_blocked_corrected_base_pose_is_replaced_by_the_best_free_one_nearby(m
     nearest = min(best, key=lambda P: np.hypot(*(P[:2, 3] - B1[:2, 3])))
     assert goal is nearest
     # Nothing reaches: no goal; no search radius: no goal.
-    monkeypatch.setattr(ps, "rank_grasp_base_poses",
+    monkeypatch.setattr(ps, "rank_in_preshape",
                         lambda *a, **k: [SimpleNamespace(T_W_B=P, rank=0) for P in a[1]])
     assert ps._corrected_base(_search_ctx(0.25), B1, T, [g]) is None
     assert ps._corrected_base(_search_ctx(0.0), B1, T, [g]) is None

@@ -6,6 +6,8 @@ suffix: ``cfg.sensors.hokuyo.fov``); ``section.to_core()`` fills its C++ paramet
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Mapping
 from functools import cache
 from importlib import resources
@@ -52,9 +54,16 @@ class Config(Section):
         self.mission_grasp()  # validated with the rest (its own typed error), not at the first plan
         return self
 
-    def mission_grasp(self) -> Grasp:
-        """The grasp section with the mission's overrides (``mission.grasp``) applied."""
-        return self.grasp.overridden(self.mission.grasp, "mission.grasp")  # type: ignore[return-value]
+    def mission_grasp(self, short: bool = False) -> Grasp:
+        """The grasp section with the mission's overrides (``mission.grasp``) applied; ``short``:
+        for a model lower than ``mission.short_height``, with ``mission.short_pitch_deg`` added
+        to its search's pitches (docs/mission.md "Short objects")."""
+        g = self.grasp.overridden(self.mission.grasp, "mission.grasp")
+        if not short or not self.mission.short_pitch_deg:
+            return g  # type: ignore[return-value]
+        pitches = {round(math.degrees(p), 9) for p in g.pitch} | set(self.mission.short_pitch_deg)
+        return g.overridden({"search": {"pitch_deg": {"values": sorted(pitches, reverse=True)}}},
+                            "mission.short_pitch_deg")  # type: ignore[return-value]
 
     def replace(self, **sections: Any) -> "Config":
         """A copy with whole sections (or ``threads``) replaced."""

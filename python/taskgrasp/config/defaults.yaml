@@ -225,6 +225,11 @@ robot:                        # the mobile manipulator (2.2, 2.6; DESIGN.md): ha
     sdh_finger_2_distal_joint: 20.0
     sdh_thumb_proximal_joint: -20.0
     sdh_thumb_distal_joint: 20.0
+  hand_joints:                # the URDF joints of physics.hand's fingers (proximal, distal) and of the
+    rotation: [sdh_knuckle_joint]   # fingers' rotation: the pre-shape of a grasp type at G_p and on the
+    thumb: [sdh_thumb_proximal_joint, sdh_thumb_distal_joint]   # line G_p -> G_f is that type's open
+    finger_a: [sdh_finger_1_proximal_joint, sdh_finger_1_distal_joint]   # posture in the MuJoCo trial
+    finger_b: [sdh_finger_2_proximal_joint, sdh_finger_2_distal_joint]   # (docs/mission.md "Pre-shape")
   collision_padding: 0.0      # m added to the URDF's collision shapes (already 1 cm larger, 2.10)
   ik:
     position_tolerance: 0.005       # 3.7.1: 0.5 cm
@@ -365,6 +370,9 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
       pitch_deg: {values: [0.0, -15.0, -30.0]}   # table on small objects, docs/physics.md, docs/mission.md)
       yaw_deg: [0.0, 360.0]
   max_grasps: 60              # best grasps (task order) given to the base-pose ranking
+  short_height: 0.11          # m: a model whose top is lower than this above the table (the SDH's palm
+  short_grasp_types: [fingertip]  # width: a side approach centred on it has the palm's lower edge below the
+  short_pitch_deg: [-45.0]    # table) is also planned with these types and approach pitches (docs/mission.md "Short objects")
   max_pick_attempts: 6        # Pick attempts before the mission ends
   base_candidates: 5          # ranked base poses tried per Pick attempt (figure 2.5, loop 1)
   rank_collision_free: true   # a base ranks only grasps reached along collision-free states (G_p
@@ -405,7 +413,7 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   table_obstacle: true        # W's table-layer leaves (10 cm: up to 8 cm above the real top) are
   table_reach: 0.5            # freed within this many m of O, and the arm planner avoids a box at the
   table_thickness: 0.05       # segmented table plane instead (its top table_clearance above it, at most
-  table_clearance: 0.01       # down to planning.floor_clearance), grown by table_margin on every side;
+  table_clearance: 0.0        # down to planning.floor_clearance), grown by table_margin on every side;
   table_margin: 0.0           # the line G_p -> G_f is checked too (mission/table.py, docs/mission.md)
   fallback_selector: [frontier, random]  # every CR zero and no usable grasp: model on with these
                               # selectors in turn, each until it has no view left, until max_views

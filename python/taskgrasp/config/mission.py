@@ -55,18 +55,19 @@ class ClearRoom(Section):
 
 class Mission(Section):
     """The mission's policy; docs/mission.md "Choices" gives every key's measured reason."""
-    __keys__ = {Names: "grasp_types pad_types", ErrorBound: "base_error",
+    __keys__ = {Names: "grasp_types pad_types short_grasp_types", ErrorBound: "base_error",
                 PosInt: "max_views max_grasps max_pick_attempts base_candidates rescan_views grasps_per_base "
                         "bases_per_view views_per_step correction_samples",
                 bool: "rank_collision_free closure_last table_obstacle",
                 Pos: "pad_radius rescan_max_offset rescan_max_yaw_deg rescan_overlap_radius disable_distance "
-                     "disable_angle_deg base_disable_distance scan_turn_s table_thickness",
+                     "disable_angle_deg base_disable_distance scan_turn_s table_thickness short_height",
                 Count: "pad_min_points correction_moves", Unit: "rescan_min_overlap",
                 NonNeg: "correction_search table_reach table_clearance table_margin"}
     task: Annotated[Task, Field(strict=False)]   # a YAML name becomes the member
     registration: Literal["none", "gicp6p", "gicp3p"]
     grasp: Mapping[str, Any]                #: overrides of the grasp section (checked against it)
     level_closing_deg: Annotated[float, Field(ge=0, le=90)]
+    short_pitch_deg: tuple[Annotated[float, Field(ge=-90, le=90)], ...]   #: pitches added for a short model
     rescan_distances: Annotated[tuple[Pos, ...], Field(min_length=1)]
     rescan_elevations_deg: Annotated[tuple[float, ...], Field(min_length=1)]
     fallback_selector: Union[str, tuple[str, ...]]

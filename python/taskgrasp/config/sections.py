@@ -194,14 +194,20 @@ Ik = section("Ik", {Pos: "position_tolerance orientation_tolerance_deg max_step_
 
 class RobotSection(Section):
     """The robot (2.2, 2.6): URDF (default: the packaged one), thesis frames -> links, the arm's
-    joints, the folded home and the open hand (deg), extra collision padding (m), IK."""
+    joints, the folded home and the open hand while the arm moves (deg), the URDF joints of
+    ``physics.hand``'s fingers (a grasp type's pre-shape), extra collision padding (m), IK."""
     __checks__ = {"frames must map B, A, E and G to link names": lambda s: {"B", "A", "E", "G"} <= set(s.frames),
-                  "home_deg needs one angle per arm joint": lambda s: len(s.home_deg) == len(s.arm_joints)}
+                  "home_deg needs one angle per arm joint": lambda s: len(s.home_deg) == len(s.arm_joints),
+                  "hand_joints must name rotation (one joint) and thumb, finger_a, finger_b (proximal, distal)":
+                      lambda s: set(s.hand_joints) == {"rotation", "thumb", "finger_a", "finger_b"}
+                      and len(s.hand_joints["rotation"]) == 1
+                      and all(len(s.hand_joints[f]) == 2 for f in ("thumb", "finger_a", "finger_b"))}
     urdf: Annotated[str, Field(min_length=1)]
     frames: Mapping[str, str]
     arm_joints: Annotated[Names, Field(min_length=1)]
     home_deg: tuple[float, ...]
     hand_open_deg: Mapping[str, float]
+    hand_joints: Mapping[str, Names]
     collision_padding: NonNeg
     ik: Ik
 

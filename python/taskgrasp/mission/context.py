@@ -16,6 +16,7 @@ from taskgrasp.grasp import Grasp, GraspPlanner
 from taskgrasp.localisation import LeafCentroids, Localisation
 from taskgrasp.mapping import WorldOctree
 from taskgrasp.mission.log import EventLog, MissionClock
+from taskgrasp.mission.short_object import ShortObjectPlanner
 from taskgrasp.mission.table import TableTop, table_top
 from taskgrasp.modelling import ObjectModeller
 from taskgrasp.planning import ArmPlanner
@@ -58,10 +59,11 @@ class MissionContext:
     collisions: int = 0
     drive_contacts: int = 0                             #: drives the backend reported touching something
     calls: int = 0                                      #: planner calls so far (seeds)
+    grasp_choice: ShortObjectPlanner | None = None      #: the planner and types per model height (plan_grasps)
     report: dict[str, Any] = field(default_factory=lambda: {"scans": [], "grasp_plans": [], "picks": []})
     _table: TableTop | None = None                      #: the table top, once found (table())
     arm_world: WorldOctree | None = None                #: W as the arm planner sees it (notch())
-    _arm: ArmPlanner | None = None                      #: ArmPlanner on arm_world, moved per base
+    _arm: dict[str | None, ArmPlanner] | None = None    #: ArmPlanner per hand (None: as the arm moves) on arm_world
     leaf_centroids: LeafCentroids | None = None         #: the returns' centroid per W leaf (localisation's map)
     localised: Localisation | None = None               #: the trusted localisation of this stop (None once the base moves)
     object_handled: bool = False                        #: a lift was tried: the object may lie elsewhere than its model says
@@ -140,11 +142,15 @@ class MissionContext:
         t = self.table()
         return [] if t is None else [(t.T_W_box, t.size)]
 
-    def arm_planner(self, T_W_B: np.ndarray) -> ArmPlanner:
-        """An ArmPlanner at base pose T_W_B against ``arm_world`` and :meth:`obstacle_boxes`:
-        one planner built per notch (when W changes) and moved to each base
-        (:meth:`ArmPlanner.at`), so W is converted for collision checking once, not per base."""
+    def arm_planner(self, T_W_B: np.ndarray, hand: str | None = None) -> ArmPlanner:
+        """An ArmPlanner at base pose T_W_B against ``arm_world`` and :meth:`obstacle_boxes`,
+        with the hand open as while the arm moves, or (``hand`` a grasp type) pre-shaped for that
+        type as at G_p and on the line to G_f: one planner per hand built per notch (when W
+        changes) and moved to each base (:meth:`ArmPlanner.at`), so W is converted for collision
+        checking once per hand, not per base."""
         if self._arm is None:
-            self._arm = ArmPlanner(self.robot, self.arm_world if self.arm_world is not None else self.world,
-                                   boxes=self.obstacle_boxes())
-        return self._arm.at(T_W_B)
+            self._arm = {}
+        if hand not in self._arm:
+            self._arm[hand] = ArmPlanner(self.robot, self.arm_world if self.arm_world is not None else self.world,
+                                         boxes=self.obstacle_boxes(), hand=hand)
+        return self._arm[hand].at(T_W_B)

@@ -82,12 +82,14 @@ class Mission:
         self.target = target
         planner = GraspPlanner(None, cfg.mission_grasp(), cfg)
         types = tuple(mc.grasp_types if grasp_types is None else grasp_types) or tuple(planner.gripper.type_names)
-        for t in types:
+        for t in (*types, *mc.short_grasp_types):
             planner.gripper.type(t)  # UnknownNameError
         mission = mc.model_copy(update={"task": Task(task), "grasp_types": types, "base_error": err})
         self.config = cfg.replace(mission=mission)
         self.seed = int(seed)
         self.robot = robot if robot is not None else Robot.load(config=self.config)
+        for t in (*types, *mc.short_grasp_types):
+            self.robot.preshape(t)  # UnknownNameError: a type physics.hand does not shape has no hand at G_p
         self.backend = backend
         self.planner = planner
 

@@ -23,6 +23,7 @@ from taskgrasp.grasp.planner import hand_blocked
 from taskgrasp.names import NameEnum
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import fold_arm, move_arm, navigate
+from taskgrasp.mission.short_object import ShortObjectPlanner
 from taskgrasp.mission.pad_support import pads_supported
 from taskgrasp.planning import modelling_base_poses
 
@@ -131,12 +132,15 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     if model is None or len(model) == 0:
         ctx.grasps = []
         return 0
+    if ctx.grasp_choice is None:
+        ctx.grasp_choice = ShortObjectPlanner(ctx.planner, ctx.grasp_types, ctx.config)
+    planner, types, short = ctx.grasp_choice.for_model(model.points, ctx.modeller.table_plane)
     with ctx.clock.measure("grasp_planning"):
-        plan = ctx.planner.plan(model, types=list(ctx.grasp_types), task=ctx.task)
+        plan = planner.plan(model, types=list(types), task=ctx.task)
     mc = ctx.config.mission
     usable = [g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)]
     supported = _supported(ctx, usable)
-    hands = [hand_blocked(g, ctx.planner.params) for g in usable]
+    hands = [hand_blocked(g, planner.params) for g in usable]
     # The grasps that may pause modelling: pick_order puts them first.
     level = sum(1 for g, ok in zip(usable, supported) if not any(deferred(g, mc.level_closing, mc.closure_last, ok)))
     ctx.grasps = pick_order(usable, mc.level_closing, mc.closure_last, supported, hands)
@@ -149,7 +153,7 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     if "hand" not in ctx.report:
         ctx.report["hand"] = {t: {k: np.asarray(v).tolist() for k, v in sil.items()}
                               for t, sil in ctx.planner.gripper.silhouettes().items()}
-    ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps), level=level,
+    ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps), level=level, short=short,
                  pads_off=int(len(supported) - sum(supported)), hand_blocked=sum(1 for h in hands if any(h)),
                  seconds=round(plan.stats["timing_s"]["total"], 3))
     if level_only:

@@ -30,8 +30,9 @@ from taskgrasp.backend import ArmStatus
 from taskgrasp.geometry import perturb_planar, view_pose_around
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import feed_world, fold_arm, move_arm, navigate
+from taskgrasp.mission.preshape_rank import rank_in_preshape
 from taskgrasp.planning import (PlanStatus, ReservoirSampler, StateCheck, base_pose_free, correct_base_pose,
-                                correct_grasp_pose, rank_grasp_base_poses, sample_grasp_base_poses)
+                                correct_grasp_pose, sample_grasp_base_poses)
 
 __all__ = ["PickOutcome", "pick"]
 
@@ -51,21 +52,21 @@ class PickOutcome:
 
 
 def _plan_grasp(ctx: MissionContext, T_W_B: np.ndarray, q_start: np.ndarray, Gp: np.ndarray, Gf: np.ndarray,
-                arm=None):
-    """Arm plan from q_start to G_p and the straight line to G_f at base T_W_B (both against the
-    arm planner's W and the table box; ``arm``: that base's ArmPlanner, if one is at hand):
-    ((to_pre, line), "", None), or (None, why, blocked_by) with ``blocked_by`` the StateCheck of
-    the invalid goal configuration or of the line's first colliding segment (None when the
-    failure was another one)."""
+                grasp_type: str):
+    """Arm plan from q_start to G_p with the hand as it moves, and the straight line to G_f with
+    the hand pre-shaped for ``grasp_type`` (G_p included), at base T_W_B (both against the arm
+    planner's W and the table box): ((to_pre, line), "", None), or (None, why, blocked_by) with
+    ``blocked_by`` the StateCheck of the invalid goal configuration or of the line's first
+    colliding segment (None when the failure was another one)."""
     with ctx.clock.measure("pick_planning"):
-        arm = arm if arm is not None else ctx.arm_planner(T_W_B)
-        to_pre = arm.plan_to_pose(Gp, q_start=q_start, seed=ctx.next_seed())
+        to_pre = ctx.arm_planner(T_W_B).plan_to_pose(Gp, q_start=q_start, seed=ctx.next_seed())
         if not to_pre.success:
             goal_invalid = to_pre.status is PlanStatus.goal_invalid
             why = to_pre.status.name + (f": {to_pre.goal_check.name}" if goal_invalid else "")
             return None, f"no arm plan to G_p ({why})", to_pre.goal_check if goal_invalid else None
-        # The line ends inside O, which W leaves free: what it can hit there is the table top.
-        line = arm.line_to_pose(to_pre.path[-1], Gf)
+        # The hand pre-shapes at G_p (the MuJoCo trial opens it there). The line ends inside O,
+        # which W leaves free: what it can hit there is the table top.
+        line = ctx.arm_planner(T_W_B, hand=grasp_type).line_to_pose(to_pre.path[-1], Gf)
         if not line.success:
             return None, f"no straight line G_p -> G_f ({line.message})", line.check
     return (to_pre, line), "", None
@@ -162,7 +163,7 @@ def _plan_corrected(ctx: MissionContext, T_B: np.ndarray, T_corr: np.ndarray, ca
     for g in candidates:
         G1p = correct_grasp_pose(T_corr, g.T_W_Gp)
         G1f = correct_grasp_pose(T_corr, g.T_W_Gf)
-        planned, why, _ = _plan_grasp(ctx, T_B, ctx.backend.arm_configuration(), G1p, G1f)
+        planned, why, _ = _plan_grasp(ctx, T_B, ctx.backend.arm_configuration(), G1p, G1f, g.type)
         if planned is not None:
             return g, G1p, G1f, planned, ""
         first_why = first_why or why
@@ -189,9 +190,8 @@ def _corrected_base(ctx: MissionContext, B1: np.ndarray, T_corr: np.ndarray, can
     if not poses:
         return None
     corrected = [SimpleNamespace(T_W_Gp=correct_grasp_pose(T_corr, g.T_W_Gp),
-                                 T_W_Gf=correct_grasp_pose(T_corr, g.T_W_Gf)) for g in candidates]
-    ranked = rank_grasp_base_poses(ctx.robot, poses, corrected, None, seed=ctx.next_seed(), config=ctx.config,
-                                   planners=[ctx.arm_planner(T) for T in poses])
+                                 T_W_Gf=correct_grasp_pose(T_corr, g.T_W_Gf), type=g.type) for g in candidates]
+    ranked = rank_in_preshape(ctx, poses, corrected, None, seed=ctx.next_seed())
     best = max((b for b in ranked if b.rank > 0), default=None,
                key=lambda b: (b.rank, -float(np.hypot(*(b.T_W_B[:2, 3] - B1[:2, 3])))))
     return None if best is None else best.T_W_B
@@ -287,9 +287,7 @@ def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
         sampler = ReservoirSampler(seed=ctx.next_seed(), config=ctx.config)
         # Checked ranking: a base is ranked for the grasps whose arm states along G_p -> G_f are
         # free, so that the ones whose hand meets the table do not crowd out the rest.
-        planners = [ctx.arm_planner(b) for b in bases] if mc.rank_collision_free else None
-        ranked = rank_grasp_base_poses(ctx.robot, bases, grasps, sampler, seed=ctx.next_seed(), config=ctx.config,
-                                       planners=planners)
+        ranked = rank_in_preshape(ctx, bases, grasps, sampler, seed=ctx.next_seed())
     ranked = [r for r in ranked if r.rank > 0]
     ctx.log.note("base poses ranked", reaching=len(ranked),
                  best_rank=ranked[0].rank if ranked else 0,
@@ -302,7 +300,7 @@ def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
         grasp, why = None, "no reachable grasp"
         for gi in sorted(cand.reachable)[:ctx.config.mission.grasps_per_base]:
             planned, why, blocked_by = _plan_grasp(ctx, cand.T_W_B, home, grasps[gi].T_W_Gp, grasps[gi].T_W_Gf,
-                                                   arm=None if planners is None else planners[cand.sample])
+                                                   grasps[gi].type)
             if planned is not None:
                 grasp = grasps[gi]
                 break

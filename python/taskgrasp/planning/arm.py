@@ -104,15 +104,19 @@ class ArmPlanner:
     :class:`taskgrasp.mapping.WorldOctree`; None: self-collision and joint limits only) and the
     obstacle ``boxes``, each (T_W_box centre frame in W, edge lengths (3,) m): surfaces known more
     finely than W's leaves, such as the perceived table top under the notched object box. The
-    hand is held open (``robot.hand_open_deg``). Raises InvalidInputError for a malformed box."""
+    hand is held open as while the arm moves (``robot.hand_open_deg``), or with ``hand`` a grasp
+    type, pre-shaped for it (:meth:`Robot.preshape`: how it stands at G_p and on the line to
+    G_f). Raises InvalidInputError for a malformed box, UnknownNameError for an unknown type."""
 
     def __init__(self, robot: Robot, world: Any | None = None, T_W_B: ArrayLike | None = None,
-                 config: Config | None = None, boxes: Sequence[tuple[ArrayLike, ArrayLike]] = ()) -> None:
+                 config: Config | None = None, boxes: Sequence[tuple[ArrayLike, ArrayLike]] = (),
+                 hand: str | None = None) -> None:
         self.robot = robot
         self.config = config or robot.config
+        self.hand = hand
         self.T_W_B = as_pose(np.eye(4) if T_W_B is None else T_W_B, "T_W_B")
         core_world = None if world is None else getattr(world, "_core", world)
-        self._checker = _core.ArmChecker(robot.collision, list(robot.arm_indices), robot.configuration(),
+        self._checker = _core.ArmChecker(robot.collision, list(robot.arm_indices), robot.configuration(hand=hand),
                                          self.T_W_B, core_world)
         for T_box, size in boxes:
             self._checker.add_box(as_pose(T_box, "T_W_box"), _box_size(size))
