@@ -116,3 +116,36 @@ def test_library_rows_with_the_thesis_rows_cover_the_whole_library_once():
     default = [scene for _, scene, types in ROWS if types is None] + [scene for _, scene, _ in library_rows()]
     assert sorted(default) == sorted(library_object_names()) and len(default) == 19
     assert all(table == "library" and types is None for table, _, types in library_rows())
+
+
+def test_the_failed_pick_attempts_are_read_from_the_events_in_order_as_classes():
+    from taskgrasp.experiments.missions import markdown, pick_failures, summarise
+
+    def t(frm, to, reason):
+        return {"kind": "transition", "from": frm, "to": to, "reason": reason}
+
+    events = [t("model", "pick", "12 usable grasps: modelling paused"),
+              t("pick", "navigation", "base goal (0.29, -0.01) m from pick"),  # a drive, not a failure
+              t("navigation", "pick", "navigation ended: arrived"),
+              t("pick", "model", "Pick disabled: the lateral grasp did not lift the object (slipped); the hand put it "
+                                 "down and backed out; modelling goes on (figure 2.5 loop 2)"),
+              {"kind": "event", "what": "grasps planned"},
+              t("pick", "model", "Pick disabled: no ranked base pose has a collision-free plan to its grasp; "
+                                 "modelling goes on (figure 2.5 loop 2)"),
+              t("pick", "model", "Pick disabled: laser servoing failed: 2.0% of the re-scan lands in free space; x"),
+              t("pick", "end", "mission failed: the hand disturbed the scene (collided) on the power grasp"),
+              t("pick", "end", "object lifted")]  # the lift itself is no failure
+    assert pick_failures(events) == ["did not lift (slipped)",
+                                     "no ranked base pose has a collision-free plan to its grasp",
+                                     "laser servoing failed", "the hand disturbed the scene"]
+    t0 = _table(0, 3, [True, True, False])
+    runs = t0["rows"][0]["runs"]
+    for r, fails in zip(runs, ([], ["did not lift (slipped)"], ["laser servoing failed", "did not lift (missed)"])):
+        r["pick_failures"] = fails
+    s = summarise(runs)
+    assert s["first_failures"] == {"did not lift (slipped)": 1, "laser servoing failed": 1}
+    t0["rows"][0]["summary"] = s
+    row = next(line for line in markdown(t0).splitlines() if line.startswith("| 4.4 | tin_can"))
+    assert "| did not lift (slipped) (1); laser servoing failed (1) |" in row
+    del runs[0]["pick_failures"]  # a table from before: not recorded
+    assert summarise(runs)["first_failures"] is None

@@ -66,3 +66,17 @@ def test_bad_short_object_settings_are_refused():
         load_config(overrides={"mission": {"short_pitch_deg": [-120.0]}})
     with pytest.raises(InvalidInputError, match="short_height"):
         load_config(overrides={"mission": {"short_height": 0.0}})
+
+
+def test_types_the_caller_gives_the_mission_get_no_short_object_type():
+    from taskgrasp.simulation import simulated_mission
+    assert simulated_mission("box", seed=0).config.mission.short_grasp_types == ("fingertip",)
+    assert simulated_mission("box", seed=0, grasp_types=["power"]).config.mission.short_grasp_types == ()
+
+
+def test_an_unknown_short_object_type_stops_the_mission_before_anything_moves():
+    from taskgrasp.errors import UnknownNameError
+    from taskgrasp.simulation import simulated_mission
+    cfg = load_config(overrides={"mission": {"short_grasp_types": ["suction"]}})
+    with pytest.raises(UnknownNameError, match="suction"):
+        simulated_mission("box", cfg, seed=0)

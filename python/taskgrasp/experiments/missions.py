@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import time
 from collections import Counter
 from pathlib import Path
@@ -69,6 +70,22 @@ def library_rows() -> list[tuple[str, str, None]]:
 COLUMNS = ("total_run_s", "motion_execution_s", "base_planning_s", "nbv_planning_s", "pick_planning_s")
 
 
+def pick_failures(events: Sequence[dict[str, Any]]) -> list[str]:
+    """The failed Pick attempts of a mission's ``events``, in order, each as its class: the
+    reason of the transition out of Pick up to its details ("did not lift (slipped)", "no
+    ranked base pose has a collision-free plan to its grasp", "laser servoing failed", ...)."""
+    out = []
+    for e in events:
+        reason = str(e.get("reason", ""))
+        if e.get("kind") != "transition" or e.get("from") != "pick" or not reason.startswith(
+                ("Pick disabled: ", "mission failed: ")):  # not a drive, not the lift itself
+            continue
+        why = reason.removeprefix("Pick disabled: ").removeprefix("mission failed: ").split(";")[0]
+        lift = re.search(r"did not lift the object \((\w+)\)", why)
+        out.append(f"did not lift ({lift.group(1)})" if lift else re.split(r"[:(]", why)[0].strip())
+    return out
+
+
 def one_mission(scene: str, types: tuple[str, ...] | None, seed: int, base_error: tuple[float, float],
                 config: Any = None) -> dict[str, Any]:
     """One mission (one task of the sweep): the mission.json keys (without the events), the
@@ -81,7 +98,7 @@ def one_mission(scene: str, types: tuple[str, ...] | None, seed: int, base_error
               "planning_s": res.planning_s, "grasp_planning_s": res.timing["grasp_planning"],
               "other_compute_s": res.timing["other"],
               "clear_room_planning_s": res.timing["clear_room_planning"], "drive_contacts": res.drive_contacts,
-              "wall_s": time.perf_counter() - t0})
+              "pick_failures": pick_failures(res.events), "wall_s": time.perf_counter() - t0})
     return d
 
 
@@ -132,6 +149,9 @@ def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
         "l2_error_compensated_cm": stat("l2_error_compensated_cm", ok),
         "grasp_types": dict(Counter(r["grasp_type"] for r in ok)),
         "failures": dict(Counter(r["reason"] for r in runs if not r["success"])),
+        # Why the first Pick attempt failed, where it did (older tables: not recorded).
+        "first_failures": (dict(Counter(r["pick_failures"][0] for r in runs if r["pick_failures"]))
+                           if all("pick_failures" in r for r in runs) else None),
         "collisions": int(sum(r["collisions"] for r in runs)),
         # Missions with a planned drive that touched the true scene (older tables: not probed).
         "drive_contact_missions": (int(sum(r["drive_contacts"] > 0 for r in runs))
@@ -170,14 +190,16 @@ def markdown(result: dict[str, Any]) -> str:
         "| table | object | grasp types | successes | first attempt | Pick attempts | NBV scans | reselected "
         "| total run | motion | base planning "
         "| NBV planning | pick planning | planning (all) | Clear Room planning (all) | L2 compensated (cm) "
-        "| grasps used | failures | drive contacts |",
+        "| grasps used | failures | first attempt failed | drive contacts |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
-        "| --- |",
+        "| --- | --- |",
     ]
     for row in result["rows"]:
         s = row["summary"]
         fails = "; ".join(f"{k} ({v})" for k, v in s["failures"].items()) or "-"
         used = ", ".join(f"{k} {v}" for k, v in s["grasp_types"].items()) or "-"
+        firsts = ("-" if s.get("first_failures") is None
+                  else "; ".join(f"{k} ({v})" for k, v in s["first_failures"].items()) or "none")
         lines.append(
             f"| {row['table']} | {row['scene']} | {row['types']} | {s['successes']}/{s['missions']} | "
             f"{s.get('first_attempt', '-')} | {_fmt(s.get('pick_attempts'))} | {_fmt(s['nbv_scans'])} | "
@@ -185,6 +207,7 @@ def markdown(result: dict[str, Any]) -> str:
             f"{_fmt(s['motion_execution_s'], 0)} | {_fmt(s['base_planning_s'], 3)} | {_fmt(s['nbv_planning_s'], 2)} | "
             f"{_fmt(s['pick_planning_s'], 2)} | {_fmt(s['planning_s_all'], 2)} | "
             f"{_fmt(s.get('clear_room_planning_s_all'), 2)} | {_fmt(s['l2_error_compensated_cm'])} | {used} | {fails} | "
+            f"{firsts} | "
             f"{'-' if s.get('drive_contact_missions') is None else s['drive_contact_missions']} |")
     lines += ["", "Thesis (real robot):", "",
               "| table | object | NBV scans | reselected | total run | motion | base planning | NBV planning | "

@@ -84,11 +84,15 @@ class Mission:
         types = tuple(mc.grasp_types if grasp_types is None else grasp_types) or tuple(planner.gripper.type_names)
         for t in (*types, *mc.short_grasp_types):
             planner.gripper.type(t)  # UnknownNameError
-        mission = mc.model_copy(update={"task": Task(task), "grasp_types": types, "base_error": err})
+        # Types given here are the caller's choice (a power-only row, the CLI's --types): the
+        # short-object rule does not add to them; the configuration's own list it extends.
+        short_types = mc.short_grasp_types if grasp_types is None else ()
+        mission = mc.model_copy(update={"task": Task(task), "grasp_types": types, "base_error": err,
+                                        "short_grasp_types": short_types})
         self.config = cfg.replace(mission=mission)
         self.seed = int(seed)
         self.robot = robot if robot is not None else Robot.load(config=self.config)
-        for t in (*types, *mc.short_grasp_types):
+        for t in (*types, *short_types):
             self.robot.preshape(t)  # UnknownNameError: a type physics.hand does not shape has no hand at G_p
         self.backend = backend
         self.planner = planner
