@@ -106,7 +106,7 @@ def test_first_attempt_successes_are_counted_and_shown():
     assert s["first_attempt"] == 1 and s["pick_attempts"] == {"mean": 2.0, "min": 1.0, "max": 3.0}
     t["rows"][0]["summary"] = s
     row = next(line for line in markdown(t).splitlines() if line.startswith("| 4.4 | tin_can"))
-    assert "| 2/3 | 1 | 2.0 (1.0 - 3.0) |" in row
+    assert "| 2/3 | 1 | - | 2.0 (1.0 - 3.0) |" in row  # first lift: not recorded in these runs
 
 
 def test_library_rows_with_the_thesis_rows_cover_the_whole_library_once():
@@ -119,7 +119,7 @@ def test_library_rows_with_the_thesis_rows_cover_the_whole_library_once():
 
 
 def test_the_failed_pick_attempts_are_read_from_the_events_in_order_as_classes():
-    from taskgrasp.experiments.missions import markdown, pick_failures, summarise
+    from taskgrasp.experiments.missions import lifts_tried, markdown, pick_failures, summarise
 
     def t(frm, to, reason):
         return {"kind": "transition", "from": frm, "to": to, "reason": reason}
@@ -147,5 +147,16 @@ def test_the_failed_pick_attempts_are_read_from_the_events_in_order_as_classes()
     t0["rows"][0]["summary"] = s
     row = next(line for line in markdown(t0).splitlines() if line.startswith("| 4.4 | tin_can"))
     assert "| did not lift (slipped) (1); laser servoing failed (1) |" in row
+    # Lifted by the first grasp closed: run 0 (no failure) and run 1 (its failed attempt was a
+    # lift) count once each as Pick attempts go; as lifts, only run 0 (run 1 tried two).
+    runs[0]["pick_attempts"], runs[1]["pick_attempts"] = 1, 2
+    assert lifts_tried(runs[0]) == 1 and lifts_tried(runs[1]) == 2 and lifts_tried(runs[2]) == 1
+    runs[1]["pick_failures"] = ["no ranked base pose has a collision-free plan to its grasp"]
+    s = summarise(runs)
+    assert lifts_tried(runs[1]) == 1 and s["first_attempt"] == 1 and s["first_lift"] == 2
+    t0["rows"][0]["summary"] = s
+    row = next(line for line in markdown(t0).splitlines() if line.startswith("| 4.4 | tin_can"))
+    assert "| 2/3 | 1 | 2 |" in row
     del runs[0]["pick_failures"]  # a table from before: not recorded
-    assert summarise(runs)["first_failures"] is None
+    assert summarise(runs)["first_failures"] is None and summarise(runs)["first_lift"] is None
+    assert lifts_tried(runs[0]) is None

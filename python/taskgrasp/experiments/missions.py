@@ -86,6 +86,19 @@ def pick_failures(events: Sequence[dict[str, Any]]) -> list[str]:
     return out
 
 
+#: Failure classes of :func:`pick_failures` after which the hand had moved to the object (a
+#: lift tried), as opposed to a Pick that found no plan, or a correction that failed, first.
+LIFT_TRIED = ("did not lift", "the hand disturbed the scene")
+
+
+def lifts_tried(run: dict[str, Any]) -> int | None:
+    """How many times a mission's hand went to the object and closed: its failed lifts (and
+    collisions) plus the lift itself; None for a run without ``pick_failures``."""
+    if "pick_failures" not in run:
+        return None
+    return sum(1 for f in run["pick_failures"] if f.startswith(LIFT_TRIED)) + int(bool(run["success"]))
+
+
 def one_mission(scene: str, types: tuple[str, ...] | None, seed: int, base_error: tuple[float, float],
                 config: Any = None) -> dict[str, Any]:
     """One mission (one task of the sweep): the mission.json keys (without the events), the
@@ -139,6 +152,10 @@ def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return {
         "missions": len(runs), "successes": len(ok),
         "first_attempt": sum(1 for r in ok if r["pick_attempts"] == 1),
+        # Lifted by the first grasp the hand closed on (Pick attempts that found no plan do not
+        # count); None for older tables without pick_failures.
+        "first_lift": (sum(1 for r in ok if lifts_tried(r) == 1)
+                       if all("pick_failures" in r for r in runs) else None),
         "pick_attempts": stat("pick_attempts", ok),
         "nbv_scans": stat("nbv_scans", ok), "reselected": sum(bool(r["final_pose_reselected"]) for r in ok),
         **{c: stat(c, ok) for c in COLUMNS},
@@ -187,12 +204,12 @@ def markdown(result: dict[str, Any]) -> str:
         f"({result['elapsed_s']:.0f} s)." + (f" Configuration overlay: `{result['config']}`." if result.get("config")
                                              else ""),
         "",
-        "| table | object | grasp types | successes | first attempt | Pick attempts | NBV scans | reselected "
+        "| table | object | grasp types | successes | first attempt | first lift | Pick attempts | NBV scans | reselected "
         "| total run | motion | base planning "
         "| NBV planning | pick planning | planning (all) | Clear Room planning (all) | L2 compensated (cm) "
         "| grasps used | failures | first attempt failed | drive contacts |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- "
-        "| --- | --- |",
+        "| --- | --- | --- |",
     ]
     for row in result["rows"]:
         s = row["summary"]
@@ -202,7 +219,8 @@ def markdown(result: dict[str, Any]) -> str:
                   else "; ".join(f"{k} ({v})" for k, v in s["first_failures"].items()) or "none")
         lines.append(
             f"| {row['table']} | {row['scene']} | {row['types']} | {s['successes']}/{s['missions']} | "
-            f"{s.get('first_attempt', '-')} | {_fmt(s.get('pick_attempts'))} | {_fmt(s['nbv_scans'])} | "
+            f"{s.get('first_attempt', '-')} | {'-' if s.get('first_lift') is None else s['first_lift']} | "
+            f"{_fmt(s.get('pick_attempts'))} | {_fmt(s['nbv_scans'])} | "
             f"{s['reselected']} | {_fmt(s['total_run_s'], 0)} | "
             f"{_fmt(s['motion_execution_s'], 0)} | {_fmt(s['base_planning_s'], 3)} | {_fmt(s['nbv_planning_s'], 2)} | "
             f"{_fmt(s['pick_planning_s'], 2)} | {_fmt(s['planning_s_all'], 2)} | "
