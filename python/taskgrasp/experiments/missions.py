@@ -199,8 +199,8 @@ def markdown(result: dict[str, Any]) -> str:
         "not failed: `sim_robot.drive_contacts`). Thesis: the real robot, one mission per row. Regenerate with "
         f"`python -m taskgrasp.experiments.missions --out docs/experiments --seeds {result['seeds']}"
         + (f" --first-seed {first}" if first else "")
-        + (" --library --only " + ",".join(r["scene"] for r in result["rows"]) + " --name missions_library"
-           if library else "") + "` "
+        + (" --library --only " + ",".join(r["scene"] for r in result["rows"]) if library else "")
+        + (f" --name {result['name']}" if result.get("name", "tables_4_4_4_5") != "tables_4_4_4_5" else "") + "` "
         f"({result['elapsed_s']:.0f} s)." + (f" Configuration overlay: `{result['config']}`." if result.get("config")
                                              else ""),
         "",
@@ -288,7 +288,7 @@ def plot(result: dict[str, Any], path: Path) -> None:
     plt = pyplot()
 
     rows = result["rows"]
-    labels = [f"{r['table']} {r['scene']}" + ("" if r["types"] == "default" else f"\n({r['types']})") for r in rows]
+    labels = [f"{r['table']} {r['scene']}" + ("" if r["types"] == "default" else f" ({r['types']})") for r in rows]
     kinds = sorted({failure_kind(x) for r in rows for x in r["runs"] if not x["success"]})
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.5), dpi=100)
     y = np.arange(len(rows))
@@ -339,6 +339,7 @@ def main(argv: list[str] | None = None) -> None:
     else:
         with cluster_from_args(args) as client:
             result = run_table(args, client)
+    result["name"] = args.name  # the regenerate command in the Markdown names the files
     write_results(args.out, result, f"{args.name}.json", markdown, f"{args.name}.md", plot, f"{args.name}.png")
 
 
