@@ -142,7 +142,7 @@ class Robot:
                 i, k = self._hand_joints[finger]
                 joints[i], joints[k] = proximal, distal
             self._preshapes[grasp_type] = joints
-        return self._preshapes[grasp_type]
+        return dict(self._preshapes[grasp_type])  # a copy: the cache stays as the physics gave it
 
     def configuration(self, arm: ArrayLike | None = None, hand: str | None = None) -> np.ndarray:
         """Full configuration: the arm's values (default: the folded home of ``robot.home_deg``,
