@@ -17,6 +17,7 @@ import numpy as np
 
 from taskgrasp import _core
 from taskgrasp.robot import Robot
+from taskgrasp.sim.lidar import MAST_OFFSET_B
 
 __all__ = ["ArmContactChecker", "BaseContactChecker", "densify_path"]
 
@@ -108,7 +109,7 @@ class ArmContactChecker:
 #: body, the URDF's base_link collision box (0.02 - 0.49 m).
 BODY_HEIGHTS = (0.05, 0.15, 0.25, 0.35, 0.45)
 #: The Velodyne mast (URDF mast_link): its axis in B (x, y), from and to heights (m), radius (m).
-MAST = ((-0.40, 0.0), 0.48, 1.80, 0.04)
+MAST = (tuple(float(v) for v in MAST_OFFSET_B), 0.48, 1.80, 0.04)  # the axis where the Velodyne stands
 
 
 
