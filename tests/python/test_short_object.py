@@ -9,7 +9,7 @@ import pytest
 from taskgrasp.config import default_config, load_config
 from taskgrasp.errors import InvalidInputError
 from taskgrasp.grasp import GraspPlanner
-from taskgrasp.mission.short_object import ShortObjectPlanner, is_short, model_height
+from taskgrasp.mission.short_object import ShortObjectPlanner, is_short, model_height, short_height
 
 TABLE = np.array([0.0, 0.0, 1.0, -0.72])  # z = 0.72 m, normal up
 
@@ -34,7 +34,10 @@ def test_a_flat_can_is_short_a_standing_bottle_is_not_and_without_a_table_nothin
     assert is_short(_box(0.034), TABLE, cfg)       # tuna can, 3.4 cm
     assert is_short(_box(0.07), TABLE, cfg)        # orange, 7 cm
     assert not is_short(_box(0.20), TABLE, cfg)    # spray bottle
-    assert not is_short(_box(cfg.mission.short_height + 1e-6), TABLE, cfg)  # just above the bound
+    assert short_height(cfg) == pytest.approx(max(cfg.physics.hand.palm_size[:2]))  # palm: the hand's own width
+    assert not is_short(_box(short_height(cfg) + 1e-6), TABLE, cfg)  # just above the bound
+    fixed = load_config(overrides={"mission": {"short_height": 0.05}})
+    assert short_height(fixed) == 0.05 and not is_short(_box(0.07), TABLE, fixed)
     assert not is_short(_box(0.03), None, cfg)     # no plane: nothing to measure from
 
 
@@ -66,6 +69,8 @@ def test_bad_short_object_settings_are_refused():
         load_config(overrides={"mission": {"short_pitch_deg": [-120.0]}})
     with pytest.raises(InvalidInputError, match="short_height"):
         load_config(overrides={"mission": {"short_height": 0.0}})
+    with pytest.raises(InvalidInputError, match="short_height"):
+        load_config(overrides={"mission": {"short_height": "fist"}})
 
 
 def test_types_the_caller_gives_the_mission_get_no_short_object_type():

@@ -370,8 +370,8 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
       pitch_deg: {values: [0.0, -15.0, -30.0]}   # table on small objects, docs/physics.md, docs/mission.md)
       yaw_deg: [0.0, 360.0]
   max_grasps: 60              # best grasps (task order) given to the base-pose ranking
-  short_height: 0.11          # m: a model whose top is lower than this above the table (the SDH's palm
-  short_grasp_types: [fingertip]  # width: a side approach centred on it has the palm's lower edge below the
+  short_height: palm          # m, or palm (the hand's palm width, physics.hand.palm_size): a model whose top is lower than
+  short_grasp_types: [fingertip]  # this above the table (a side approach centred on it has the palm's lower edge below the
   short_pitch_deg: [-45.0]    # table) is also planned with these types and approach pitches (docs/mission.md "Short objects")
   max_pick_attempts: 6        # Pick attempts before the mission ends
   base_candidates: 5          # ranked base poses tried per Pick attempt (figure 2.5, loop 1)

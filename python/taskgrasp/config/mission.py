@@ -60,7 +60,7 @@ class Mission(Section):
                         "bases_per_view views_per_step correction_samples",
                 bool: "rank_collision_free closure_last table_obstacle",
                 Pos: "pad_radius rescan_max_offset rescan_max_yaw_deg rescan_overlap_radius disable_distance "
-                     "disable_angle_deg base_disable_distance scan_turn_s table_thickness short_height",
+                     "disable_angle_deg base_disable_distance scan_turn_s table_thickness",
                 Count: "pad_min_points correction_moves", Unit: "rescan_min_overlap",
                 NonNeg: "correction_search table_reach table_clearance table_margin"}
     task: Annotated[Task, Field(strict=False)]   # a YAML name becomes the member
@@ -68,6 +68,7 @@ class Mission(Section):
     grasp: Mapping[str, Any]                #: overrides of the grasp section (checked against it)
     level_closing_deg: Annotated[float, Field(ge=0, le=90)]
     short_pitch_deg: tuple[Annotated[float, Field(ge=-90, le=90)], ...]   #: pitches added for a short model
+    short_height: Union[Literal["palm"], Annotated[float, Field(gt=0)]]   #: m, or the palm's width (short_object.py)
     rescan_distances: Annotated[tuple[Pos, ...], Field(min_length=1)]
     rescan_elevations_deg: Annotated[tuple[float, ...], Field(min_length=1)]
     fallback_selector: Union[str, tuple[str, ...]]

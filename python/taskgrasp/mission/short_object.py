@@ -1,6 +1,6 @@
 """Grasps for short objects (issue 18 item 1; docs/mission.md "Short objects"). The mission's
 side approaches (pitch 0 to -30 deg) centre the hand on the grasp point; the SDH's palm is
-``mission.short_height`` (11 cm) wide, so on a model whose top is lower than that above the
+``mission.short_height`` (default ``palm``: the palm's width, 11 cm) wide, so on a model whose top is lower than that above the
 table, a side approach centred on it puts the palm's lower edge below the table top, and no
 lateral or power grasp stays clear. Such a model is planned with the extra types
 ``mission.short_grasp_types`` (the fingertip grasp: the lateral's hand holding with the
@@ -16,7 +16,7 @@ import numpy as np
 from taskgrasp.config import Config
 from taskgrasp.grasp import GraspPlanner
 
-__all__ = ["model_height", "is_short", "ShortObjectPlanner"]
+__all__ = ["model_height", "short_height", "is_short", "ShortObjectPlanner"]
 
 
 def model_height(points: np.ndarray, plane: np.ndarray | None) -> float | None:
@@ -28,11 +28,18 @@ def model_height(points: np.ndarray, plane: np.ndarray | None) -> float | None:
     return float(np.max(np.asarray(points, float) @ n + d))
 
 
+def short_height(config: Config) -> float:
+    """The bound (m): ``mission.short_height``, or for ``palm`` the hand's palm width, the larger
+    of ``physics.hand.palm_size``'s x and y (the SDH's: 11 cm)."""
+    h = config.mission.short_height
+    return float(max(config.physics.hand.palm_size[:2])) if h == "palm" else float(h)
+
+
 def is_short(points: np.ndarray, plane: np.ndarray | None, config: Config) -> bool:
-    """Whether the model (``points``, the table ``plane``) is lower than ``mission.short_height``;
+    """Whether the model (``points``, the table ``plane``) is lower than :func:`short_height`;
     False when there is no table plane to measure from."""
     h = model_height(points, plane)
-    return h is not None and h < config.mission.short_height
+    return h is not None and h < short_height(config)
 
 
 class ShortObjectPlanner:
