@@ -4,6 +4,7 @@ moves no grasp."""
 
 import dataclasses
 
+from taskgrasp.mission import PickFailure
 from taskgrasp.modelling import ObjectModeller, ScanDrop
 from taskgrasp.simulation import simulated_mission
 
@@ -30,6 +31,7 @@ def test_an_untrusted_correction_scan_moves_no_grasp(monkeypatch):
     assert "pose corrected" not in whats and "grasp and lift" not in whats
     back = [e for e in until_next if e["kind"] == "transition" and e["from"] == "pick"]
     assert back and "not trusted (low_overlap" in back[0]["reason"] and "no correction applied" in back[0]["reason"]
+    assert back[0]["failure"] == PickFailure.laser_servoing and back[0]["grip"] is None
     # A later correction scan that is trusted is used as before.
     if len(servo) > 1:
         assert events[servo[1]]["refused"] is None

@@ -120,38 +120,40 @@ def test_library_rows_with_the_thesis_rows_cover_the_whole_library_once():
 
 def test_the_failed_pick_attempts_are_read_from_the_events_in_order_as_classes():
     from taskgrasp.experiments.missions import lifts_tried, markdown, pick_failures, summarise
+    from taskgrasp.mission import PickFailure
 
-    def t(frm, to, reason):
-        return {"kind": "transition", "from": frm, "to": to, "reason": reason}
+    def t(frm, to, reason, **data):
+        return {"kind": "transition", "from": frm, "to": to, "reason": reason, **data}
 
     events = [t("model", "pick", "12 usable grasps: modelling paused"),
               t("pick", "navigation", "base goal (0.29, -0.01) m from pick"),  # a drive, not a failure
               t("navigation", "pick", "navigation ended: arrived"),
-              t("pick", "model", "Pick disabled: the lateral grasp did not lift the object (slipped); the hand put it "
-                                 "down and backed out; modelling goes on (figure 2.5 loop 2)"),
+              t("pick", "model", "Pick disabled: the lateral grasp did not lift the object (slipped); ...",
+                failure="not_lifted", grip="slipped"),
               {"kind": "event", "what": "grasps planned"},
-              t("pick", "model", "Pick disabled: no ranked base pose has a collision-free plan to its grasp; "
-                                 "modelling goes on (figure 2.5 loop 2)"),
-              t("pick", "model", "Pick disabled: laser servoing failed: 2.0% of the re-scan lands in free space; x"),
-              t("pick", "end", "mission failed: the hand disturbed the scene (collided) on the power grasp"),
+              t("pick", "model", "Pick disabled: no ranked base pose ...", failure="no_ranked_base", grip=None),
+              t("pick", "model", "Pick disabled: laser servoing failed: ...", failure="laser_servoing", grip=None),
+              t("pick", "end", "mission failed: the hand disturbed the scene (collided) on the power grasp",
+                failure="collision", grip="collided"),
               t("pick", "end", "object lifted")]  # the lift itself is no failure
-    assert pick_failures(events) == ["did not lift (slipped)",
-                                     "no ranked base pose has a collision-free plan to its grasp",
-                                     "laser servoing failed", "the hand disturbed the scene"]
+    assert pick_failures(events) == ["not_lifted (slipped)", "no_ranked_base", "laser_servoing", "collision (collided)"]
+    assert all(PickFailure(f.split(" ")[0]) for f in pick_failures(events))
+    # A table written before the classes were enums (their words) still counts its lifts.
+    assert lifts_tried({"success": True, "pick_failures": ["did not lift (slipped)", "laser servoing failed"]}) == 2
     t0 = _table(0, 3, [True, True, False])
     runs = t0["rows"][0]["runs"]
-    for r, fails in zip(runs, ([], ["did not lift (slipped)"], ["laser servoing failed", "did not lift (missed)"])):
+    for r, fails in zip(runs, ([], ["not_lifted (slipped)"], ["laser_servoing", "not_lifted (missed)"])):
         r["pick_failures"] = fails
     s = summarise(runs)
-    assert s["first_failures"] == {"did not lift (slipped)": 1, "laser servoing failed": 1}
+    assert s["first_failures"] == {"not_lifted (slipped)": 1, "laser_servoing": 1}
     t0["rows"][0]["summary"] = s
     row = next(line for line in markdown(t0).splitlines() if line.startswith("| 4.4 | tin_can"))
-    assert "| did not lift (slipped) (1); laser servoing failed (1) |" in row
+    assert "| not_lifted (slipped) (1); laser_servoing (1) |" in row
     # Lifted by the first grasp closed: run 0 (no failure) and run 1 (its failed attempt was a
     # lift) count once each as Pick attempts go; as lifts, only run 0 (run 1 tried two).
     runs[0]["pick_attempts"], runs[1]["pick_attempts"] = 1, 2
     assert lifts_tried(runs[0]) == 1 and lifts_tried(runs[1]) == 2 and lifts_tried(runs[2]) == 1
-    runs[1]["pick_failures"] = ["no ranked base pose has a collision-free plan to its grasp"]
+    runs[1]["pick_failures"] = ["no_ranked_base"]
     s = summarise(runs)
     assert lifts_tried(runs[1]) == 1 and s["first_attempt"] == 1 and s["first_lift"] == 2
     t0["rows"][0]["summary"] = s

@@ -8,14 +8,17 @@ import pytest
 
 import taskgrasp as tg
 
+from taskgrasp.mission import GripFailure, PickFailure
 from taskgrasp.simulation import simulated_mission
 
-#: fault -> what the log says when Pick gives up because of it.
+#: fault -> what the log says when Pick gives up because of it, and its class (the first arm
+#: trajectory after a grasping drive is the one to the correction-scan view).
 RECOVERY = {
-    "bad_registration": "laser servoing failed",
-    "blocked_navigation": "navigation blocked",
-    "arm_abort": "aborted",
-    "slipped_lift": "did not lift the object (slipped); the hand put it down",
+    "bad_registration": ("laser servoing failed", PickFailure.laser_servoing, None),
+    "blocked_navigation": ("navigation blocked", PickFailure.navigation, None),
+    "arm_abort": ("aborted", PickFailure.correction_view, None),
+    "slipped_lift": ("did not lift the object (slipped); the hand put it down", PickFailure.not_lifted,
+                     GripFailure.slipped),
 }
 
 
@@ -23,7 +26,10 @@ RECOVERY = {
 def test_fault_takes_the_recovery_path(fault):
     m = simulated_mission("tin_can", base_error=(0.15, 5.0), seed=1, faults=[fault])
     res = m.run()
-    _check_recovery(res, RECOVERY[fault])
+    words, failure, grip = RECOVERY[fault]
+    back = _check_recovery(res, words)
+    assert back["failure"] == failure and PickFailure(back["failure"]) is failure
+    assert back["grip"] == grip
     assert m.backend.fired == [fault]
 
 
@@ -45,10 +51,11 @@ def test_a_corrected_grasp_out_of_reach_takes_the_recovery_path(monkeypatch):
     cfg = tg.load_config(overrides={"mission": {"correction_moves": 0}})
     res = simulated_mission("tin_can", cfg, base_error=(0.15, 5.0), seed=1).run()
     assert calls[0] >= 1
-    _check_recovery(res, "unreachable after correction")
+    assert _check_recovery(res, "unreachable after correction")["failure"] == PickFailure.unreachable_after_correction
 
 
-def _check_recovery(res, consequence: str) -> None:
+def _check_recovery(res, consequence: str) -> dict:
+    """The first transition out of Pick that names ``consequence``, after checking the recovery."""
     tr = [e for e in res.events if e["kind"] == "transition"]
     # The fault made a Pick attempt give up and modelling (or Pick with the remaining grasps)
     # go on: a transition back to model naming the fault's consequence.
@@ -62,6 +69,7 @@ def _check_recovery(res, consequence: str) -> None:
         assert res.final_pose_reselected and res.collisions == 0
     else:
         assert res.reason and tr[-1]["reason"].startswith("mission failed: ")
+    return back[0]
 
 
 def test_a_slipped_lift_leaves_the_object_where_the_physics_put_it():

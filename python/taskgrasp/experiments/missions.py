@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import time
 from collections import Counter
 from pathlib import Path
@@ -44,6 +43,7 @@ import numpy as np
 
 from taskgrasp.config import default_config, load_config
 from taskgrasp.errors import InvalidInputError
+from taskgrasp.mission.pick_failure import LIFT_TRIED
 from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
 from taskgrasp.sim import library_object_names
@@ -72,23 +72,21 @@ COLUMNS = ("total_run_s", "motion_execution_s", "base_planning_s", "nbv_planning
 
 def pick_failures(events: Sequence[dict[str, Any]]) -> list[str]:
     """The failed Pick attempts of a mission's ``events``, in order, each as its class: the
-    reason of the transition out of Pick up to its details ("did not lift (slipped)", "no
-    ranked base pose has a collision-free plan to its grasp", "laser servoing failed", ...)."""
+    :class:`~taskgrasp.mission.PickFailure` of the transition out of Pick, with the backend's
+    :class:`~taskgrasp.backend.GripFailure` in brackets for a lift that failed
+    ("not_lifted (slipped)", "no_ranked_base", "collision (others_pushed)", ...)."""
     out = []
     for e in events:
-        reason = str(e.get("reason", ""))
-        if e.get("kind") != "transition" or e.get("from") != "pick" or not reason.startswith(
-                ("Pick disabled: ", "mission failed: ")):  # not a drive, not the lift itself
-            continue
-        why = reason.removeprefix("Pick disabled: ").removeprefix("mission failed: ").split(";")[0]
-        lift = re.search(r"did not lift the object \((\w+)\)", why)
-        out.append(f"did not lift ({lift.group(1)})" if lift else re.split(r"[:(]", why)[0].strip())
+        if e.get("kind") != "transition" or e.get("from") != "pick" or not e.get("failure"):
+            continue  # not a Pick that failed (a drive, the lift itself)
+        grip = e.get("grip")
+        out.append(f"{e['failure']} ({grip})" if grip else str(e["failure"]))
     return out
 
 
-#: Failure classes of :func:`pick_failures` after which the hand had moved to the object (a
-#: lift tried), as opposed to a Pick that found no plan, or a correction that failed, first.
-LIFT_TRIED = ("did not lift", "the hand disturbed the scene")
+#: The classes tables written before :class:`~taskgrasp.mission.PickFailure` used for a lift
+#: tried (their ``pick_failures`` are the transition reasons' words).
+_WORDS_LIFT_TRIED = ("did not lift", "the hand disturbed the scene")
 
 
 def lifts_tried(run: dict[str, Any]) -> int | None:
@@ -96,7 +94,8 @@ def lifts_tried(run: dict[str, Any]) -> int | None:
     collisions) plus the lift itself; None for a run without ``pick_failures``."""
     if "pick_failures" not in run:
         return None
-    return sum(1 for f in run["pick_failures"] if f.startswith(LIFT_TRIED)) + int(bool(run["success"]))
+    tried = tuple(str(f) for f in LIFT_TRIED) + _WORDS_LIFT_TRIED
+    return sum(1 for f in run["pick_failures"] if f.startswith(tried)) + int(bool(run["success"]))
 
 
 def one_mission(scene: str, types: tuple[str, ...] | None, seed: int, base_error: tuple[float, float],

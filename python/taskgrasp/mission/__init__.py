@@ -6,7 +6,8 @@ result and its HTML report. The simulated robot lives in :mod:`taskgrasp.sim.rob
 from taskgrasp.backend import (ArmMove, ArmStatus, BaseMove, BaseStatus, GripFailure, GripResult, GroundTruth, LidarScan,
                                RobotBackend)
 from taskgrasp.mission.machine import TASKS, Mission
+from taskgrasp.mission.pick_failure import PickFailure
 from taskgrasp.mission.result import JSON_KEYS, MissionEnd, MissionResult
 
-__all__ = ["Mission", "MissionResult", "MissionEnd", "JSON_KEYS", "TASKS", "RobotBackend", "GroundTruth", "BaseMove",
+__all__ = ["Mission", "MissionResult", "MissionEnd", "PickFailure", "JSON_KEYS", "TASKS", "RobotBackend", "GroundTruth", "BaseMove",
            "BaseStatus", "ArmMove", "ArmStatus", "GripResult", "GripFailure", "LidarScan"]

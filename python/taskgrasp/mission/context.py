@@ -27,12 +27,14 @@ __all__ = ["MissionContext", "MissionAbort"]
 
 class MissionAbort(Exception):
     """Ends the mission at once with an explained failure (a collision with the scene, a lift
-    that failed after the hand touched the object): ``reason`` goes to the log."""
+    that failed after the hand touched the object): ``reason`` goes to the log; ``grip`` is the
+    backend's :class:`~taskgrasp.backend.GripFailure` when a grasp-and-lift raised it."""
 
-    def __init__(self, reason: str, collision: bool = False) -> None:
+    def __init__(self, reason: str, collision: bool = False, grip: Any = None) -> None:
         super().__init__(reason)
         self.reason = reason
         self.collision = collision
+        self.grip = grip
 
 
 @dataclass

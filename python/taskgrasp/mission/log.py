@@ -77,10 +77,12 @@ class EventLog:
         self.events: list[dict[str, Any]] = []
         self.state = "start"
 
-    def transition(self, to: str, reason: str) -> None:
-        """The state machine enters ``to`` because of ``reason``."""
-        self.events.append({"t_s": round(self.clock.now(), 4), "kind": "transition", "from": self.state,
-                            "to": to, "reason": reason})
+    def transition(self, to: str, reason: str, **data: Any) -> None:
+        """The state machine enters ``to`` because of ``reason`` (words); ``data``: JSON-ready
+        fields of the event besides (the Pick failure's class)."""
+        ev = {"t_s": round(self.clock.now(), 4), "kind": "transition", "from": self.state, "to": to, "reason": reason}
+        ev.update(data)
+        self.events.append(ev)
         self.state = to
 
     def note(self, what: str, **data: Any) -> None:

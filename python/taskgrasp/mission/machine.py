@@ -9,7 +9,7 @@ seed (OMPL's RRT-Connect paths excepted, docs/mission.md)."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 from tqdm import tqdm
@@ -24,6 +24,7 @@ from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.log import EventLog, MissionClock
 from taskgrasp.mission.model_state import ModelStep, model_step, plan_grasps
 from taskgrasp.mission.navigation_state import fold_arm
+from taskgrasp.mission.pick_failure import PickFailure
 from taskgrasp.mission.pick_state import pick
 from taskgrasp.mission.result import MissionEnd, MissionResult
 from taskgrasp.modelling import ObjectModeller
@@ -125,8 +126,12 @@ class Mission:
                     _model(ctx, run, bar)
         except MissionAbort as exc:
             run.stop(MissionEnd.collision if exc.collision else MissionEnd.aborted, exc.reason)
+            if exc.collision and log.state == "pick":
+                # A Pick attempt that touched the scene: the attempt's class, for the counts.
+                run.failure = {"failure": PickFailure.collision.value,
+                               "grip": None if exc.grip is None else str(exc.grip)}
         success = run.end is MissionEnd.lifted
-        log.transition("end", run.reason if success else f"mission failed: {run.reason}")
+        log.transition("end", run.reason if success else f"mission failed: {run.reason}", **run.failure)
         bar.close()
         clock.settle()
         return MissionResult.from_run(ctx, run.end, run.reason, run.outcome, run.attempts)
@@ -152,6 +157,7 @@ class _Run:
     outcome: Any = None
     end: MissionEnd | None = None
     reason: str = ""
+    failure: dict[str, Any] = field(default_factory=dict)  #: the end transition's Pick failure fields
 
     def stop(self, end: MissionEnd, reason: str) -> None:
         self.end, self.reason = end, reason
@@ -174,7 +180,9 @@ def _pick(ctx: MissionContext, run: _Run, bar: Any) -> None:
         return
     run.pick_enabled = False
     fold_arm(ctx, "pick_planning")
-    ctx.log.transition("model", f"Pick disabled: {run.outcome.reason}; modelling goes on (figure 2.5 loop 2)")
+    out = run.outcome
+    ctx.log.transition("model", f"Pick disabled: {out.reason}; modelling goes on (figure 2.5 loop 2)",
+                       failure=out.failure.value, grip=None if out.grip is None else out.grip.value)
 
 
 def _model(ctx: MissionContext, run: _Run, bar: Any) -> None:

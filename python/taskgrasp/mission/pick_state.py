@@ -26,10 +26,11 @@ from types import SimpleNamespace
 import numpy as np
 from scipy.spatial import cKDTree
 
-from taskgrasp.backend import ArmStatus
+from taskgrasp.backend import ArmStatus, GripFailure
 from taskgrasp.geometry import perturb_planar, view_pose_around
 from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import feed_world, fold_arm, move_arm, navigate
+from taskgrasp.mission.pick_failure import PickFailure
 from taskgrasp.mission.preshape_rank import rank_in_preshape
 from taskgrasp.planning import (PlanStatus, ReservoirSampler, StateCheck, base_pose_free, correct_base_pose,
                                 correct_grasp_pose, sample_grasp_base_poses)
@@ -39,13 +40,16 @@ __all__ = ["PickOutcome", "pick"]
 
 @dataclass
 class PickOutcome:
-    """``success``; ``reason`` what happened; ``grasp`` the grasp executed (or tried);
-    ``reselected`` the executed choice was not the first one ranked; ``l2_cm`` the correction
-    at the grasp (cm); ``lift_m``."""
+    """``success``; ``reason`` what happened, in words; ``failure`` its class (None for a lift);
+    ``grip`` the backend's :class:`GripFailure` of a lift that failed; ``grasp`` the grasp
+    executed (or tried); ``reselected`` the executed choice was not the first one ranked;
+    ``l2_cm`` the correction at the grasp (cm); ``lift_m``."""
 
     success: bool
     reason: str
+    failure: PickFailure | None
     grasp: object | None = None
+    grip: GripFailure | None = None
     reselected: bool = False
     l2_cm: float | None = None
     lift_m: float = 0.0
@@ -103,17 +107,17 @@ def _rescan_view(ctx: MissionContext, T_W_B: np.ndarray):
     return None, None
 
 
-def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | None, str]:
+def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | None, str, PickFailure | None]:
     """3.6: scan again and register against the model; (T_corr mapping the planned model onto
-    the re-scan, "") or (None, why). A registration the modelling loop would not merge (its
+    the re-scan, "", None) or (None, why, its class). A registration the modelling loop would not merge (its
     trust verdict, after the loop's retry: :meth:`ObjectModeller.align_scan`) is refused and
     moves nothing: the event "laser servoing" names the :class:`ScanDrop` (docs/mission.md)."""
     mc = ctx.config.mission
     T_W_E, plan = _rescan_view(ctx, T_W_B)
     if T_W_E is None:
-        return None, "no correction-scan view reachable"
+        return None, "no correction-scan view reachable", PickFailure.correction_view
     if move_arm(ctx, plan.path, plan.duration, "the correction-scan view") is not ArmStatus.done:
-        return None, "trajectory to the correction-scan view aborted"
+        return None, "trajectory to the correction-scan view aborted", PickFailure.correction_view
     with ctx.clock.measure("simulation"):
         scan = ctx.backend.eye_in_hand_scan(T_W_E)
     ctx.clock.add_motion(scan.duration_s)
@@ -123,7 +127,7 @@ def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | N
             aligned = ctx.modeller.align_scan(scan.points_W, scan.origins_W, mc.rescan_max_offset,
                                               mc.rescan_max_yaw)
         except ValueError as exc:  # InvalidInputError: nothing of the object in the scan
-            return None, f"laser servoing failed: {exc}"
+            return None, f"laser servoing failed: {exc}", PickFailure.laser_servoing
         res, src, tgt = aligned.result, aligned.source, aligned.target
         T = res.T_target_source
         moved = src.points @ T[:3, :3].T + T[:3, 3]
@@ -143,16 +147,17 @@ def _laser_servo(ctx: MissionContext, T_W_B: np.ndarray) -> tuple[np.ndarray | N
         # Untrusted even after the retry: the correction is refused (the grasp is not moved by a
         # transform the registration itself does not vouch for); Pick gives this attempt up.
         return None, (f"laser servoing failed: the correction scan's registration is not trusted ({refused}"
-                      f"{', after a retry' if aligned.retried else ''}): no correction applied")
+                      f"{', after a retry' if aligned.retried else ''}): no correction applied"), PickFailure.laser_servoing
     if overlap < mc.rescan_min_overlap:
         return None, (f"laser servoing failed: only {overlap:.0%} of the re-scan lies on the model "
-                      f"(< {mc.rescan_min_overlap:.0%})")
+                      f"(< {mc.rescan_min_overlap:.0%})"), PickFailure.laser_servoing
     if free_share > reg.max_free_share:
         return None, (f"laser servoing failed: {free_share:.1%} of the re-scan lands in space the model saw free "
-                      f"(> {reg.max_free_share:.1%}): a wrong alignment")
+                      f"(> {reg.max_free_share:.1%}): a wrong alignment"), PickFailure.laser_servoing
     if shift > mc.rescan_max_offset:
-        return None, f"laser servoing failed: correction {100 * shift:.1f} cm beyond the search window"
-    return T_corr, ""
+        return None, (f"laser servoing failed: correction {100 * shift:.1f} cm beyond the search window",
+                      PickFailure.laser_servoing)
+    return T_corr, "", None
 
 
 def _plan_corrected(ctx: MissionContext, T_B: np.ndarray, T_corr: np.ndarray, candidates: list):
@@ -204,13 +209,13 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool, others
     MissionAbort."""
     nav = navigate(ctx, T_W_B0, grasping=True, bucket="pick_planning", back_to="pick")
     if not nav.arrived:
-        return PickOutcome(False, nav.reason, grasp)
+        return PickOutcome(False, nav.reason, PickFailure.navigation, grasp)
     moves_left = ctx.config.mission.correction_moves
     while True:
         T_B = ctx.backend.base_pose()
-        T_corr, why = _laser_servo(ctx, T_B)
+        T_corr, why, failure = _laser_servo(ctx, T_B)
         if T_corr is None:
-            return PickOutcome(False, why, grasp)
+            return PickOutcome(False, why, failure, grasp)
         # The planned grasp G_0 (model frame) corrected onto the object as the re-scan sees it.
         B1 = correct_base_pose(T_corr, T_W_B0, grasp.T_W_Gf)
         l2 = 100.0 * float(np.linalg.norm(correct_grasp_pose(T_corr, grasp.T_W_Gf)[:3, 3] - grasp.T_W_Gf[:3, 3]))
@@ -226,7 +231,8 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool, others
                 l2 = 100.0 * float(np.linalg.norm(G1f[:3, 3] - grasp.T_W_Gf[:3, 3]))
             break
         if moves_left == 0:
-            return PickOutcome(False, f"unreachable after correction: {why}", grasp, l2_cm=l2)
+            return PickOutcome(False, f"unreachable after correction: {why}", PickFailure.unreachable_after_correction,
+                               grasp, l2_cm=l2)
         # 3.6: a short move to B_1, from which the planned configuration reaches G_1; then the
         # laser servoing again (the move brings back a small error).
         moves_left -= 1
@@ -234,16 +240,17 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool, others
             goal = _corrected_base(ctx, B1, T_corr, [grasp, *others])
         if goal is None:
             return PickOutcome(False, "unreachable after correction: no free base pose near the corrected one reaches "
-                               "the corrected grasps", grasp, l2_cm=l2)
+                               "the corrected grasps", PickFailure.unreachable_after_correction, grasp, l2_cm=l2)
         ctx.log.note("to the corrected base pose", reason=f"corrected grasp not reachable here: {why}",
                      offset_from_B1_m=round(float(np.hypot(*(goal[:2, 3] - B1[:2, 3]))), 3))
         nav = navigate(ctx, goal, grasping=True, bucket="pick_planning", back_to="pick", short=True)
         if not nav.arrived:
             return PickOutcome(False, f"unreachable after correction: corrected base pose not reached ({nav.reason})",
-                               grasp, l2_cm=l2)
+                               PickFailure.unreachable_after_correction, grasp, l2_cm=l2)
     to_pre, line = planned
     if move_arm(ctx, to_pre.path, to_pre.duration, "the pre-grasp pose") is not ArmStatus.done:
-        return PickOutcome(False, "trajectory to the pre-grasp pose aborted", grasp, l2_cm=l2)
+        return PickOutcome(False, "trajectory to the pre-grasp pose aborted", PickFailure.pre_grasp_aborted, grasp,
+                           l2_cm=l2)
     q_line = np.asarray([ctx.robot.arm_values(q) for q in line.q])
     # From here the object may move (a slip, a push): its place in W is no longer the model's.
     ctx.object_handled = True
@@ -260,14 +267,16 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool, others
                  failure=grip.failure)
     if grip.collision:
         ctx.collisions += 1
-        raise MissionAbort(f"the hand disturbed the scene ({grip.failure}) on the {grasp.type} grasp", collision=True)
+        raise MissionAbort(f"the hand disturbed the scene ({grip.failure}) on the {grasp.type} grasp", collision=True,
+                           grip=grip.failure)
     if not grip.success:
         # The hand put the object down and backed out to G_p: the grasp and base are disabled
         # and modelling goes on (figure 2.5 loop 2); the next Pick's laser servoing finds the
         # object where it now lies.
         return PickOutcome(False, f"the {grasp.type} grasp did not lift the object ({grip.failure}); "
-                           "the hand put it down and backed out", grasp, l2_cm=l2, lift_m=grip.lift_m)
-    return PickOutcome(True, "object lifted", grasp, reselected=not first, l2_cm=l2, lift_m=grip.lift_m)
+                           "the hand put it down and backed out", PickFailure.not_lifted, grasp, grip=grip.failure,
+                           l2_cm=l2, lift_m=grip.lift_m)
+    return PickOutcome(True, "object lifted", None, grasp, reselected=not first, l2_cm=l2, lift_m=grip.lift_m)
 
 
 def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
@@ -275,14 +284,14 @@ def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
     mc = ctx.config.mission
     grasps = ctx.grasps[:mc.max_grasps]
     if not grasps:
-        return PickOutcome(False, "no usable grasp")
+        return PickOutcome(False, "no usable grasp", PickFailure.no_grasp)
     centre = np.mean([g.T_W_Gf[:3, 3] for g in grasps], axis=0)
     with ctx.clock.measure("base_planning"):
         bases, stats = sample_grasp_base_poses(centre, world=ctx.world, seed=ctx.next_seed(), config=ctx.config)
     bases = [b for b in bases if not ctx.base_disabled(b)]
     ctx.log.note("grasping base poses", sampled=stats.sampled, not_free=stats.not_free, usable=len(bases))
     if not bases:
-        return PickOutcome(False, "no free grasping base pose")
+        return PickOutcome(False, "no free grasping base pose", PickFailure.no_free_base)
     with ctx.clock.measure("pick_planning"):
         sampler = ReservoirSampler(seed=ctx.next_seed(), config=ctx.config)
         # Checked ranking: a base is ranked for the grasps whose arm states along G_p -> G_f are
@@ -321,4 +330,4 @@ def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
         ctx.disable(out.grasp if out.grasp is not None else grasp, cand.T_W_B)
         fold_arm(ctx, "pick_planning")
         return out
-    return PickOutcome(False, "no ranked base pose has a collision-free plan to its grasp")
+    return PickOutcome(False, "no ranked base pose has a collision-free plan to its grasp", PickFailure.no_ranked_base)
