@@ -92,6 +92,13 @@ struct Pair {
     Eigen::Matrix3d M;
 };
 
+/// The weight of pair pr at the source rotation R: the target's axis and the source's, rotated.
+detail::PlanePairWeight pair_weight(const detail::PlaneCovariances& cov_s, const detail::PlaneCovariances& cov_t,
+                                    const Pair& pr, const Eigen::Matrix3d& R) {
+    return {cov_t.axes[static_cast<std::size_t>(pr.target)], R * cov_s.axes[static_cast<std::size_t>(pr.source)],
+            cov_t.eps};
+}
+
 /// Sum over the pairs in fixed blocks, added in block order (thread-count independent).
 template <class Acc, class Fn>
 Acc block_sum(int n, int threads, const Acc& zero, Fn&& term) {
@@ -126,22 +133,25 @@ class Problem {
     /// With `refresh`, every linearisation and cost recomputes the pairs' Mahalanobis matrices
     /// at its rotation (GicpParams::mahalanobis_per_step); otherwise they stay as the outer
     /// iteration set them.
-    Problem(const PointCloud& source, const PointCloud& target, const std::vector<Eigen::Matrix3d>& cov_s,
-            const std::vector<Eigen::Matrix3d>& cov_t, bool refresh, int threads)
+    Problem(const PointCloud& source, const PointCloud& target, const detail::PlaneCovariances& cov_s,
+            const detail::PlaneCovariances& cov_t, bool refresh, int threads)
         : source_(source), target_(target), cov_s_(cov_s), cov_t_(cov_t), refresh_(refresh), threads_(threads) {}
+
+    /// The pair's weight (C_t + R C_s R^T)^-1 at rotation R, in closed form (plane_weight.hpp).
+    detail::PlanePairWeight weight(const Pair& pr, const Eigen::Matrix3d& R) const {
+        return pair_weight(cov_s_, cov_t_, pr, R);
+    }
 
     Eigen::Matrix3d mahalanobis(const Pair& pr, const Eigen::Matrix3d& R) const {
         if (!refresh_) return pr.M;
-        return (cov_t_[static_cast<std::size_t>(pr.target)] +
-                R * cov_s_[static_cast<std::size_t>(pr.source)] * R.transpose())
-            .inverse();
+        return weight(pr, R).matrix();
     }
 
     double cost(const std::vector<Pair>& pairs, const Pose& T) const {
         return block_sum(static_cast<int>(pairs.size()), threads_, 0.0, [&](int k, double& acc) {
             const Pair& pr = pairs[static_cast<std::size_t>(k)];
             const Eigen::Vector3d r = residual(pr, T);
-            acc += r.dot(mahalanobis(pr, T.linear()) * r);
+            acc += refresh_ ? weight(pr, T.linear()).quadratic(r) : r.dot(pr.M * r);
         });
     }
 
@@ -215,8 +225,8 @@ class Problem {
 
     const PointCloud& source_;
     const PointCloud& target_;
-    const std::vector<Eigen::Matrix3d>& cov_s_;
-    const std::vector<Eigen::Matrix3d>& cov_t_;
+    const detail::PlaneCovariances& cov_s_;
+    const detail::PlaneCovariances& cov_t_;
     bool refresh_;
     int threads_;
 };
@@ -375,14 +385,13 @@ RegistrationResult register_scans(const PointCloud& source, const GicpTarget& ta
             pairs.push_back({i, j, Eigen::Matrix3d::Zero()});
             sum_d2 += match_d2[static_cast<std::size_t>(i)];
         }
-        // Mahalanobis matrices of the pairs at T, fixed for this outer iteration.
-        const int np = static_cast<int>(pairs.size());
+        // Mahalanobis matrices of the pairs at T, fixed for this outer iteration (with
+        // mahalanobis_per_step the Problem computes them at every trial instead).
+        const int np = params.mahalanobis_per_step ? 0 : static_cast<int>(pairs.size());
 #pragma omp parallel for num_threads(threads) schedule(static)
         for (int k = 0; k < np; ++k) {
             Pair& pr = pairs[static_cast<std::size_t>(k)];
-            pr.M = (tgt.covariances[static_cast<std::size_t>(pr.target)] +
-                    R * cov_s[static_cast<std::size_t>(pr.source)] * R.transpose())
-                       .inverse();
+            pr.M = pair_weight(cov_s, tgt.covariances, pr, R).matrix();
         }
         result.T_target_source = T;
         result.iterations = iter;

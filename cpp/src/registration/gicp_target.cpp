@@ -31,11 +31,12 @@ std::vector<double> six_d_features(const PointCloud& c, double scale) {
     return f;
 }
 
-std::vector<Eigen::Matrix3d> plane_covariances(const PointCloud& c, const NnIndex<3>& xyz, int k,
-                                               double eps, int threads) {
+PlaneCovariances plane_covariances(const PointCloud& c, const NnIndex<3>& xyz, int k, double eps, int threads) {
     const int n = static_cast<int>(c.size());
     const auto kk = static_cast<std::size_t>(std::min(k, n));
-    std::vector<Eigen::Matrix3d> out(static_cast<std::size_t>(n));
+    PlaneCovariances out;
+    out.eps = eps;
+    out.axes.resize(static_cast<std::size_t>(n));
 #pragma omp parallel num_threads(threads)
     {
         std::vector<std::size_t> idx;
@@ -55,9 +56,8 @@ std::vector<Eigen::Matrix3d> plane_covariances(const PointCloud& c, const NnInde
             // iterative solver; the axes are what matters here, not the last digit.
             Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
             es.computeDirect(cov);  // ascending eigenvalues
-            const Eigen::Matrix3d& U = es.eigenvectors();
-            out[static_cast<std::size_t>(i)] =
-                U * Eigen::Vector3d(eps, 1.0, 1.0).asDiagonal() * U.transpose();
+            // U diag(eps, 1, 1) U^T = I - (1 - eps) u u^T with u the smallest axis.
+            out.axes[static_cast<std::size_t>(i)] = es.eigenvectors().col(0).normalized();
         }
     }
     return out;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "nn_index.hpp"
+#include "plane_weight.hpp"
 #include "taskgrasp/registration/gicp.hpp"
 
 namespace taskgrasp::registration {
@@ -15,7 +16,7 @@ struct GicpTarget::Impl {
     PointCloud cloud;
     std::unique_ptr<detail::NnIndex<3>> xyz;  ///< always
     std::unique_ptr<detail::NnIndex<6>> six;  ///< when the cloud has normals
-    std::vector<Eigen::Matrix3d> covariances;
+    detail::PlaneCovariances covariances;
     int covariance_k = 0;
     double covariance_epsilon = 0.0;
     double normal_scale = 0.0;
@@ -29,14 +30,14 @@ std::vector<double> xyz_features(const PointCloud& c);
 std::vector<double> six_d_features(const PointCloud& c, double scale);
 
 /// C = U diag(eps, 1, 1) U^T from the principal axes U of each point's k nearest neighbours
-/// (the smallest axis, the surface normal, gets eps): Segal et al.'s plane-to-plane model.
-std::vector<Eigen::Matrix3d> plane_covariances(const PointCloud& c, const NnIndex<3>& xyz, int k,
-                                               double eps, int threads);
+/// (the smallest axis, the surface normal, gets eps): Segal et al.'s plane-to-plane model, kept
+/// as that smallest axis per point (PlaneCovariances).
+PlaneCovariances plane_covariances(const PointCloud& c, const NnIndex<3>& xyz, int k, double eps, int threads);
 
 /// The quality report of a registration that ended at `result.T_target_source` (thresholds in
 /// params.trust); `attempted` is false when it was not run (too few points).
 RegistrationQuality assess(const PointCloud& source, const GicpTarget::Impl& target,
-                           const std::vector<Eigen::Matrix3d>& source_covariances,
+                           const PlaneCovariances& source_covariances,
                            const RegistrationResult& result, const GicpParams& params, bool attempted,
                            int threads);
 

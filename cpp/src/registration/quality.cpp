@@ -29,7 +29,7 @@ void TrustParams::validate() const {
 namespace detail {
 
 RegistrationQuality assess(const PointCloud& source, const GicpTarget::Impl& target,
-                           const std::vector<Eigen::Matrix3d>& source_covariances,
+                           const PlaneCovariances& source_covariances,
                            const RegistrationResult& result, const GicpParams& params, bool attempted,
                            int threads) {
     RegistrationQuality q;
@@ -87,9 +87,10 @@ RegistrationQuality assess(const PointCloud& source, const GicpTarget::Impl& tar
             if (j < 0) continue;
             // GICP_3P without source covariances (too few points) cannot reach here: they exist
             // whenever the registration ran.
-            const Eigen::Matrix3d M = (target.covariances[static_cast<std::size_t>(j)] +
-                                       R * source_covariances[static_cast<std::size_t>(i)] * R.transpose())
-                                          .inverse();
+            const Eigen::Matrix3d M = PlanePairWeight(target.covariances.axes[static_cast<std::size_t>(j)],
+                                                      R * source_covariances.axes[static_cast<std::size_t>(i)],
+                                                      target.covariances.eps)
+                                          .matrix();
             const Eigen::Vector3d d = T * Eigen::Vector3d(source.points.row(i).transpose()) - centroid;
             Eigen::Matrix3d J;
             J.col(0) = Eigen::Vector3d::UnitX();
