@@ -186,6 +186,8 @@ grasp:                        # grasp planner (thesis chapter 4, table 4.1; appe
   hand_check: true            # rank last the grasps whose open SDH, swept along the approach, comes
   hand_table_margin: 0.0      # closer than this (m) to the table plane (0: goes below it) or holds more
   hand_max_points: 2          # than hand_max_points model points (one or two: noise); grasp/hand_clearance.py
+  level_pinch_deg: 15.0       # pinches (two-finger types) whose closing axis leaves the table plane by more than
+                              # this (deg) go after the level ones (null: off); grasp/pinch.py, docs/grasp.md
 
 object_map:                   # object map M (2.8, 3.4.1; appendix B, model octomap server)
   resolution: 0.008

@@ -50,7 +50,9 @@ def py(tp: Any) -> Any:
 
 
 def radians_of(value: Any) -> Any:
-    """Degrees -> radians through numbers, tuples and mappings."""
+    """Degrees -> radians through numbers, tuples and mappings; None (a setting that is off) stays None."""
+    if value is None:
+        return None
     if isinstance(value, Mapping):
         return {k: radians_of(v) for k, v in value.items()}
     return tuple(radians_of(v) for v in value) if isinstance(value, tuple) else math.radians(value)

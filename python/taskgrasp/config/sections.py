@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal, Optional, Union
 
 from pydantic import Field, model_validator
 
@@ -112,6 +112,7 @@ class Grasp(Section):
     __keys__ = {py(Names): "types", float: "normal_threshold", NonNeg: "box_margin", bool: "suppress_neighbours",
                 Count: "quality_limit epsilon_limit", py(NonNeg): "table_tolerance", py(Search): "search", py(bool): "hand_check",
                 py(float): "hand_table_margin", py(Count): "hand_max_points",
+                py(Optional[Annotated[float, Field(ge=0, le=90)]]): "level_pinch_deg",
                 Literal["auto", "fft", "sparse"]: "backend", Annotated[int, Field(lt=0)]: "penalty"}
     __checks__ = {"bin_deg must divide 180 (30, 15, 10, ...), got {s.bin_deg}":
                   lambda s: abs(180 / s.bin_deg - round(180 / s.bin_deg)) <= 1e-6,

@@ -14,7 +14,7 @@ import math
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -25,6 +25,7 @@ from taskgrasp.errors import InvalidInputError, TaskgraspError, UnknownNameError
 from taskgrasp.geometry import as_pose
 from taskgrasp.grasp.gripper import GripperModel
 from taskgrasp.grasp.hand_clearance import hand_clearance
+from taskgrasp.grasp.pinch import pinch_axis, pinch_tilt
 from taskgrasp.grasp.sdh_hand import open_hand
 from taskgrasp.inputs import as_threads
 from taskgrasp.perception import segment_table_plane, voxel_downsample
@@ -219,6 +220,20 @@ def hand_blocked(g: Grasp, params: GraspSection) -> tuple[int, bool]:
     if g.hand_dip_m is None:
         return 0, False
     return int(g.hand_dip_m / params.voxel), (g.hand_points or 0) > params.hand_max_points
+
+
+def tilted_pinch(gripper: GripperModel, names: Sequence[str], limit_deg: float | None,
+                 plane: np.ndarray | None) -> Callable[[Grasp], bool]:
+    """A sort key: whether a grasp is a pinch (a two-finger type, grasp/pinch.py) whose closing
+    axis leaves the table ``plane`` (n, d; W z when None) by more than ``limit_deg``; always
+    False with ``limit_deg`` None. Why: tilted pinches slipped in MuJoCo more than half the
+    time, level ones a fifth of it (docs/grasp.md "Level pinches")."""
+    if limit_deg is None:
+        return lambda g: False
+    axes = {n: pinch_axis(gripper.type(n)) for n in names}
+    up = np.array([0.0, 0.0, 1.0]) if plane is None else np.asarray(plane[:3], float)
+    limit = np.radians(float(limit_deg)) + 1e-9
+    return lambda g: axes[g.type] is not None and pinch_tilt(g.T_W_Gf, axes[g.type], up) > limit
 
 
 #: How many robust standard deviations of the table's own points above their median height the
@@ -421,14 +436,16 @@ class GraspPlanner:
         t0 = time.perf_counter()
         grasps = self._hand_checked(grasps, objects, used)
         hand_s = time.perf_counter() - t0
-        # Best first: the open hand's fit (hand_blocked), task rank, then force closure (in
+        # Best first: the open hand's fit (hand_blocked), level pinches before tilted ones
+        # (tilted_pinch), task rank, then force closure (in
         # closure, not evaluated, not in closure), then the correlation per contact (types with
         # more contacts reach higher values), then the stage-1 rank; the sort is stable, so ties
         # keep the planner's order.
         per_contact = {n: self.gripper.type(n).contact_count for n in names}
         closure = {True: 0, None: 1, False: 2}
-        grasps.sort(key=lambda g: (hand_blocked(g, self.params), -(g.task_rank or 0), closure[g.force_closure],
-                                   -g.correlation / per_contact[g.type], -g.rank))
+        tilted = tilted_pinch(self.gripper, names, self.params.level_pinch_deg, used.plane)
+        grasps.sort(key=lambda g: (hand_blocked(g, self.params), tilted(g), -(g.task_rank or 0),
+                                   closure[g.force_closure], -g.correlation / per_contact[g.type], -g.rank))
         counts = {name: 0 for name in names}
         for g in grasps:
             counts[g.type] += 1
