@@ -86,6 +86,26 @@ def test_level_closing_axes_go_first_and_keep_their_order():
     assert [g.tag for g in pick_order(grasps, 0.0)] == [1, 3, 0, 2, 4, 5]
 
 
+def test_with_pinches_only_tilted_power_grasps_are_not_held_back():
+    from types import SimpleNamespace as NS
+
+    import taskgrasp as tg
+    from taskgrasp.grasp import GripperModel
+    from taskgrasp.mission.model_state import deferred, level_limit, pick_order
+
+    grasps = [_rolled(30, 0), _rolled(0, 1), _rolled(30, 2), _rolled(0, 3)]
+    grasps[2].type = "power"  # tilted, but not a pinch
+    planner = NS(gripper=GripperModel.sdh())
+    for types, order in (("all", [1, 3, 0, 2]), ("pinches", [1, 2, 3, 0])):
+        cfg = tg.load_config(overrides={"mission": {"level_closing_types": types}})
+        limit = level_limit(NS(config=cfg), planner)
+        assert [g.tag for g in pick_order(grasps, limit)] == order
+        assert deferred(grasps[2], limit(grasps[2]), False).tilted is (types == "all")
+        assert deferred(grasps[0], limit(grasps[0]), False).tilted  # a tilted lateral waits either way
+    with pytest.raises(tg.InvalidInputError, match="level_closing_types"):
+        tg.load_config(overrides={"mission": {"level_closing_types": "power"}})
+
+
 def test_grasps_out_of_force_closure_go_last_when_asked():
     from taskgrasp.mission.model_state import deferred, pick_order
 

@@ -67,6 +67,7 @@ class Mission(Section):
     registration: Literal["none", "gicp6p", "gicp3p"]
     grasp: Mapping[str, Any]                #: overrides of the grasp section (checked against it)
     level_closing_deg: Annotated[float, Field(ge=0, le=90)]
+    level_closing_types: Literal["all", "pinches"]   #: which grasps the level rule holds back (model_state.py)
     short_pitch_deg: tuple[Annotated[float, Field(ge=-90, le=90)], ...]   #: pitches added for a short model
     short_height: Union[Literal["palm"], Annotated[float, Field(gt=0)]]   #: m, or the palm's width (short_object.py)
     rescan_distances: Annotated[tuple[Pos, ...], Field(min_length=1)]

@@ -19,6 +19,7 @@ import numpy as np
 from taskgrasp.localisation import object_prior_sigma
 from taskgrasp.mapping import lidar_gate
 from taskgrasp.backend import ArmStatus, GroundTruth
+from taskgrasp.grasp.pinch import pinch_axis
 from taskgrasp.grasp.planner import hand_blocked
 from taskgrasp.names import NameEnum
 from taskgrasp.mission.context import MissionAbort, MissionContext
@@ -79,14 +80,27 @@ def closing_tilt(g) -> float:
     return float(np.arcsin(min(1.0, abs(float(g.T_W_Gf[2, 1])))))
 
 
-def deferred(g, limit: float, closure_last: bool, supported: bool = True) -> Deferral:
+def deferred(g, limit: float | None, closure_last: bool, supported: bool = True) -> Deferral:
     """The :class:`Deferral` of grasp ``g``: ``supported`` whether its pads find surface,
     ``closure_last`` whether grasps not in force closure wait, ``limit`` (rad) the closing
-    axis's largest tilt from the horizontal."""
-    return Deferral(not supported, bool(closure_last and g.force_closure is False), closing_tilt(g) > limit + 1e-9)
+    axis's largest tilt from the horizontal (None: the level rule does not apply to ``g``)."""
+    tilted = limit is not None and closing_tilt(g) > limit + 1e-9
+    return Deferral(not supported, bool(closure_last and g.force_closure is False), tilted)
 
 
-def pick_order(grasps: list, limit: float, closure_last: bool = False,
+def level_limit(ctx: MissionContext, planner) -> Callable[[Any], float | None]:
+    """Per grasp, the level rule's limit (rad) for :func:`deferred`: ``mission.level_closing_deg``
+    for every type, or with ``mission.level_closing_types: pinches`` for the two-finger types
+    only (None for the others: in MuJoCo tilted power grasps lifted 19 of 21 times, tilted
+    pinches 64 of 172; docs/grasp.md "Level pinches")."""
+    mc = ctx.config.mission
+    if mc.level_closing_types == "all":
+        return lambda g: mc.level_closing
+    pinch = {n: pinch_axis(planner.gripper.type(n)) is not None for n in planner.gripper.types}
+    return lambda g: mc.level_closing if pinch.get(g.type, False) else None
+
+
+def pick_order(grasps: list, limit: float | Callable[[Any], float | None], closure_last: bool = False,
                supported: list[bool] | None = None, hands: list[tuple[int, bool]] | None = None) -> list:
     """``grasps`` in Pick's order, each part keeping its given (task) order: those whose pads
     all find surface (``supported``, one flag a grasp; None: all) before the others; within
@@ -105,7 +119,9 @@ def pick_order(grasps: list, limit: float, closure_last: bool = False,
     whose open hand met the partial model early on still lifted: docs/grasp.md)."""
     flags = [True] * len(grasps) if supported is None else list(supported)
     fits = [(0, False)] * len(grasps) if hands is None else list(hands)
-    order = sorted(range(len(grasps)), key=lambda i: (deferred(grasps[i], limit, closure_last, flags[i]), fits[i]))
+    limit_of = limit if callable(limit) else (lambda g: limit)
+    order = sorted(range(len(grasps)),
+                   key=lambda i: (deferred(grasps[i], limit_of(grasps[i]), closure_last, flags[i]), fits[i]))
     return [grasps[i] for i in order]
 
 
@@ -142,8 +158,9 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     supported = _supported(ctx, usable)
     hands = [hand_blocked(g, planner.params) for g in usable]
     # The grasps that may pause modelling: pick_order puts them first.
-    level = sum(1 for g, ok in zip(usable, supported) if not any(deferred(g, mc.level_closing, mc.closure_last, ok)))
-    ctx.grasps = pick_order(usable, mc.level_closing, mc.closure_last, supported, hands)
+    limit = level_limit(ctx, planner)
+    level = sum(1 for g, ok in zip(usable, supported) if not any(deferred(g, limit(g), mc.closure_last, ok)))
+    ctx.grasps = pick_order(usable, limit, mc.closure_last, supported, hands)
     ctx.report["grasp_plans"].append({"scan": len(ctx.modeller.records), "counts": dict(plan.counts),
                                       "usable": len(ctx.grasps),
                                       "positions": [g.position.tolist() for g in plan.grasps[:400]],
