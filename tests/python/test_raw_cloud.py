@@ -245,6 +245,19 @@ def test_completion_recovers_the_hidden_side(can_scene, can_view, can_plan):
     assert abs(comp.plane[:2] @ sight) > 0.7
 
 
+@pytest.mark.parametrize("threads", [1, 3])
+def test_the_symmetry_plane_is_the_same_for_any_thread_count(can_plan, threads):
+    from taskgrasp.grasp.completion import complete_by_symmetry
+    prep = can_plan.prepared
+    obj = prep.objects[0].cloud
+    observed = prep.to_P(prep.observed_C)
+    vp_P = prep.to_P(prep.viewpoint_C[None])[0]
+    one = complete_by_symmetry(obj, observed, vp_P, QUICK, threads=1)
+    many = complete_by_symmetry(obj, observed, vp_P, QUICK, threads=threads)
+    assert np.array_equal(one.plane, many.plane) and one.violations == many.violations
+    assert np.array_equal(one.cloud.points, many.cloud.points) and one.hypotheses == many.hypotheses
+
+
 def test_no_completion_on_one_view_finds_no_opposed_normals(can_view):
     plan = plan_cloud(can_view.points, completion="none", config=QUICK)
     assert plan.completions == [None] and all(c == 0 for c in plan.completed_contacts)

@@ -13,12 +13,17 @@ Frames: everything is in the planner frame P (z up, supporting plane z = 0, raw_
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from functools import partial
+from typing import Any
 
 import numpy as np
 
+from taskgrasp import _core
 from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config, default_config
+from taskgrasp.inputs import as_threads
 
 __all__ = ["Completion", "complete_by_symmetry", "completed_contacts"]
 
@@ -72,13 +77,39 @@ def _score(mirrored: np.ndarray, viewpoint: np.ndarray, image: tuple[np.ndarray,
     return bad, hidden
 
 
+def _score_angles(X: np.ndarray, centre: np.ndarray, offsets: np.ndarray, angles: np.ndarray, vp: np.ndarray,
+                  image: tuple[np.ndarray, np.ndarray], bin_rad: float, tol: float) -> list[tuple[float, float, Any]]:
+    """For each plane normal angle of ``angles`` (rad about z), its best offset as
+    (contradicted - hidden share rounded to 1e-6, |offset|, (normal, d, contradicted share))."""
+    out = []
+    n = len(X)
+    for th in angles:
+        m = np.array([np.cos(th), np.sin(th), 0.0])
+        ds = m @ centre + offsets
+        # Every offset of this orientation at once: (offsets * N, 3) mirrored points.
+        Xm = (X[None] - 2.0 * ((X @ m)[None] - ds[:, None])[:, :, None] * m).reshape(-1, 3)
+        bad, hidden = _score(Xm, vp, image, bin_rad, tol)
+        best = (np.inf, np.inf, None)
+        for j, s in enumerate(offsets):
+            b, h = bad[j * n:(j + 1) * n].mean(), hidden[j * n:(j + 1) * n].mean()
+            # The plane that explains the most hidden surface at the least contradiction; a
+            # plane that maps the seen side onto itself (it contains the line of sight) scores 0.
+            key = (round(float(b - h), 6), abs(float(s)))
+            if key < best[:2]:
+                best = (key[0], key[1], (m, ds[j], float(b)))
+        out.append(best)
+    return out
+
+
 def complete_by_symmetry(obj: PointCloud, scene_P: np.ndarray, viewpoint_P: np.ndarray,
-                         config: Config | None = None) -> Completion:
+                         config: Config | None = None, threads: int | None = None) -> Completion:
     """The object ``obj`` (points with outward normals in P) completed by its best vertical
     symmetry plane. ``scene_P`` (M, 3) every observed point in P (the table and background too:
     they say where space is free); ``viewpoint_P`` (3,) the sensor origin in P. Hypotheses:
     plane normals every ``symmetry_step`` in [0, 180) deg about z, offsets from the observed
-    centroid along the normal in ``symmetry_offsets`` (m) at ``symmetry_offset_step``."""
+    centroid along the normal in ``symmetry_offsets`` (m) at ``symmetry_offset_step``, scored on
+    ``threads`` threads (None or 0: TASKGRASP_THREADS or every hardware thread; NumPy's loops
+    release the GIL), the same plane for any count."""
     cfg = (config or default_config()).perception.raw_cloud
     X, N = obj.points, obj.normals
     vp = np.asarray(viewpoint_P, float)
@@ -101,21 +132,22 @@ def complete_by_symmetry(obj: PointCloud, scene_P: np.ndarray, viewpoint_P: np.n
     inside = rel @ (axis / dist) >= cos_cone * np.linalg.norm(rel, axis=1)
     image = _range_image(scene[inside], vp, bin_rad)
     angles = np.arange(0.0, np.pi - 1e-9, cfg.symmetry_step)
+    workers = min(len(angles), _core.resolve_threads(as_threads(0 if threads is None else threads)))
+    chunks = [angles[k::workers] for k in range(workers)]
+    score = partial(_score_angles, X, centre, offsets, vp=vp, image=image, bin_rad=bin_rad,
+                    tol=cfg.free_space_tolerance)
+    if workers > 1:
+        with ThreadPoolExecutor(workers) as pool:
+            parts = list(pool.map(score, chunks))
+    else:
+        parts = [score(angles)]
+        chunks = [angles]
+    # Back in angle order, then the first strict minimum: the plane a single thread keeps.
+    per_angle = sorted((float(th), r) for chunk, part in zip(chunks, parts) for th, r in zip(chunk, part))
     best = (np.inf, np.inf, None)
-    n = len(X)
-    for th in angles:
-        m = np.array([np.cos(th), np.sin(th), 0.0])
-        ds = m @ centre + offsets
-        # Every offset of this orientation at once: (offsets * N, 3) mirrored points.
-        Xm = (X[None] - 2.0 * ((X @ m)[None] - ds[:, None])[:, :, None] * m).reshape(-1, 3)
-        bad, hidden = _score(Xm, vp, image, bin_rad, cfg.free_space_tolerance)
-        for j, s in enumerate(offsets):
-            b, h = bad[j * n:(j + 1) * n].mean(), hidden[j * n:(j + 1) * n].mean()
-            # The plane that explains the most hidden surface at the least contradiction; a
-            # plane that maps the seen side onto itself (it contains the line of sight) scores 0.
-            key = (round(float(b - h), 6), abs(float(s)))
-            if key < best[:2]:
-                best = (key[0], key[1], (m, ds[j], float(b)))
+    for _, r in per_angle:
+        if r[:2] < best[:2]:
+            best = r
     m, d, violations = best[2]
     Xm = X - 2.0 * (X @ m - d)[:, None] * m
     Nm = N - 2.0 * (N @ m)[:, None] * m

@@ -150,7 +150,7 @@ def plan_cloud(cloud: Any, planner: GraspPlanner | None = None, *, viewpoint: Ar
     grasps, objects, plans, marks, completions = [], [], [], [], []
     cuts = []
     for k, obj in enumerate(prep.objects):
-        comp = complete_by_symmetry(obj.cloud, observed_P, vp_P, cfg) if method == "symmetry" else None
+        comp = complete_by_symmetry(obj.cloud, observed_P, vp_P, cfg, threads) if method == "symmetry" else None
         plan = planner.plan(obj.cloud if comp is None else comp.cloud, types=types, task=task,
                             table=tuple(prep.plane_P), threads=threads)
         cut = cfg.perception.table.distance_threshold
@@ -160,7 +160,7 @@ def plan_cloud(cloud: Any, planner: GraspPlanner | None = None, *, viewpoint: Ar
             # most of it (a 3.3 cm tuna can). Cut at the table's measured noise instead, only
             # then, as GraspPlanner.plan does for table "auto" (docs/grasp.md "The table cut").
             cloud_low, cut = low
-            comp = complete_by_symmetry(cloud_low, observed_P, vp_P, cfg) if method == "symmetry" else None
+            comp = complete_by_symmetry(cloud_low, observed_P, vp_P, cfg, threads) if method == "symmetry" else None
             plan = planner.plan(cloud_low if comp is None else comp.cloud, types=types, task=task,
                                 table=tuple(prep.plane_P), threads=threads, table_cut=cut)
         completions.append(comp)
