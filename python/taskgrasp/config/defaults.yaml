@@ -384,6 +384,7 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
                               # last in Pick's order: on vertical faces 4 of 5 lifts with the axis
                               # tilted 29 deg slipped in MuJoCo, 3 of 18 level ones (docs/mission.md)
   level_closing_types: all    # all, or pinches: only two-finger types (grasp/pinch.py) are held back
+                              # (measured within noise of all: docs/mission.md "Level pinches")
   closure_last: false         # true: grasps the planner found not in force closure (appendix A) go last in
                               # Pick's order and wait for modelling to end (the handover rank ignores it);
                               # measured 77/80 against 78/80 off (docs/mission.md "Choices")
