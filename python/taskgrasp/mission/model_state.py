@@ -106,7 +106,7 @@ def pick_order(grasps: list, limit: float | Callable[[Any], float | None], closu
     all find surface (``supported``, one flag a grasp; None: all) before the others; within
     each, those in (or not evaluated for) force closure before the ones found not in it
     (``closure_last``); within each, level closing axes before those tilted more than
-    ``limit`` (rad). Why pads first: a finger over the object's top lets the object slip or
+    ``limit`` (rad; or per grasp, a function as :func:`level_limit` returns). Why pads first: a finger over the object's top lets the object slip or
     turn out of a two-contact pinch. Why level: the pads squeeze along the closing axis, and on
     the vertical faces of an object standing on the table a tilted axis presses them at that
     angle to the surface normal, which leaves less of the friction cone for the object's
