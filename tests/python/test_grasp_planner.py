@@ -8,6 +8,8 @@ fixed seeds; searches are restricted where a test allows it, to keep the module 
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import json
 import math
 
@@ -344,7 +346,8 @@ def test_lying_cylinder_task_ranks():
     assert abs(axis_W[2]) < 1e-9  # lying: its axis is horizontal
     centre = obj.T_W_O[:3, :3] @ np.array([0, 0, dims[2] / 2]) + obj.T_W_O[:3, 3]
     cloud, _ = scene.sample_surface(3000, seed=1)
-    planner = GraspPlanner("sdh", {"quality": False})
+    # Without the level-pinch rule, which orders before the task rank (test_pinch.py tests it).
+    planner = GraspPlanner("sdh", {"quality": False, "level_pinch_deg": None})
 
     def top_axial(task):
         plan = planner.plan(cloud, table=scene.table_height, task=task)
@@ -795,6 +798,39 @@ def test_bad_table_is_rejected(box_surface, table):
     cloud, _ = box_surface
     with pytest.raises(InvalidInputError):
         GraspPlanner("sdh").plan(cloud, table=table)
+
+
+def test_unknown_space_is_counted_like_the_model_points(box_surface):
+    """Given the model itself as unseen space, every grasp's open hand meets as many unseen
+    cells as model points (one a voxel each, the same test); given none, it meets none; not
+    given, the count is absent."""
+    cloud, _ = box_surface
+    planner = GraspPlanner("sdh")
+    plan = planner.plan(cloud, table=None, task=None, unknown=cloud.points)
+    tested = [g for g in plan.grasps if g.hand_points is not None]
+    assert tested and any(g.hand_points > 0 for g in tested)
+    assert all(g.hand_unknown == g.hand_points for g in tested)
+    assert all(g.hand_unknown == 0 for g in planner.plan(cloud, table=None, task=None, unknown=np.zeros((0, 3))).grasps
+               if g.hand_points is not None)
+    assert all(g.hand_unknown is None for g in planner.plan(cloud, table=None, task=None).grasps)
+    # The plan's order keeps grasps whose hand meets unseen space behind those that it does not.
+    keys = [hand_blocked(g, planner.params) for g in plan.grasps]
+    assert keys == sorted(keys)
+    # Unseen cells block a grasp as model points do, past the same noise allowance.
+    clear = next(g for g in tested if g.hand_points == 0 and g.hand_dip_m == 0)
+    limit = planner.params.hand_max_points
+    assert hand_blocked(replace(clear, hand_unknown=limit), planner.params) == (0, False)
+    assert hand_blocked(replace(clear, hand_unknown=limit + 1), planner.params) == (0, True)
+
+
+@pytest.mark.parametrize("unknown", [np.zeros((4, 2)), np.zeros(3), [[0.0, 0.0, np.nan]],
+                                     [["a", "b", "c"]], [[0.0, 0.0, np.inf]]])
+def test_bad_unknown_space_is_rejected(box_surface, unknown):
+    """The unseen space is checked before any work: wrong shape, NaN or infinite coordinates,
+    values that are not numbers."""
+    cloud, _ = box_surface
+    with pytest.raises(InvalidInputError, match="unknown"):
+        GraspPlanner("sdh").plan(cloud, table=None, unknown=unknown)
 
 
 def test_numpy_pairs_and_open3d_clouds_plan_like_point_clouds(box_scene, box_surface):

@@ -216,3 +216,23 @@ def test_the_swept_hand_count_refuses_bad_input():
         _core.points_in_swept_hand(P, [2 * np.eye(4)], [0.1], hand)
     with pytest.raises(InvalidInputError, match="points"):
         _core.points_in_swept_hand(np.full((2, 3), np.nan), T, [0.1], hand)
+
+
+def test_unseen_space_in_the_hands_path_counts_like_model_points():
+    """The long lying can of the test above, seen only as its middle 7 cm: its unseen ends,
+    given as unknown space, are where the open fingers pass, so the grasp is not clear; they
+    count exactly as the same points given as model points do, and unseen space away from the
+    hand counts nothing."""
+    seen = _cylinder(0.033, 0.07, axis=1, center=[0.0, 0.0, 0.2])
+    whole = _cylinder(0.033, 0.30, axis=1, center=[0.0, 0.0, 0.2])
+    unseen = whole[np.abs(whole[:, 1]) > 0.035]
+    g = _grasp("lateral", _side_on(0.2, closing_up=False, x=0.0))
+    with_unknown = hand_clearance([g], seen, HANDS, PLANE, unknown=unseen)[0]
+    as_points = hand_clearance([g], unseen, HANDS, PLANE)[0]
+    assert with_unknown.points == 0 and with_unknown.unknown == as_points.points > 100
+    assert not with_unknown.clear
+    far = unseen + [0.5, 0.0, 0.0]
+    r = hand_clearance([g], seen, HANDS, PLANE, unknown=far)[0]
+    assert r.clear and r.unknown == 0
+    # No unknown space given: the count is 0 and the verdict is the points' alone.
+    assert hand_clearance([g], seen, HANDS, PLANE)[0].unknown == 0

@@ -31,24 +31,31 @@ class HandClearance:
     """One grasp's open-hand test: ``table_m`` the lowest point of the hand over the approach
     above the table plane (m, negative: below it; inf without a table); ``dip_m`` how far it
     comes closer to the table than the margin (m, 0: not); ``points`` the model points inside
-    the swept hand; ``clear``: no dip and at most the allowed points."""
+    the swept hand; ``unknown`` the never-observed cells inside it (0 when none were given);
+    ``clear``: no dip and at most the allowed points, and at most as many unknown cells."""
 
     table_m: float
     dip_m: float
     points: int
     clear: bool
+    unknown: int = 0
 
 
 def hand_clearance(grasps: Sequence, points: np.ndarray, hands: Mapping[str, OpenHand],
                    table_plane: np.ndarray | None = None, table_margin: float = 0.0,
-                   max_points: int = 0, chunk: int = 1024) -> list[HandClearance | None]:
+                   max_points: int = 0, chunk: int = 1024,
+                   unknown: np.ndarray | None = None) -> list[HandClearance | None]:
     """For each grasp (``type``, ``T_W_Gf``, ``T_W_Gp`` in W, same rotation), the open hand of
     its type (``hands``; None for a type it lacks) swept from G_p to G_f: clear when its lowest
     point stays ``table_margin`` (m) above ``table_plane`` (n_x, n_y, n_z, d with n . x + d = 0,
     n up; None: no table) and at most ``max_points`` of ``points`` (N, 3) lie inside it. Give
     the points at the planner's resolution (one a voxel) so that the count does not depend on
-    the sensor's density. Grasps are tested ``chunk`` at a time."""
+    the sensor's density. ``unknown`` (M, 3): centres of space never observed (the object map's
+    unknown and frontier cells, at the same resolution), counted the same way: the thesis
+    treats unseen space as obstacle (2.5.4), and an unseen part of the object can be where the
+    open hand passes. Grasps are tested ``chunk`` at a time."""
     P = np.asarray(points, dtype=float).reshape(-1, 3)
+    U = np.zeros((0, 3)) if unknown is None else np.asarray(unknown, dtype=float).reshape(-1, 3)
     plane = None if table_plane is None else np.asarray(table_plane, dtype=float)
     out: list[HandClearance | None] = [None] * len(grasps)
     by_type: dict[str, list[int]] = {}
@@ -63,12 +70,14 @@ def hand_clearance(grasps: Sequence, points: np.ndarray, hands: Mapping[str, Ope
             T_p = np.stack([np.asarray(grasps[i].T_W_Gp, dtype=float) for i in part])
             depth = np.linalg.norm(T_f[:, :3, 3] - T_p[:, :3, 3], axis=1)
             inside = _count_inside(hand, P, T_f, depth) if len(P) else np.zeros(len(part), int)
+            unseen = _count_inside(hand, U, T_f, depth) if len(U) else np.zeros(len(part), int)
             table = (np.full(len(part), np.inf) if plane is None
                      else np.minimum(_lowest(hand, T_f, plane), _lowest(hand, T_p, plane)))
             for k, i in enumerate(part):
                 dip = max(0.0, table_margin - float(table[k]))
                 out[i] = HandClearance(float(table[k]), dip, int(inside[k]),
-                                       bool(dip == 0.0 and inside[k] <= max_points))
+                                       bool(dip == 0.0 and inside[k] <= max_points and unseen[k] <= max_points),
+                                       int(unseen[k]))
     return out
 
 

@@ -51,7 +51,8 @@ class Grasp:
     points and their outward normals, fingers first, then the palm contact. The open-hand test
     (grasp/hand_clearance.py; None when not run: ``grasp.hand_check`` off, another gripper):
     ``hand_dip_m`` how far the open SDH swept along the approach comes below ``grasp.hand_table_margin`` (m, 0:
-    not), ``hand_points`` the model points it meets."""
+    not), ``hand_points`` the model points it meets, ``hand_unknown`` the never-observed cells it
+    meets (None when the plan was given no ``unknown`` space)."""
 
     type: str
     T_W_Gf: np.ndarray
@@ -68,6 +69,7 @@ class Grasp:
     angles: tuple[float, float, float]
     hand_dip_m: float | None = None
     hand_points: int | None = None
+    hand_unknown: int | None = None
 
     @property
     def position(self) -> np.ndarray:
@@ -98,6 +100,7 @@ class Grasp:
             "angles_rad": [float(a) for a in self.angles],
             "hand_dip_m": self.hand_dip_m,
             "hand_points": self.hand_points,
+            "hand_unknown": self.hand_unknown,
         }
 
     @classmethod
@@ -119,6 +122,7 @@ class Grasp:
                 angles=tuple(float(a) for a in d.get("angles_rad", (0.0, 0.0, 0.0))),  # type: ignore[arg-type]
                 hand_dip_m=None if d.get("hand_dip_m") is None else float(d["hand_dip_m"]),
                 hand_points=None if d.get("hand_points") is None else int(d["hand_points"]),
+                hand_unknown=None if d.get("hand_unknown") is None else int(d["hand_unknown"]),
             )
         except (KeyError, TypeError, ValueError) as exc:
             if isinstance(exc, TaskgraspError):
@@ -211,15 +215,35 @@ def _stats_dict(st: Any, types: Sequence[str]) -> dict[str, Any]:
     }
 
 
+def _unknown_points(unknown: Any) -> np.ndarray | None:
+    """``unknown`` as an (M, 3) float array of finite W points, or None; InvalidInputError when
+    it is not one (the plan's other inputs are checked before any work, and so is this)."""
+    if unknown is None:
+        return None
+    try:
+        U = np.asarray(unknown, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"unknown must be an (M, 3) array of points (W, m): {exc}") from exc
+    if U.size == 0:
+        return np.zeros((0, 3))
+    if U.ndim != 2 or U.shape[1] != 3:
+        raise InvalidInputError(f"unknown must be an (M, 3) array of points (W, m), got shape {U.shape}")
+    if not np.all(np.isfinite(U)):
+        raise InvalidInputError("unknown holds NaN or infinite coordinates")
+    return U
+
+
 def hand_blocked(g: Grasp, params: GraspSection) -> tuple[int, bool]:
     """How a grasp's open hand is in the way, as a sort key (0, False: clear or untested): the
     voxels (``grasp.voxel``, the model's resolution) that it goes below the table, then whether
-    it meets more than ``grasp.hand_max_points`` model points. A finger that touches the table
-    yields on its servo, so a shallower dip goes before a deeper one rather than being ruled
-    out (docs/grasp.md "The open hand")."""
+    it meets more than ``grasp.hand_max_points`` model points or as many never-observed cells
+    (``hand_unknown``: the thesis treats unseen space as obstacle, 2.5.4). A finger that touches
+    the table yields on its servo, so a shallower dip goes before a deeper one rather than being
+    ruled out (docs/grasp.md "The open hand", "Unseen space")."""
     if g.hand_dip_m is None:
         return 0, False
-    return int(g.hand_dip_m / params.voxel), (g.hand_points or 0) > params.hand_max_points
+    limit = params.hand_max_points
+    return int(g.hand_dip_m / params.voxel), (g.hand_points or 0) > limit or (g.hand_unknown or 0) > limit
 
 
 def tilted_pinch(gripper: GripperModel, names: Sequence[str], limit_deg: float | None,
@@ -363,6 +387,7 @@ class GraspPlanner:
         table: Any = "config",
         threads: int | None = None,
         table_cut: float | None = None,
+        unknown: Any = None,
     ) -> GraspPlan:
         """Grasps on ``cloud`` (a PointCloud, Open3D cloud, or (points, normals) arrays in W,
         normals required and unit, pointing out of the objects).
@@ -374,8 +399,11 @@ class GraspPlanner:
         ``table_cut`` (m, >= 0): with a given table, the height above it where the object
         points begin (default ``perception.table.distance_threshold``; a caller that measured
         the table's noise band gives its top, e.g. :func:`table_band_top`).
-        Raises InvalidInputError for a cloud without normals, NaNs, an empty cloud or a bad
-        option; UnknownNameError for an unknown grasp type or task; ResourceLimitError when
+        ``unknown`` ((M, 3) array, W, m; optional): centres of the space around the object that
+        no scan has observed (e.g. an :class:`~taskgrasp.mapping.ObjectMap`'s unknown and frontier
+        cells); the open-hand test counts them as ``hand_unknown`` (docs/grasp.md "Unseen
+        space"). Raises InvalidInputError for a cloud without normals, NaNs, an empty cloud, a bad
+        ``unknown`` array or a bad option; UnknownNameError for an unknown grasp type or task; ResourceLimitError when
         the voxel grids would exceed ``grasp.max_memory_mib``."""
         pc = PointCloud.from_any(cloud)
         if pc.normals is None:
@@ -401,6 +429,7 @@ class GraspPlanner:
         if table_cut is not None and not (isinstance(table_cut, (int, float)) and not isinstance(table_cut, bool)
                                           and math.isfinite(table_cut) and table_cut >= 0):
             raise InvalidInputError(f"table_cut must be a finite height >= 0 m or None, got {table_cut!r}")
+        unseen = _unknown_points(unknown)
         objects, used = self._table(pc, table, cut=table_cut)
         result = self._search(objects, used, names, threads)
         if not result.grasps and used.source == "segmented":
@@ -434,7 +463,7 @@ class GraspPlanner:
                 angles=tuple(float(a) for a in g.angles),  # type: ignore[arg-type]
             ))
         t0 = time.perf_counter()
-        grasps = self._hand_checked(grasps, objects, used)
+        grasps = self._hand_checked(grasps, objects, used, unseen)
         hand_s = time.perf_counter() - t0
         # Best first: the open hand's fit (hand_blocked), level pinches before tilted ones
         # (tilted_pinch), task rank, then force closure (in
@@ -455,18 +484,35 @@ class GraspPlanner:
         stats["bin_deg"] = self.params.bin_deg
         return GraspPlan(grasps, counts, stats, task, used)
 
-    def _hand_checked(self, grasps: list[Grasp], objects: PointCloud, used: TablePlaneUsed) -> list[Grasp]:
-        """``grasps`` with the open-hand test's ``hand_dip_m`` and ``hand_points``, for the SDH (the hand whose
-        kinematics ``physics.hand`` gives) and ``grasp.hand_check`` on; as they are otherwise."""
+    def _hand_checked(self, grasps: list[Grasp], objects: PointCloud, used: TablePlaneUsed,
+                      unknown: np.ndarray | None = None) -> list[Grasp]:
+        """``grasps`` with the open-hand test's ``hand_dip_m`` and ``hand_points`` (and ``hand_unknown``
+        when ``unknown`` space is given), for the SDH (the hand whose kinematics ``physics.hand``
+        gives) and ``grasp.hand_check`` on; as they are otherwise."""
         hand = self._config.physics.hand
         if not self.params.hand_check or self.gripper.name != "sdh" or not grasps:
             return grasps
         hands = {t: open_hand(hand, t) for t in {g.type for g in grasps} if t in hand.types}
         # One point a voxel of the planner's grid: the count does not depend on the sensor's density.
         cells = voxel_downsample(objects, self.params.voxel).points
+        unseen = None if unknown is None else self._unseen_cells(unknown, used)
         tests = hand_clearance(grasps, cells, hands, used.plane, self.params.hand_table_margin,
-                               self.params.hand_max_points)
-        return [g if t is None else replace(g, hand_dip_m=t.dip_m, hand_points=t.points) for g, t in zip(grasps, tests)]
+                               self.params.hand_max_points, unknown=unseen)
+        return [g if t is None else replace(g, hand_dip_m=t.dip_m, hand_points=t.points,
+                                            hand_unknown=None if unseen is None else t.unknown)
+                for g, t in zip(grasps, tests)]
+
+    def _unseen_cells(self, unknown: np.ndarray, used: TablePlaneUsed) -> np.ndarray:
+        """The unseen space the open hand is tested against: one point a planner voxel (as the
+        model's points), above the table's noise band (``perception.table.distance_threshold``;
+        under the top, the table test decides, and the table hides what is below it)."""
+        if len(unknown) == 0:
+            return unknown
+        if used.plane is not None:
+            n = used.plane[:3] / np.linalg.norm(used.plane[:3])
+            height = unknown @ n + used.plane[3] / np.linalg.norm(used.plane[:3])
+            unknown = unknown[height > self._config.perception.table.distance_threshold]
+        return voxel_downsample(PointCloud(unknown), self.params.voxel).points if len(unknown) else unknown
 
     def with_params(self, **overrides: Any) -> "GraspPlanner":
         """This planner with some ``grasp`` parameters changed (names as in defaults.yaml, e.g.
