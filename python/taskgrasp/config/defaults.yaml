@@ -388,6 +388,8 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   closure_last: false         # true: grasps the planner found not in force closure (appendix A) go last in
                               # Pick's order and wait for modelling to end (the handover rank ignores it);
                               # measured 77/80 against 78/80 off (docs/mission.md "Choices")
+  hand_unknown: true          # the open-hand test (grasp/hand_clearance.py) also counts the object map's
+                              # never-observed cells in the hand's path, as obstacle (docs/grasp.md "Unseen space")
   pad_types: [lateral]        # grasps of these types go last in Pick's order when the thumb or either finger
   pad_radius: 0.01            # of the SDH (3.3 cm either side of G along G_x) has fewer than pad_min_points
   pad_min_points: 3           # model points within pad_radius (m) of its line: a finger over the object's

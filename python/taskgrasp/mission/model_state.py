@@ -139,6 +139,13 @@ def _supported(ctx: MissionContext, grasps: list) -> list[bool]:
     return flags
 
 
+def unseen_space(ctx: MissionContext) -> np.ndarray:
+    """Centres (W, m) of the object map's cells no scan has observed, frontier included: where
+    an unseen part of the object can be, which the open-hand test treats as obstacle."""
+    m = ctx.modeller.map
+    return np.vstack([m.points("unknown"), m.points("frontier")])
+
+
 def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     """Grasp planning on the current model; keeps ``ctx.grasps`` (allowed types, not disabled,
     in :func:`pick_order`; with ``level_only`` only those :func:`deferred` does not hold back,
@@ -151,9 +158,10 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     if ctx.grasp_choice is None:
         ctx.grasp_choice = ShortObjectPlanner(ctx.planner, ctx.grasp_types, ctx.config)
     planner, types, short = ctx.grasp_choice.for_model(model.points, ctx.modeller.table_plane)
-    with ctx.clock.measure("grasp_planning"):
-        plan = planner.plan(model, types=list(types), task=ctx.task)
     mc = ctx.config.mission
+    with ctx.clock.measure("grasp_planning"):
+        unseen = unseen_space(ctx) if mc.hand_unknown else None
+        plan = planner.plan(model, types=list(types), task=ctx.task, unknown=unseen)
     usable = [g for g in plan.grasps if not ctx.grasp_disabled(g) and on_target(ctx, g)]
     supported = _supported(ctx, usable)
     hands = [hand_blocked(g, planner.params) for g in usable]
@@ -172,6 +180,7 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
                               for t, sil in ctx.planner.gripper.silhouettes().items()}
     ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps), level=level, short=short,
                  pads_off=int(len(supported) - sum(supported)), hand_blocked=sum(1 for h in hands if any(h)),
+                 unseen_cells=None if unseen is None else len(unseen),
                  seconds=round(plan.stats["timing_s"]["total"], 3))
     if level_only:
         ctx.grasps = ctx.grasps[:level]
