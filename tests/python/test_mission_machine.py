@@ -11,6 +11,8 @@ import taskgrasp.mission.machine as machine
 from taskgrasp.config import default_config
 from taskgrasp.mission import MissionEnd
 from taskgrasp.mission.model_state import ModelStep
+from taskgrasp.mission.pick_failure import PickFailure
+from taskgrasp.mission.pick_state import PickOutcome
 
 
 class _Bar:
@@ -22,7 +24,7 @@ class _Bar:
 
 
 def _ctx():
-    log = SimpleNamespace(transition=lambda *a: None, note=lambda *a, **k: None)
+    log = SimpleNamespace(transition=lambda *a, **k: None, note=lambda *a, **k: None)
     return SimpleNamespace(config=default_config(), grasps=[], log=log,
                            modeller=SimpleNamespace(records=[1]))
 
@@ -49,7 +51,8 @@ def test_a_model_pass(monkeypatch, step, grasps, pick_enabled, end):
     (False, 0, None, False),                                  # loop 2: modelling goes on
 ])
 def test_a_pick_pass(monkeypatch, success, attempts_before, end, enabled_after):
-    monkeypatch.setattr(machine, "pick", lambda ctx, reselected: SimpleNamespace(success=success, reason="r"))
+    failure = None if success else PickFailure.no_ranked_base
+    monkeypatch.setattr(machine, "pick", lambda ctx, reselected: PickOutcome(success, "r", failure))
     monkeypatch.setattr(machine, "fold_arm", lambda ctx, bucket: True)
     run = machine._Run(pick_enabled=True, attempts=attempts_before)
     machine._pick(_ctx(), run, _Bar())
