@@ -104,15 +104,20 @@ def make_scene(name: str) -> tg.Scene:
     return tg.Scene.preset(name)
 
 
-def partial_model(scene: tg.Scene, views: int = 4, seed: int = 0) -> tg.PointCloud:
+def partial_model(scene: tg.Scene, views: int = 4, seed: int = 0, object_map: Any = None) -> tg.PointCloud:
     """Four sweeps pi/4 apart around the robot's side (azimuth 180 deg), merged at their exact
-    poses and cropped to the object region."""
+    poses and cropped to the object region; each sweep also goes into ``object_map`` (an
+    :class:`~taskgrasp.mapping.ObjectMap` of the scene, when given), whose unseen cells are then
+    those of the model."""
     az0, el, dist = scene._config.scan.view
     pts, nrm = [], []
     T_region, size = scene.object_region
     for k in range(views):
         az = az0 + 45.0 * (k - (views - 1) / 2)
-        cloud = scene.scan(view=(az, el, dist), seed=seed + k).cloud()
+        scan = scene.scan(view=(az, el, dist), seed=seed + k)
+        if object_map is not None:
+            object_map.insert_scan(scan)
+        cloud = scan.cloud()
         rel = (cloud.points - T_region[:3, 3]) @ T_region[:3, :3]
         keep = np.all(np.abs(rel) <= np.asarray(size) / 2, axis=1)
         pts.append(cloud.points[keep])
