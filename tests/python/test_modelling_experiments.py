@@ -45,3 +45,32 @@ def test_nbv_selector_summaries_follow_their_runs(tmp_path):
             assert r["views_to_90"] == first and len(cov) == r["views"] <= 3
     nbv_selectors.main(["--out", str(tmp_path), "--objects", "box", "--seeds", "1", "--max-views", "2"])
     assert "| box | cr |" in (tmp_path / "nbv_selectors.md").read_text()
+
+
+def test_table_3_1_localised_and_with_a_config_file(tmp_path):
+    """--localise and --config reach the loop and the result says which: localised at every
+    view (the default object prior), the box's registrations stay under the 5 cm failure line of
+    a 15 cm / 5 deg error; with the prior off (a config file) the result records it."""
+    registration_overlap.main(["--out", str(tmp_path), "--scene", "box", "--seeds", "1", "--scans", "3",
+                               "--omegas", "0.5", "--pose-error", "0.15,5", "--localise"])
+    result = json.loads((tmp_path / "table_3_1.json").read_text())
+    assert result["localise"] is True and result["object_prior"] is True and result["config"] is None
+    assert "localised against W" in (tmp_path / "table_3_1.md").read_text()
+    for method in ("gicp3p", "gicp6p"):
+        run = result["cells"]["0.5"][method]["runs"][0]
+        assert run["ts_cm"] and max(run["ts_cm"]) < 5.0 and not run["failed_scans"]
+    cfg = tmp_path / "noprior.yaml"
+    cfg.write_text("localisation:\n  object_prior: false\n")
+    off = registration_overlap.run("box", seeds=1, scans=2, pose_error=(0.05, 2.0), omegas=(0.4,),
+                                   methods=("gicp6p",), localise=True, config_path=str(cfg))
+    assert off["object_prior"] is False and off["config"] == str(cfg)
+    assert "`localisation.object_prior` off" in registration_overlap.markdown(off)
+
+
+def test_table_3_1_refuses_a_missing_config_file(tmp_path, capsys):
+    import pytest
+    with pytest.raises(SystemExit) as e:
+        registration_overlap.run_main(registration_overlap.main, [
+            "--out", str(tmp_path), "--scene", "box", "--seeds", "1", "--scans", "2", "--omegas", "0.5",
+            "--config", str(tmp_path / "none.yaml")])
+    assert e.value.code == 2 and "none.yaml" in capsys.readouterr().err

@@ -41,22 +41,28 @@ THESIS = {
 
 
 @functools.lru_cache(maxsize=4)
-def _setup(scene_name: str, range_sigma: float | None) -> tuple[tg.Scene, tg.Config | None]:
-    """The scene and its configuration (``range_sigma`` m overrides the Hokuyo's range noise),
-    built once per process: every task of a sweep models the same scene."""
+def _setup(scene_name: str, range_sigma: float | None, config_path: str | None = None
+           ) -> tuple[tg.Scene, tg.Config | None]:
+    """The scene and its configuration (the YAML at ``config_path`` overlaid on the defaults;
+    ``range_sigma`` m overrides the Hokuyo's range noise), built once per process: every task of
+    a sweep models the same scene."""
     config = None
-    if range_sigma is not None:
-        config = tg.load_config(overrides={"sensors": {"hokuyo": {"range_sigma": float(range_sigma)}}})
+    if range_sigma is not None or config_path is not None:
+        over = {} if range_sigma is None else {"sensors": {"hokuyo": {"range_sigma": float(range_sigma)}}}
+        config = tg.load_config(config_path, overrides=over)
     return tg.Scene.preset(scene_name, config), config
 
 
 def one_run(scene_name: str, omega: float, method: str, seed: int, scans: int,
-            pose_error: tuple[float, float], range_sigma: float | None = None) -> dict:
+            pose_error: tuple[float, float], range_sigma: float | None = None, localise: bool = False,
+            config_path: str | None = None) -> dict:
     """One task: five (``scans``) views of the loop on preset ``scene_name``; TS (cm), failures
-    and errors of its registrations, the coverage and each registration's time (s)."""
-    scene, config = _setup(scene_name, range_sigma)
+    and errors of its registrations, the coverage and each registration's time (s). ``localise``:
+    the base is localised against W at every view before the object registration (issue 19 item
+    1; off: odometry only, the thesis's table); ``config_path`` a YAML file overlaid on the defaults."""
+    scene, config = _setup(scene_name, range_sigma, config_path)
     modeller = ObjectModeller(scene, config=config, omega=omega, selector="cr", registration=method,
-                              pose_error=pose_error, seed=seed, localise=False)  # the thesis's table: odometry only
+                              pose_error=pose_error, seed=seed, localise=localise)
     result = modeller.run(max_views=scans)
     registered = [v for v in result.views if v.ts_cm is not None]
     return {
@@ -99,20 +105,24 @@ def summarise(runs: list[dict]) -> dict:
 
 def run(scene_name: str, seeds: int, scans: int, pose_error: tuple[float, float],
         omegas: tuple[float, ...] = OMEGAS, methods: tuple[str, ...] = METHODS,
-        range_sigma: float | None = None, client: Any = None) -> dict:
-    """Every cell of the table; ``range_sigma`` (m) overrides the Hokuyo's range noise. One task
+        range_sigma: float | None = None, client: Any = None, localise: bool = False,
+        config_path: str | None = None) -> dict:
+    """Every cell of the table; ``range_sigma`` (m) overrides the Hokuyo's range noise;
+    ``localise`` and ``config_path`` as in :func:`one_run`. One task
     per run, in this process (``client`` None) or on the Dask cluster of ``client``, the same
     runs either way."""
     jobs = [(w, m, s) for w in omegas for m in methods for s in range(seeds)]
-    tasks = [Task((w, m, s), one_run, (scene_name, w, m, s, scans, pose_error, range_sigma)) for w, m, s in jobs]
+    tasks = [Task((w, m, s), one_run, (scene_name, w, m, s, scans, pose_error, range_sigma, localise, config_path))
+             for w, m, s in jobs]
     runs: dict[tuple[float, str], list[dict]] = {}
     for (w, m, _), r in zip(jobs, run_tasks(tasks, client, desc="table 3.1", unit="run")):
         runs.setdefault((w, m), []).append(r)
     cells: dict[str, dict] = {}
     for (w, m), rs in runs.items():
         cells.setdefault(f"{w:.1f}", {})[m] = {"summary": summarise(rs), "runs": rs}
-    sigma = (_setup(scene_name, range_sigma)[1] or tg.default_config()).sensors.hokuyo.range_sigma
-    return {"scene": scene_name, "seeds": seeds, "scans": scans, "range_sigma_m": sigma,
+    config = _setup(scene_name, range_sigma, config_path)[1] or tg.default_config()
+    return {"scene": scene_name, "seeds": seeds, "scans": scans, "range_sigma_m": config.sensors.hokuyo.range_sigma,
+            "localise": bool(localise), "object_prior": bool(config.localisation.object_prior), "config": config_path,
             "pose_error": {"max_offset_m": pose_error[0], "max_yaw_deg": pose_error[1]}, "cells": cells}
 
 
@@ -128,6 +138,11 @@ def markdown(result: dict) -> str:
         f"Scene `{result['scene']}`, {result['scans']} scans per run with the composite-rank "
         f"selector, base-pose error up to {pe['max_offset_m'] * 100:.0f} cm / {pe['max_yaw_deg']:.0f} deg "
         f"drawn anew for every view, Hokuyo range noise {result.get('range_sigma_m', 0.01) * 100:.1f} cm, "
+        + (("the base localised against W at every view (issue 19 item 1)"
+            + (", a scan kept at its localised pose when that is better informed than the object "
+               "registration (`localisation.object_prior`), " if result.get("object_prior", True)
+               else ", every scan registered from its localised pose (`localisation.object_prior` off), "))
+           if result.get("localise") else "odometry only (no base localisation, as in the thesis), ") +
         f"{result['seeds']} seeds per cell. TS is the thesis's (3.7.2): "
         "the distance between the estimated and the ideal transform applied to the origin of W, "
         "averaged over a run's registrations, then over runs; a registration fails when its TS "
@@ -198,12 +213,16 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--omegas", default=",".join(map(str, OMEGAS)))
     parser.add_argument("--range-sigma", type=float, default=None,
                         help="Hokuyo range noise in m (default: the config's, 0.01)")
+    parser.add_argument("--localise", action="store_true",
+                        help="localise the base against W at every view before registering (default: odometry only)")
+    parser.add_argument("--config", default=None, help="a YAML file overlaid on defaults.yaml")
     add_cluster_arguments(parser)
     args = parser.parse_args(argv)
     err = tuple(float(v) for v in args.pose_error.split(","))
     with cluster_from_args(args) as client:
         result = run(args.scene, args.seeds, args.scans, (err[0], err[1]),
-                     tuple(float(w) for w in args.omegas.split(",")), range_sigma=args.range_sigma, client=client)
+                     tuple(float(w) for w in args.omegas.split(",")), range_sigma=args.range_sigma, client=client,
+                     localise=args.localise, config_path=args.config)
     write_results(args.out, result, "table_3_1.json", markdown, "table_3_1.md", plot, "table_3_1.png")
 
 
