@@ -18,13 +18,15 @@ Frames: W; lengths m, angles deg.
 from __future__ import annotations
 
 import functools
+import json
 from collections import Counter
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
 import taskgrasp as tg
-from taskgrasp.errors import InvalidInputError
+from taskgrasp.errors import FileIOError, InvalidInputError
 from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.grasp_trials import partial_model
 from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
@@ -100,6 +102,28 @@ def object_trials(name: str, seed: int, top: int) -> list[dict]:
         row.update(object=name, seed=seed, success=bool(res.success), failure=res.failure_name)
         out.append(row)
     return out
+
+
+def read_trials(path: Path) -> list[dict]:
+    """The trial rows of a lift_terms result file (lift_terms.json), which the later studies
+    (unseen_hand, recon_check) re-examine; FileIOError or InvalidInputError saying why not."""
+    try:
+        return list(json.loads(Path(path).read_text())["rows"])
+    except OSError as exc:
+        raise FileIOError(f"cannot read {path}: {exc}") from exc
+    except (ValueError, KeyError, TypeError) as exc:
+        raise InvalidInputError(f"{path} is not a lift_terms result (no 'rows'): {exc}") from exc
+
+
+def trial_grasp(grasps: Sequence[tg.Grasp], row: dict) -> tg.Grasp:
+    """The grasp of trial ``row`` in ``grasps``, the plan of its model made again as
+    :func:`object_trials` makes it (its rank; its correlation checked). InvalidInputError when
+    it is not there: the planner changed since the trials ran."""
+    g = grasps[row["rank"]] if row["rank"] < len(grasps) else None
+    if g is None or abs(g.correlation - row["correlation"]) > 1e-6:
+        raise InvalidInputError(f"{row['object']} seed {row['seed']}: grasp {row['rank']} is not the one of the "
+                                "trials (the planner changed since lift_terms ran: run lift_terms again)")
+    return g
 
 
 def auc(values: Sequence[float | None], lifted: Sequence[bool]) -> float | None:

@@ -18,17 +18,15 @@ Frames: W; counts are cells of ``grasp.voxel``.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
 import taskgrasp as tg
-from taskgrasp.errors import FileIOError, InvalidInputError
 from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.grasp_trials import partial_model
-from taskgrasp.experiments.lift_terms import auc
+from taskgrasp.experiments.lift_terms import auc, read_trials, trial_grasp
 from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
 from taskgrasp.mapping import ObjectMap
 from taskgrasp.viz import pyplot
@@ -54,10 +52,7 @@ def model_counts(name: str, seed: int, trials: list[dict]) -> list[dict]:
     counted = {_key(g): g.hand_unknown for g in planner.plan(cloud, table="auto", task=None, unknown=unseen).grasps}
     out = []
     for r in trials:
-        g = ranked[r["rank"]] if r["rank"] < len(ranked) else None
-        if g is None or abs(g.correlation - r["correlation"]) > 1e-6:
-            raise InvalidInputError(f"{name} seed {seed}: grasp {r['rank']} is not the one of the trials "
-                                    "(the planner changed since lift_terms ran: run lift_terms again)")
+        g = trial_grasp(ranked, r)
         out.append(dict(r, hand_unknown=counted[_key(g)], hand_points=g.hand_points, unseen_cells=len(unseen)))
     return out
 
@@ -151,12 +146,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--trials", type=Path, required=True, help="lift_terms.json (its rows are the trials)")
     add_cluster_arguments(parser)
     args = parser.parse_args(argv)
-    try:
-        trials = json.loads(args.trials.read_text())["rows"]
-    except OSError as exc:
-        raise FileIOError(f"cannot read {args.trials}: {exc}") from exc
-    except (ValueError, KeyError, TypeError) as exc:
-        raise InvalidInputError(f"{args.trials} is not a lift_terms result (no 'rows'): {exc}") from exc
+    trials = read_trials(args.trials)
     with cluster_from_args(args) as client:
         res = run(trials, client)
     write_results(args.out, res, "unseen_hand.json", markdown, "unseen_hand.md", plot, "unseen_hand.png")

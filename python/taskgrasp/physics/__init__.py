@@ -9,6 +9,7 @@ from taskgrasp.physics.model import PhysicsModel, build_model
 from taskgrasp.physics.noise import perturb_grasp
 from taskgrasp.physics.stats import wilson_interval
 from taskgrasp.physics.trial import FAILURES, GraspTrial, TrialFailure, TrialResult
+from taskgrasp.physics.reconstruction import ReconstructionCheck
 
 __all__ = [
     "FAILURES",
@@ -18,6 +19,7 @@ __all__ = [
     "GraspTrial",
     "HandPosture",
     "PhysicsModel",
+    "ReconstructionCheck",
     "TrialResult",
     "build_model",
     "coacd_pieces",
