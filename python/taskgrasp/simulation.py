@@ -6,6 +6,7 @@ simulator): it is what ``taskgrasp mission``, the experiments and the notebooks 
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import Any
 
@@ -13,6 +14,7 @@ from taskgrasp.config import Config, Fault, default_config
 from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.inputs import as_seed
 from taskgrasp.mission import Mission
+from taskgrasp.physics.reconstruction import reconstruction_lifts
 from taskgrasp.mission.machine import check_base_error
 from taskgrasp.robot import Robot
 from taskgrasp.sim import Scene
@@ -47,5 +49,7 @@ def simulated_mission(scene: Any, config: Config | None = None, *, seed: int = 0
     world = scene if isinstance(scene, Scene) else Scene.load(scene, cfg)
     robot = Robot.load(config=cfg)
     backend = SimulatedRobot(world, robot, cfg, seed=seed)
+    # The grasp check runs MuJoCo on the robot's own model of the object (never the scene's
+    # truth); the mission calls it only with mission.physics_check > 0.
     return Mission(world, backend, cfg, task=task, grasp_types=grasp_types, seed=seed, target=target,
-                   robot=robot)
+                   robot=robot, grasp_check=functools.partial(reconstruction_lifts, config=cfg, seed=seed))

@@ -388,6 +388,9 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
   closure_last: false         # true: grasps the planner found not in force closure (appendix A) go last in
                               # Pick's order and wait for modelling to end (the handover rank ignores it);
                               # measured 77/80 against 78/80 off (docs/mission.md "Choices")
+  physics_check: 0            # Pick's first N grasps of every plan run in MuJoCo on the model's hull (the
+                              # mission's grasp_check; simulated_mission gives physics.reconstruction_lifts);
+                              # those that fail go last and do not pause modelling; 0: off (docs/mission.md)
   hand_unknown: true          # the open-hand test (grasp/hand_clearance.py) also counts the object map's
                               # never-observed cells in the hand's path, as obstacle (docs/grasp.md "Unseen space")
   pad_types: [lateral]        # grasps of these types go last in Pick's order when the thumb or either finger

@@ -61,7 +61,7 @@ class Mission(Section):
                 bool: "rank_collision_free closure_last table_obstacle hand_unknown",
                 Pos: "pad_radius rescan_max_offset rescan_max_yaw_deg rescan_overlap_radius disable_distance "
                      "disable_angle_deg base_disable_distance scan_turn_s table_thickness",
-                Count: "pad_min_points correction_moves", Unit: "rescan_min_overlap",
+                Count: "pad_min_points correction_moves physics_check", Unit: "rescan_min_overlap",
                 NonNeg: "correction_search table_reach table_clearance table_margin"}
     task: Annotated[Task, Field(strict=False)]   # a YAML name becomes the member
     registration: Literal["none", "gicp6p", "gicp3p"]

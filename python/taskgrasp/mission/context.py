@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -22,7 +22,13 @@ from taskgrasp.modelling import ObjectModeller
 from taskgrasp.planning import ArmPlanner
 from taskgrasp.robot import Robot
 
-__all__ = ["MissionContext", "MissionAbort"]
+__all__ = ["MissionContext", "MissionAbort", "GraspCheck"]
+
+#: A check of grasps on what the robot has seen: (model points (N, 3) W m, table plane (4,)
+#: n . x + d = 0, the grasps) -> per grasp whether it passes (e.g.
+#: :func:`taskgrasp.physics.reconstruction_lifts`, MuJoCo on the model's hull). The mission
+#: cannot import physics (it talks to the robot through the backend only); the caller hands it in.
+GraspCheck = Callable[[np.ndarray, np.ndarray, Sequence[Grasp]], Sequence[bool]]
 
 
 class MissionAbort(Exception):
@@ -69,6 +75,7 @@ class MissionContext:
     leaf_centroids: LeafCentroids | None = None         #: the returns' centroid per W leaf (localisation's map)
     localised: Localisation | None = None               #: the trusted localisation of this stop (None once the base moves)
     object_handled: bool = False                        #: a lift was tried: the object may lie elsewhere than its model says
+    grasp_check: GraspCheck | None = None               #: Pick's grasps are put to it (mission.physics_check)
 
     def next_seed(self) -> int:
         """A fresh, deterministic seed for the next randomised planner call."""

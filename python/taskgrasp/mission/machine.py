@@ -20,7 +20,7 @@ from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.geometry import as_box
 from taskgrasp.grasp import TASKS, GraspPlanner
 from taskgrasp.mission.clear_room import clear_room
-from taskgrasp.mission.context import MissionAbort, MissionContext
+from taskgrasp.mission.context import GraspCheck, MissionAbort, MissionContext
 from taskgrasp.mission.log import EventLog, MissionClock
 from taskgrasp.mission.model_state import ModelStep, model_step, plan_grasps
 from taskgrasp.mission.navigation_state import fold_arm
@@ -42,7 +42,10 @@ class Mission:
     region"); default: the scene's. ``scene``: the simulated scene, if any (a
     :class:`taskgrasp.sim.Scene`: its truth feeds the model's evaluation, the target's
     designation and the ``tour`` Clear Room), else None; ``target`` names the object of
-    interest (needs the scene); ``robot`` the :class:`Robot` the backend already loaded.
+    interest (needs the scene); ``robot`` the :class:`Robot` the backend already loaded;
+    ``grasp_check`` a :data:`~taskgrasp.mission.context.GraspCheck` (e.g.
+    :func:`taskgrasp.physics.reconstruction_lifts`) that Pick's first ``mission.physics_check``
+    grasps of every plan are put to (grasps it fails go after the others; none: no check).
 
     Raises UnknownNameError for an unknown task, grasp type or target, InvalidInputError for a
     bad base error, seed, object region or configuration, before anything moves."""
@@ -51,7 +54,7 @@ class Mission:
                  task: str | None = None, grasp_types: Sequence[str] | None = None,
                  base_error: tuple[float, float] | None = None, seed: int = 0,
                  target: str | None = None, object_region: tuple[Any, Any] | None = None,
-                 robot: Robot | None = None) -> None:
+                 robot: Robot | None = None, grasp_check: GraspCheck | None = None) -> None:
         cfg = config or default_config()
         if not isinstance(cfg, Config):
             raise InvalidInputError(f"config must be a taskgrasp Config, got {type(cfg).__name__}")
@@ -97,6 +100,10 @@ class Mission:
             self.robot.preshape(t)  # UnknownNameError: a type physics.hand does not shape has no hand at G_p
         self.backend = backend
         self.planner = planner
+        if grasp_check is not None and not callable(grasp_check):
+            raise InvalidInputError(f"grasp_check must be callable (points, plane, grasps) -> flags, "
+                                    f"got {type(grasp_check).__name__}")
+        self.grasp_check = grasp_check
 
     def run(self, progress: bool = False) -> MissionResult:
         """Runs the mission to End and returns its result (never raises for a failed mission:
@@ -106,7 +113,7 @@ class Mission:
         mc = self.config.mission
         ctx = MissionContext(self.scene, self.config, self.robot, self.backend, self.planner, mc.task,
                              mc.grasp_types, self.seed, clock, log, target=self.target,
-                             object_region=self.object_region)
+                             object_region=self.object_region, grasp_check=self.grasp_check)
         bar = tqdm(total=mc.max_views + mc.max_pick_attempts, desc="mission", unit="step", disable=not progress)
         bar.set_postfix(state="clear_room")
         run = _Run()

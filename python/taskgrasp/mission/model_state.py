@@ -12,7 +12,7 @@ model's frame)."""
 
 from __future__ import annotations
 
-from typing import Any, Callable, NamedTuple
+from typing import Any, Callable, NamedTuple, Sequence
 
 import numpy as np
 
@@ -139,6 +139,19 @@ def _supported(ctx: MissionContext, grasps: list) -> list[bool]:
     return flags
 
 
+def checked_order(grasps: list, level: int, passed: Sequence[bool]) -> tuple[list, int]:
+    """Pick's order after the grasp check: ``passed`` says for the first ``len(passed)`` of
+    ``grasps`` (in Pick's order, the first ``level`` of which may pause modelling) whether they
+    passed. Those that failed go last, in their order, and no longer pause modelling; the rest
+    keep theirs. Returns the order and the new ``level``. Why: a grasp that fails on what the
+    robot has seen lifted the object a third of the time in MuJoCo, one that passes 87 %
+    (docs/grasp.md "Physics on the reconstruction")."""
+    ok = [i >= len(passed) or passed[i] for i in range(len(grasps))]
+    head = [g for g, o in zip(grasps[:level], ok[:level]) if o]
+    rest = [g for g, o in zip(grasps[level:], ok[level:]) if o]
+    return head + rest + [g for g, o in zip(grasps, ok) if not o], len(head)
+
+
 def unseen_space(ctx: MissionContext) -> np.ndarray:
     """Centres (W, m) of the object map's cells no scan has observed, frontier included: where
     an unseen part of the object can be, which the open-hand test treats as obstacle."""
@@ -169,6 +182,13 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
     limit = level_limit(ctx, planner)
     level = sum(1 for g, ok in zip(usable, supported) if not any(deferred(g, limit(g), mc.closure_last, ok)))
     ctx.grasps = pick_order(usable, limit, mc.closure_last, supported, hands)
+    failed = 0
+    if ctx.grasp_check is not None and mc.physics_check > 0 and ctx.grasps:
+        with ctx.clock.measure("grasp_planning"):
+            passed = [bool(v) for v in ctx.grasp_check(model.points, ctx.modeller.table_plane,
+                                                       ctx.grasps[:mc.physics_check])]
+        failed = passed.count(False)
+        ctx.grasps, level = checked_order(ctx.grasps, level, passed)
     ctx.report["grasp_plans"].append({"scan": len(ctx.modeller.records), "counts": dict(plan.counts),
                                       "usable": len(ctx.grasps),
                                       "positions": [g.position.tolist() for g in plan.grasps[:400]],
@@ -180,7 +200,7 @@ def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
                               for t, sil in ctx.planner.gripper.silhouettes().items()}
     ctx.log.note("grasps planned", counts=dict(plan.counts), usable=len(ctx.grasps), level=level, short=short,
                  pads_off=int(len(supported) - sum(supported)), hand_blocked=sum(1 for h in hands if any(h)),
-                 unseen_cells=None if unseen is None else len(unseen),
+                 unseen_cells=None if unseen is None else len(unseen), physics_failed=failed,
                  seconds=round(plan.stats["timing_s"]["total"], 3))
     if level_only:
         ctx.grasps = ctx.grasps[:level]

@@ -9,7 +9,7 @@ from taskgrasp.physics.model import PhysicsModel, build_model
 from taskgrasp.physics.noise import perturb_grasp
 from taskgrasp.physics.stats import wilson_interval
 from taskgrasp.physics.trial import FAILURES, GraspTrial, TrialFailure, TrialResult
-from taskgrasp.physics.reconstruction import ReconstructionCheck
+from taskgrasp.physics.reconstruction import ReconstructionCheck, reconstruction_lifts
 
 __all__ = [
     "FAILURES",
@@ -26,5 +26,6 @@ __all__ = [
     "convex_pieces",
     "hand_posture",
     "perturb_grasp",
+    "reconstruction_lifts",
     "wilson_interval",
 ]

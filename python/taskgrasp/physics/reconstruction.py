@@ -22,7 +22,7 @@ from taskgrasp.errors import InvalidInputError
 from taskgrasp.physics.trial import GraspTrial, TrialResult
 from taskgrasp.sim.scene import Scene
 
-__all__ = ["hull_mesh", "reconstruction_scene", "ReconstructionCheck"]
+__all__ = ["hull_mesh", "reconstruction_scene", "ReconstructionCheck", "reconstruction_lifts"]
 
 
 def hull_mesh(points: np.ndarray, plane: np.ndarray, config: Config | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -119,3 +119,19 @@ class ReconstructionCheck:
     def lifts(self, grasps: Sequence, seed: int = 0, pose_error: Sequence[float] | None = (0.005, 2.0)) -> list[bool]:
         """For each grasp, whether it lifts the hull (trial ``k`` seeded ``seed + k``)."""
         return [bool(self.run(g, seed + k, pose_error).success) for k, g in enumerate(grasps)]
+
+
+def reconstruction_lifts(points: np.ndarray, plane: np.ndarray | None, grasps: Sequence,
+                         config: Config | None = None, seed: int = 0) -> list[bool]:
+    """Whether each grasp lifts the hull of the model ``points`` (N, 3, W) on ``plane`` (n, d):
+    a mission's ``grasp_check`` (:class:`ReconstructionCheck`, built for this call; trial ``k``
+    seeded ``seed + k``, with the study's pose error, 0.5 cm / 2 deg). A model
+    without a table plane or with no object to reconstruct passes every grasp (the check has
+    nothing to say, and saying no would hold back every grasp)."""
+    if plane is None or not len(grasps):
+        return [True] * len(grasps)
+    try:
+        check = ReconstructionCheck(points, plane, config=config)
+    except InvalidInputError:
+        return [True] * len(grasps)
+    return check.lifts(grasps, seed=seed)

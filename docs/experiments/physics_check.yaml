@@ -1,0 +1,2 @@
+mission:
+  physics_check: 6
