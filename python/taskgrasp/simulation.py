@@ -14,8 +14,8 @@ from taskgrasp.config import Config, Fault, default_config
 from taskgrasp.errors import InvalidInputError, UnknownNameError
 from taskgrasp.inputs import as_seed
 from taskgrasp.mission import Mission
-from taskgrasp.physics.reconstruction import reconstruction_lifts
 from taskgrasp.mission.machine import check_base_error
+from taskgrasp.physics.reconstruction import reconstruction_lifts
 from taskgrasp.robot import Robot
 from taskgrasp.sim import Scene
 from taskgrasp.sim.robot import SimulatedRobot
