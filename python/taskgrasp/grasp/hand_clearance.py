@@ -52,7 +52,7 @@ def hand_clearance(grasps: Sequence, points: np.ndarray, hands: Mapping[str, Ope
     the points at the planner's resolution (one a voxel) so that the count does not depend on
     the sensor's density. ``unknown`` (M, 3): centres of space never observed (the object map's
     unknown and frontier cells, at the same resolution), counted the same way: the thesis
-    treats unseen space as obstacle (2.5.4), and an unseen part of the object can be where the
+    treats unseen space as obstacle (2.5.1, 2.7), and an unseen part of the object can be where the
     open hand passes. Grasps are tested ``chunk`` at a time."""
     P = np.asarray(points, dtype=float).reshape(-1, 3)
     U = np.zeros((0, 3)) if unknown is None else np.asarray(unknown, dtype=float).reshape(-1, 3)

@@ -237,7 +237,7 @@ def hand_blocked(g: Grasp, params: GraspSection) -> tuple[int, bool]:
     """How a grasp's open hand is in the way, as a sort key (0, False: clear or untested): the
     voxels (``grasp.voxel``, the model's resolution) that it goes below the table, then whether
     it meets more than ``grasp.hand_max_points`` model points or as many never-observed cells
-    (``hand_unknown``: the thesis treats unseen space as obstacle, 2.5.4). A finger that touches
+    (``hand_unknown``: the thesis treats unseen space as obstacle, 2.5.1, 2.7). A finger that touches
     the table yields on its servo, so a shallower dip goes before a deeper one rather than being
     ruled out (docs/grasp.md "The open hand", "Unseen space")."""
     if g.hand_dip_m is None:
