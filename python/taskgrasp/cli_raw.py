@@ -36,6 +36,9 @@ def add_raw_plan_arguments(p: argparse.ArgumentParser) -> None:
                    help="which object cluster to plan for (default largest)")
     p.add_argument("--completion", choices=["symmetry", "none"], default=None,
                    help="one-view completion by a symmetry plane (default perception.raw_cloud.completion)")
+    p.add_argument("--physics-check", type=int, default=None, metavar="K",
+                   help="run the top K grasps in MuJoCo on the hull of their object's points and put those "
+                        "that lift it first (docs/grasp.md \"Physics on the reconstruction\"; about 0.1 s a grasp)")
     p.add_argument("--raw", choices=["auto", "on", "off"], default="auto",
                    help="raw-cloud preprocessing: auto (when the cloud lacks normals, holds NaN, is organised, "
                         "a raw option is given, or its grids exceed the memory bound), on, off")
@@ -45,7 +48,8 @@ def wants_raw(args: argparse.Namespace, raw: RawCloud) -> bool:
     """Whether ``plan`` takes the raw path (``--raw`` rules; the grid-bound fallback is the caller's)."""
     if args.raw != "auto":
         return args.raw == "on"
-    given = any(getattr(args, k) is not None for k in ("viewpoint", "up", "frame", "object", "completion"))
+    given = any(getattr(args, k) is not None for k in ("viewpoint", "up", "frame", "object", "completion",
+                                                         "physics_check"))
     finite = bool(np.all(np.isfinite(raw.points)))
     return given or raw.normals is None or not finite or raw.height > 1
 
@@ -58,9 +62,18 @@ def plan_raw(args: argparse.Namespace, planner: GraspPlanner, config: Config, ta
     vp = None if args.viewpoint is None else parse_vector(args.viewpoint, "--viewpoint")
     up = None if args.up is None else parse_vector(args.up, "--up", unit=True)
     T_F_C = None if args.frame is None else load_frame(args.frame)
+    if args.physics_check is not None and args.physics_check < 0:
+        raise InvalidInputError(f"--physics-check must be >= 0, got {args.physics_check}")
     raw = RawCloud.read(args.cloud)
     result: RawPlan = plan_cloud(raw, planner, viewpoint=vp, up=up, T_F_C=T_F_C, object=args.object or "largest",
                                  completion=args.completion, types=args.types, task=task, config=config)
+    if args.physics_check:
+        from taskgrasp.physics import check_raw_plan  # deferred: MuJoCo only for --physics-check
+
+        result = check_raw_plan(result, args.physics_check, config=config)
+    checked = ("" if result.physics_check is None else
+               f"; physics check: {sum(v is True for v in result.physics_check)} of "
+               f"{sum(v is not None for v in result.physics_check)} lifted the hull, those first")
     prep = result.prepared
     st = prep.stats
     counts = ", ".join(f"{k} {v}" for k, v in result.counts.items())
@@ -77,7 +90,7 @@ def plan_raw(args: argparse.Namespace, planner: GraspPlanner, config: Config, ta
           f"{st['dtype']}), {st['non_finite_dropped']} without a return dropped; normals {st['normals_source']}, "
           f"viewpoint {st['viewpoint_source']}; supporting plane of {st['plane_inliers']} points (up from "
           f"{st['up_source']}); {st['clusters']} object clusters, planned {len(prep.objects)} ({st['object_choice']}): "
-          f"grasps: {counts}; {total:.3f} s planning -> {args.out} (grasps in the cloud's frame, "
+          f"grasps: {counts}{checked}; {total:.3f} s planning -> {args.out} (grasps in the cloud's frame, "
           "T_cloud_planner beside them)")
     return 0
 

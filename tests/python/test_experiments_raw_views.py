@@ -43,3 +43,26 @@ def test_frame_error_on_known_frames():
     R = np.array([[1, 0, 0], [0, np.cos(tilt), -np.sin(tilt)], [0, np.sin(tilt), np.cos(tilt)]])
     T[:3, :3] = R @ T[:3, :3]
     assert _frame_error(scene, T)["frame_tilt_deg"] == pytest.approx(3.0)
+
+
+def test_the_physics_checks_pick_is_counted_and_reported():
+    """With --physics-check the summary counts the check's lifts and the rows where it chose
+    another grasp than the top one; without it, neither appears."""
+    rows = _rows("a", failure="slipped") + _rows("b", lifted=True)
+    rows[0].update(checked_rank=7, checked_lifted=True, checked_failure=None)
+    rows[3].update(checked_rank=0, checked_lifted=True, checked_failure=None)
+    s = summarise(rows)[CONDITIONS[0]]
+    assert (s["lifted"], s["checked_lifted"], s["checked_other_pick"]) == (1, 2, 1)
+    text = markdown({"seeds": [0], "elevation_deg": 35.0, "physics_check": 6, "rows": rows, "summary": summarise(rows)})
+    assert f"| {CONDITIONS[0]} | 1/2 | 2/2 | 1 |" in text and "top 6" in text
+    plain = [{k: v for k, v in r.items() if not k.startswith("checked")} for r in rows]
+    assert "checked_lifted" not in summarise(plain)[CONDITIONS[0]]
+    assert "physics check" not in markdown({"seeds": [0], "elevation_deg": 35.0, "rows": plain,
+                                            "summary": summarise(plain)})
+
+
+def test_a_negative_physics_check_is_refused(tmp_path, capsys):
+    from taskgrasp.experiments import raw_views
+    with pytest.raises(SystemExit) as e:
+        raw_views.run_main(raw_views.main, ["--out", str(tmp_path), "--physics-check", "-1"])
+    assert e.value.code == 2 and "--physics-check" in capsys.readouterr().err

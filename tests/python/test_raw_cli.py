@@ -161,3 +161,27 @@ def test_raw_scan_velodyne_and_bad_output(capsys, tmp_path):
     assert "HEIGHT 1\n" in head
     code, _, err = run_cli(capsys, "raw-scan", "--scene", "tin_can", "--out", tmp_path / "v.ply")
     assert code == 2 and ".pcd" in err
+
+
+def test_plan_with_the_physics_check_orders_by_it(capsys, tmp_path, camera_scan, quick_config):
+    """--physics-check K: the top K grasps carry the check's verdict, those that lifted the hull
+    first, unchecked ones next, failed ones last; the same grasps as without it, reordered, in
+    the cloud's frame; a negative K is a typed error."""
+    scan, _ = camera_scan
+    plain, checked = tmp_path / "plain.json", tmp_path / "checked.json"
+    assert run_cli(capsys, "--config", quick_config, "plan", scan, "--out", plain, *QUICK)[0] == 0
+    code, stdout, err = run_cli(capsys, "--config", quick_config, "plan", scan, "--out", checked, "--physics-check",
+                                "4", *QUICK)
+    assert code == 0, err
+    assert "physics check:" in stdout and "lifted the hull" in stdout
+    a, b = json.loads(plain.read_text())["grasps"], json.loads(checked.read_text())["grasps"]
+    flags = [g["physics_check"] for g in b]
+    assert sum(f is not None for f in flags) == min(4, len(a))
+    rank = {True: 0, None: 1, False: 2}
+    assert [rank[f] for f in flags] == sorted(rank[f] for f in flags)
+    key = lambda g: json.dumps(g["T_W_Gf"])  # noqa: E731
+    assert sorted(map(key, a)) == sorted(map(key, b))
+    assert "physics_check" not in a[0]
+    code, _, err = run_cli(capsys, "--config", quick_config, "plan", scan, "--out", tmp_path / "x.json",
+                           "--physics-check", "-1")
+    assert code == 2 and "--physics-check" in err

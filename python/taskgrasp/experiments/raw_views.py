@@ -7,7 +7,11 @@ object's view (azimuth, distance) and the sensor noise; every row also records w
 class needs (docs/raw_clouds.md "Failure classes"): the trial's failure, the top grasp's contact
 distance to the true surface, the planner frame's error against the truth (tilt of its z, height
 of its origin over the table, yaw of its x to the object's axes) and its contacts on completed
-points.
+points. With ``--physics-check K`` each row also says which grasp comes first after
+:func:`~taskgrasp.physics.check_raw_plan` (``taskgrasp plan --physics-check K``: the top K put to
+MuJoCo on the hull of their object's planned points, completed ones included; those that lift it
+first, then the unchecked, then the failed) and whether that one lifts the true object
+(``checked_*``; the top grasp's trial when it stays first).
 
     python -m taskgrasp.experiments.raw_views --out docs/experiments/raw_views --seeds 0 1 --workers 2
 """
@@ -20,15 +24,14 @@ from typing import Any
 
 import numpy as np
 from scipy.spatial import cKDTree
-from tqdm import tqdm
 
 from taskgrasp.cloud import PointCloud
-from taskgrasp.errors import TaskgraspError
+from taskgrasp.errors import InvalidInputError, TaskgraspError
 from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
 from taskgrasp.grasp.plan_raw import plan_cloud
 from taskgrasp.perception import estimate_normals
-from taskgrasp.physics import GraspTrial
+from taskgrasp.physics import GraspTrial, check_raw_plan
 from taskgrasp.raw_cloud import RawCloud
 from taskgrasp.sim import Scene, library_object_names
 from taskgrasp.sim.depth_camera import depth_view
@@ -57,7 +60,7 @@ def _frame_error(scene: Scene, T_W_P: np.ndarray) -> dict[str, float]:
 
 
 def _run_condition(scene: Scene, condition: str, az: float, dist: float, seed: int, trial: GraspTrial,
-                   truth: cKDTree) -> dict[str, Any]:
+                   truth: cKDTree, physics_check: int = 0) -> dict[str, Any]:
     t0 = time.perf_counter()
     if condition == "four views":
         images = [depth_view(scene, view=(az + 90.0 * k, ELEVATION_DEG, dist), seed=seed + k) for k in range(4)]
@@ -93,11 +96,22 @@ def _run_condition(scene: Scene, condition: str, az: float, dist: float, seed: i
     row.update({"top_type": top.type, "lifted": bool(r.success), "failure": r.failure_name, "pushed": bool(r.pushed),
                 "lift_m": float(r.lift_m), "contact_to_surface_max_m": float(d.max()),
                 "top_completed_contacts": result.completed_contacts[0]})
+    if physics_check > 0:
+        checked = check_raw_plan(result, physics_check, seed=seed)
+        pick = next(i for i, g in enumerate(result.grasps) if g is checked.grasps[0])
+        row.update({"checked_rank": pick, "checked_passed": sum(v is True for v in checked.physics_check)})
+        if pick == 0:
+            row.update({"checked_lifted": row["lifted"], "checked_failure": row["failure"]})
+        else:
+            g = checked.grasps[0]
+            rc = trial.run({"type": g.type, "T_W_Gf": T_W_cloud @ g.T_W_Gf, "T_W_Gp": T_W_cloud @ g.T_W_Gp}, seed=seed)
+            row.update({"checked_lifted": bool(rc.success), "checked_failure": rc.failure_name})
     return row
 
 
-def one_object(name: str, seed: int) -> list[dict[str, Any]]:
-    """The three conditions' rows of library object ``name`` for ``seed`` (a task: module level)."""
+def one_object(name: str, seed: int, physics_check: int = 0) -> list[dict[str, Any]]:
+    """The three conditions' rows of library object ``name`` for ``seed`` (a task: module level);
+    ``physics_check`` K > 0 adds the reconstruction check's pick among the top K."""
     scene = Scene.preset(name)
     k = library_object_names().index(name)
     az, dist = _views(seed * 1000 + k)
@@ -106,7 +120,7 @@ def one_object(name: str, seed: int) -> list[dict[str, Any]]:
     truth = cKDTree(truth_pts.points)
     rows = []
     for condition in CONDITIONS:
-        row = _run_condition(scene, condition, az, dist, seed * 1000 + k, trial, truth)
+        row = _run_condition(scene, condition, az, dist, seed * 1000 + k, trial, truth, physics_check)
         row.update({"object": name, "seed": seed, "azimuth_deg": az, "distance_m": dist})
         rows.append(row)
     return rows
@@ -125,15 +139,20 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         summary[c] = {"objects": len(rs), "planned": sum(r["planned"] for r in rs),
                       "with_grasps": sum(r["grasps"] > 0 for r in rs), "lifted": sum(r["lifted"] for r in rs),
                       "failures": dict(sorted(fails.items()))}
+        if any("checked_lifted" in r for r in rs):
+            summary[c]["checked_lifted"] = sum(bool(r.get("checked_lifted")) for r in rs)
+            summary[c]["checked_other_pick"] = sum(r.get("checked_rank", 0) != 0 for r in rs if r["grasps"])
     return summary
 
 
-def run(seeds: list[int] | None = None, objects: list[str] | None = None, client: Any = None) -> dict[str, Any]:
+def run(seeds: list[int] | None = None, objects: list[str] | None = None, client: Any = None,
+        physics_check: int = 0) -> dict[str, Any]:
     names = objects or library_object_names()
     seeds = [0] if seeds is None else seeds
-    tasks = [Task((name, s), one_object, (name, s)) for s in seeds for name in names]
+    tasks = [Task((name, s), one_object, (name, s, physics_check)) for s in seeds for name in names]
     rows = [r for rs in run_tasks(tasks, client, desc="objects x seeds", unit="object") for r in rs]
-    return {"seeds": seeds, "elevation_deg": ELEVATION_DEG, "rows": rows, "summary": summarise(rows)}
+    return {"seeds": seeds, "elevation_deg": ELEVATION_DEG, "physics_check": physics_check, "rows": rows,
+            "summary": summarise(rows)}
 
 
 def markdown(res: dict[str, Any]) -> str:
@@ -160,6 +179,15 @@ def markdown(res: dict[str, Any]) -> str:
         fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "-"
         lines.append(f"| {c} | {s['planned']}/{s['objects']} | {s['with_grasps']}/{s['objects']} | "
                      f"{s['lifted']}/{s['objects']} | {fails} |")
+    if any("checked_lifted" in s for s in res["summary"].values()):
+        lines += ["", f"With the physics check (`taskgrasp plan --physics-check {res.get('physics_check')}`: the top "
+                  f"{res.get('physics_check')} grasps run in MuJoCo on the hull of their object's planned points, "
+                  "those that lift it first; docs/grasp.md \"Physics on the reconstruction\"):", "",
+                  "| condition | top grasp lifted | the check's pick lifted | rows where it picked another grasp |",
+                  "| --- | --- | --- | --- |"]
+        for c, s in res["summary"].items():
+            lines.append(f"| {c} | {s['lifted']}/{s['objects']} | {s.get('checked_lifted', 0)}/{s['objects']} | "
+                         f"{s.get('checked_other_pick', 0)} |")
     return "\n".join(lines) + "\n"
 
 
@@ -194,10 +222,14 @@ def main(argv: list[str] | None = None) -> None:
     parser = experiment_parser(__doc__)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="seeds (each draws every object's view)")
     parser.add_argument("--objects", nargs="*", default=None)
+    parser.add_argument("--physics-check", type=int, default=0, metavar="K",
+                        help="also pick the first of the top K grasps that lifts on the model's hull (0: off)")
     add_cluster_arguments(parser)
     args = parser.parse_args(argv)
+    if args.physics_check < 0:
+        raise InvalidInputError(f"--physics-check must be >= 0, got {args.physics_check}")
     with cluster_from_args(args) as client:
-        res = run(args.seeds, args.objects, client)
+        res = run(args.seeds, args.objects, client, args.physics_check)
     write_results(args.out, res, "raw_views.json", markdown, "raw_views.md", plot, "raw_views.png")
     print(markdown(res))
 

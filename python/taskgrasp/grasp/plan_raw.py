@@ -71,7 +71,9 @@ class RawPlan:
     preprocessing (T_C_P, plane, stats); ``completed_contacts`` per grasp how many of its contacts
     lie on points added by completion (0 without), ``completions`` per object (None: off),
     ``table_cuts`` per object the height (m, P) above the plane where its points began (the RANSAC
-    band, or the table's noise band when that left no grasp)."""
+    band, or the table's noise band when that left no grasp); ``physics_check`` per grasp, when a
+    check ran (:func:`taskgrasp.physics.reconstruction.check_raw_plan`), whether it lifted the
+    object's hull in MuJoCo (None: not checked)."""
 
     grasps: list[Grasp]
     objects: list[int]
@@ -80,6 +82,7 @@ class RawPlan:
     completed_contacts: list[int]
     completions: list[Completion | None]
     table_cuts: list[float]
+    physics_check: list[bool | None] | None = None
 
     @property
     def T_C_P(self) -> np.ndarray:
@@ -98,10 +101,13 @@ class RawPlan:
         ``frame`` record (T_cloud_planner, plane, viewpoint, preprocessing) and ``objects``."""
         first = self.plans[0]
         grasps = []
-        for g, k, c in zip(self.grasps, self.objects, self.completed_contacts):
+        checks = self.physics_check or [None] * len(self.grasps)
+        for g, k, c, ok in zip(self.grasps, self.objects, self.completed_contacts, checks):
             d = g.to_dict()
             d["object"] = int(k)
             d["completed_contacts"] = int(c)
+            if self.physics_check is not None:
+                d["physics_check"] = ok
             grasps.append(d)
         return {
             "task": first.task,

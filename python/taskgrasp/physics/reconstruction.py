@@ -9,8 +9,9 @@ Frames: W; lengths m."""
 from __future__ import annotations
 
 import tempfile
+from dataclasses import replace
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 from scipy.spatial import ConvexHull
@@ -22,7 +23,7 @@ from taskgrasp.errors import InvalidInputError
 from taskgrasp.physics.trial import GraspTrial, TrialResult
 from taskgrasp.sim.scene import Scene
 
-__all__ = ["hull_mesh", "reconstruction_scene", "ReconstructionCheck", "reconstruction_lifts"]
+__all__ = ["hull_mesh", "reconstruction_scene", "ReconstructionCheck", "reconstruction_lifts", "check_raw_plan"]
 
 
 def hull_mesh(points: np.ndarray, plane: np.ndarray, config: Config | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -135,3 +136,41 @@ def reconstruction_lifts(points: np.ndarray, plane: np.ndarray | None, grasps: S
     except InvalidInputError:
         return [True] * len(grasps)
     return check.lifts(grasps, seed=seed)
+
+
+def check_raw_plan(result: Any, top_k: int, config: Config | None = None, seed: int = 0) -> Any:
+    """A raw-cloud plan (:class:`~taskgrasp.grasp.plan_raw.RawPlan`) with its first ``top_k``
+    grasps put to MuJoCo on the hull of their object's planned points (the completed cloud when
+    completion ran): those that lift it first, in their order, then the unchecked ones, then
+    those that fail; ``physics_check`` says which. The scene is the planner frame P (z up, the
+    plane at 0) raised to the configuration's table height (MuJoCo's floor is at 0). Grasps
+    stay in the cloud's frame. Objects with nothing to reconstruct pass their grasps."""
+    cfg = config or default_config()
+    if not (isinstance(top_k, int) and not isinstance(top_k, bool) and top_k >= 0):
+        raise InvalidInputError(f"top_k must be an integer >= 0, got {top_k!r}")
+    n = min(top_k, len(result.grasps))
+    if n == 0:
+        return result
+    lift = np.eye(4)
+    lift[2, 3] = float(cfg.scene.table.height)
+    T_Q_C = lift @ np.linalg.inv(result.T_C_P)  # the cloud's frame C into the raised P
+    plane = np.array([0.0, 0.0, 1.0, -lift[2, 3]])
+    checks: dict[int, ReconstructionCheck | None] = {}
+    passed: list[bool | None] = []
+    for i, (g, k) in enumerate(zip(result.grasps[:n], result.objects[:n])):
+        if k not in checks:
+            comp = result.completions[k]
+            pts = (comp.cloud if comp is not None else result.prepared.objects[k].cloud).points + lift[:3, 3]
+            try:
+                checks[k] = ReconstructionCheck(pts, plane, config=cfg)
+            except InvalidInputError:
+                checks[k] = None
+        check = checks[k]
+        passed.append(True if check is None else bool(check.run(
+            {"type": g.type, "T_W_Gf": T_Q_C @ g.T_W_Gf, "T_W_Gp": T_Q_C @ g.T_W_Gp}, seed=seed + i).success))
+    flags: list[bool | None] = passed + [None] * (len(result.grasps) - n)
+    order = ([i for i in range(len(flags)) if flags[i] is True] + [i for i in range(len(flags)) if flags[i] is None]
+             + [i for i in range(len(flags)) if flags[i] is False])
+    return replace(result, grasps=[result.grasps[i] for i in order], objects=[result.objects[i] for i in order],
+                   completed_contacts=[result.completed_contacts[i] for i in order],
+                   physics_check=[flags[i] for i in order])
