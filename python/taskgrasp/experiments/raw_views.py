@@ -194,14 +194,18 @@ def markdown(res: dict[str, Any]) -> str:
 def plot(res: dict[str, Any], path: Path) -> None:
     plt = pyplot()
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 3.8))
-    keys = ("planned", "with_grasps", "lifted")
+    checked = any("checked_lifted" in res["summary"][c] for c in CONDITIONS)
+    keys = ("planned", "with_grasps", "lifted") + (("checked_lifted",) if checked else ())
     x = np.arange(len(CONDITIONS))
     labels = [c.replace(", ", ",\n") for c in CONDITIONS]
+    w = 0.8 / len(keys)
+    names = {"checked_lifted": f"lifted, physics check (top {res.get('physics_check')})"}
     for i, k in enumerate(keys):
-        ax.bar(x + (i - 1) * 0.27, [res["summary"][c][k] for c in CONDITIONS], 0.27, label=k.replace("_", " "))
+        ax.bar(x + (i - (len(keys) - 1) / 2) * w, [res["summary"][c].get(k, 0) for c in CONDITIONS], w,
+               label=names.get(k, k.replace("_", " ")))
     ax.set_xticks(x, labels)
     ax.set_ylabel("trials")
-    ax.set_ylim(0, res["summary"][CONDITIONS[0]]["objects"] * 1.15)
+    ax.set_ylim(0, res["summary"][CONDITIONS[0]]["objects"] * (1.5 if checked else 1.15))
     ax.legend(fontsize=8)
     # The failed trials by class, stacked per condition.
     classes = sorted({k for c in CONDITIONS for k in res["summary"][c]["failures"]})
@@ -212,7 +216,7 @@ def plot(res: dict[str, Any], path: Path) -> None:
         bottom += v
     bx.set_xticks(x, labels)
     bx.set_ylabel("failed trials")
-    bx.set_title("failures by class", fontsize=10)
+    bx.set_title("failures of the top grasp, by class", fontsize=10)
     bx.legend(fontsize=8)
     save_figure(fig, path, f"raw depth views: {len(res['rows']) // len(CONDITIONS)} trials "
                            f"(library objects x seeds {', '.join(str(s) for s in res['seeds'])})")
