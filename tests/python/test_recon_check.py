@@ -108,3 +108,33 @@ def test_the_box_models_hull_holds_the_true_box(tmp_path):
     assert true_mass < recon.mass_kg < 2.5 * true_mass
     # Its trials are seeded: the same grasps, the same verdicts.
     assert recon.lifts(plan.grasps[:3], seed=4) == recon.lifts(plan.grasps[:3], seed=4)
+
+
+def test_checked_first_puts_passed_then_unchecked_then_failed():
+    from taskgrasp.physics import checked_first
+    assert checked_first([False, True, None, True, False, None]) == [1, 3, 2, 5, 0, 4]
+    assert checked_first([]) == [] and checked_first([None, None]) == [0, 1]
+
+
+def test_table_4_3_refuses_a_negative_physics_check(tmp_path, capsys):
+    from taskgrasp.experiments import grasp_trials
+    with pytest.raises(SystemExit) as e:
+        grasp_trials.run_main(grasp_trials.main, ["--out", str(tmp_path), "--physics-check", "-1"])
+    assert e.value.code == 2 and "--physics-check" in capsys.readouterr().err
+
+
+def test_the_top_grasp_run_with_the_check_reports_its_pick():
+    """Table 4.3's top-grasp task with --physics-check: the check's counts and its first grasp
+    are recorded, its trial is the top grasp's when the top grasp stays first, and the Markdown
+    of a run without the table's rows says both figures."""
+    from taskgrasp.experiments import grasp_trials
+    r = grasp_trials.top_grasp("box", 0, physics_check=2)
+    assert 0 <= r["checked_passed"] <= 2 and r["checked_rank"] in range(r["grasps"])
+    if r["checked_rank"] == 0:
+        assert r["checked_success"] == r["success"] and r["checked_failure"] == r["failure"]
+    assert r["checked_passed"] > 0 or r["checked_rank"] == 2  # none passed: the first unchecked goes first
+    top = {"objects": {"box": r}, "successes": int(r["success"]), "trials": 1, "success_rate": float(r["success"]),
+           "wilson_95": [0.0, 1.0], "physics_check": 2, "checked_successes": int(r["checked_success"])}
+    text = grasp_trials.markdown({"pose_error": [0.005, 2.0], "trials_per_type": 10, "table": [], "top_grasp": top,
+                                  "elapsed_s": 1.0})
+    assert "--skip-table" in text and "With the physics check of the top 2" in text

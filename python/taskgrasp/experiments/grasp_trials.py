@@ -26,7 +26,8 @@ import numpy as np
 import taskgrasp as tg
 from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.output import experiment_parser, run_main
-from taskgrasp.physics import GraspTrial, TrialResult, wilson_interval
+from taskgrasp.errors import InvalidInputError
+from taskgrasp.physics import GraspTrial, ReconstructionCheck, TrialResult, checked_first, wilson_interval
 from taskgrasp.physics.batch import summary
 from taskgrasp.sim import library_object_names
 
@@ -188,34 +189,55 @@ def library_objects() -> list[str]:
     return library_object_names()
 
 
-def top_grasp(name: str, seed: int) -> dict:
+def top_grasp(name: str, seed: int, physics_check: int = 0) -> dict:
     """One task: the planner's best grasp (default settings) on object ``name``'s four-view
-    partial model, executed once in MuJoCo without pose error."""
+    partial model, executed once in MuJoCo without pose error. ``physics_check`` K > 0: also the
+    grasp first after the reconstruction check of the top K (docs/grasp.md "Physics on the
+    reconstruction": those that lift the model's hull first, then the unchecked, then the failed),
+    executed the same way (``checked_*``)."""
     scene = tg.Scene.preset(name)
     cloud = partial_model(scene, seed=seed)
     plan = tg.GraspPlanner("sdh").plan(cloud, table="auto", task=None)
     if not plan.grasps:
         return {"grasps": 0, "success": False, "failure": "no grasp", "type": None}
-    r = GraspTrial(scene, "sdh").run(plan.grasps[0], seed=seed)
-    return {"grasps": len(plan.grasps), "type": r.grasp_type, "success": r.success, "lift_m": r.lift_m,
-            "pushed": r.pushed, "failure": r.failure_name, "mass_kg": r.mass_kg, "contacts": r.contacts}
+    trial = GraspTrial(scene, "sdh")
+    r = trial.run(plan.grasps[0], seed=seed)
+    out = {"grasps": len(plan.grasps), "type": r.grasp_type, "success": r.success, "lift_m": r.lift_m,
+           "pushed": r.pushed, "failure": r.failure_name, "mass_kg": r.mass_kg, "contacts": r.contacts}
+    if physics_check > 0:
+        k = min(physics_check, len(plan.grasps))
+        try:
+            passed: list[bool | None] = list(ReconstructionCheck(cloud.points, plan.table.plane).lifts(
+                plan.grasps[:k], seed=seed))
+        except InvalidInputError:  # nothing to reconstruct: the check says nothing
+            passed = [True] * k
+        first = checked_first(passed + [None] * (len(plan.grasps) - k))[0]
+        rc = r if first == 0 else trial.run(plan.grasps[first], seed=seed)
+        out.update(checked_rank=first, checked_passed=sum(v is True for v in passed), checked_success=rc.success,
+                   checked_failure=rc.failure_name, checked_type=rc.grasp_type)
+    return out
 
 
-def run_top_grasps(seed: int, client: Any = None, objects: list[str] | None = None) -> dict:
-    """The top grasp of every library object (or of ``objects``), one task per object."""
+def run_top_grasps(seed: int, client: Any = None, objects: list[str] | None = None, physics_check: int = 0) -> dict:
+    """The top grasp of every library object (or of ``objects``), one task per object
+    (``physics_check`` as in :func:`top_grasp`)."""
     names = library_objects() if objects is None else list(objects)
-    found = run_tasks([Task((n,), top_grasp, (n, seed)) for n in names], client, desc="top grasp per object",
-                      unit="object")
+    found = run_tasks([Task((n,), top_grasp, (n, seed, physics_check)) for n in names], client,
+                      desc="top grasp per object", unit="object")
     rows = dict(zip(names, found))
     n, s = len(rows), sum(r["success"] for r in rows.values())
     lo, hi = wilson_interval(s, n)
-    return {
+    out = {
         "objects": rows,
         "successes": s,
         "trials": n,
         "success_rate": s / n,
         "wilson_95": [lo, hi],
     }
+    if physics_check > 0:
+        out["physics_check"] = physics_check
+        out["checked_successes"] = sum(bool(r.get("checked_success")) for r in rows.values())
+    return out
 
 
 def _cell(t: dict | None) -> str:
@@ -244,34 +266,38 @@ def markdown(result: dict) -> str:
         "| thesis (success)/trials | thesis feasible L / P / T |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
-    for row in result["table"]:
-        feas = " / ".join(str(row["feasible"][t]) for t in TYPES_LPT)
-        thesis_feas = " / ".join(str(row["thesis_feasible"][t]) for t in TYPES_LPT)
-        if not row["types"]:
-            lines.append(
-                f"| {row['label']} | {row['pitch_deg']:g} | none | (0)/0 | - | - | {feas} | (0)/0 | {thesis_feas} |"
-            )
-        for t, v in row["types"].items():
-            fails = ", ".join(f"{k} {n}" for k, n in v["failures"].items() if n) or "-"
-            th = v["thesis"]
-            thesis_cell = "-" if th is None else f"({th[0]})/{th[1]}"
-            lines.append(
-                f"| {row['label']} | {row['pitch_deg']:g} | {t} | {_cell(v)} | {v['pushed']} | {fails} | "
-                f"{feas} | {thesis_cell} | {thesis_feas} |"
-            )
-    tot_s = sum(v["successes"] for row in result["table"] for v in row["types"].values())
-    tot_n = sum(v["trials"] for row in result["table"] for v in row["types"].values())
-    lo, hi = wilson_interval(tot_s, tot_n)
-    th = [v for row in result["table"] for v in row["types"].values() if v["thesis"] is not None]
-    th_s, th_n = sum(v["successes"] for v in th), sum(v["trials"] for v in th)
-    tlo, thi = wilson_interval(th_s, th_n)
-    lines += [
-        "",
-        f"All rows: {tot_s}/{tot_n} lifted (Wilson 95 % [{lo:.2f}, {hi:.2f}]). The rows the thesis "
-        f"ran (object and grasp type as in its table): {th_s}/{th_n} (Wilson 95 % [{tlo:.2f}, {thi:.2f}]); "
-        "the thesis: 90/90 on the real robot.",
-        "",
-    ]
+    if not result["table"]:  # --skip-table: the top-grasp run alone
+        lines = ["# Table 4.3 in simulation: the planner's top grasp on every library object", "",
+                 "The rows' trials were skipped (`--skip-table`); partial models as table_4_3.md describes.", ""]
+    else:
+        for row in result["table"]:
+            feas = " / ".join(str(row["feasible"][t]) for t in TYPES_LPT)
+            thesis_feas = " / ".join(str(row["thesis_feasible"][t]) for t in TYPES_LPT)
+            if not row["types"]:
+                lines.append(
+                    f"| {row['label']} | {row['pitch_deg']:g} | none | (0)/0 | - | - | {feas} | (0)/0 | {thesis_feas} |"
+                )
+            for t, v in row["types"].items():
+                fails = ", ".join(f"{k} {n}" for k, n in v["failures"].items() if n) or "-"
+                th = v["thesis"]
+                thesis_cell = "-" if th is None else f"({th[0]})/{th[1]}"
+                lines.append(
+                    f"| {row['label']} | {row['pitch_deg']:g} | {t} | {_cell(v)} | {v['pushed']} | {fails} | "
+                    f"{feas} | {thesis_cell} | {thesis_feas} |"
+                )
+        tot_s = sum(v["successes"] for row in result["table"] for v in row["types"].values())
+        tot_n = sum(v["trials"] for row in result["table"] for v in row["types"].values())
+        lo, hi = wilson_interval(tot_s, tot_n)
+        th = [v for row in result["table"] for v in row["types"].values() if v["thesis"] is not None]
+        th_s, th_n = sum(v["successes"] for v in th), sum(v["trials"] for v in th)
+        tlo, thi = wilson_interval(th_s, th_n)
+        lines += [
+            "",
+            f"All rows: {tot_s}/{tot_n} lifted (Wilson 95 % [{lo:.2f}, {hi:.2f}]). The rows the thesis "
+            f"ran (object and grasp type as in its table): {th_s}/{th_n} (Wilson 95 % [{tlo:.2f}, {thi:.2f}]); "
+            "the thesis: 90/90 on the real robot.",
+            "",
+        ]
     top = result.get("top_grasp")
     if top:
         lines += [
@@ -296,6 +322,18 @@ def markdown(result: dict) -> str:
                 f"{r['mass_kg']:.2f} |"
             )
         lines.append("")
+        if top.get("physics_check"):
+            k = top["physics_check"]
+            lines += [f"With the physics check of the top {k} (docs/grasp.md \"Physics on the reconstruction\": "
+                      "those that lift the model's hull in MuJoCo first): the first grasp lifted "
+                      f"{top['checked_successes']}/{top['trials']} (the top grasp {top['successes']}/{top['trials']}).",
+                      "", "| object | grasps lifting the hull | first grasp's rank | lifted | failure |",
+                      "| --- | --- | --- | --- | --- |"]
+            for name, r in top["objects"].items():
+                if "checked_rank" in r:
+                    lines.append(f"| {name} | {r['checked_passed']} / {min(k, r['grasps'])} | {r['checked_rank']} | "
+                                 f"{'yes' if r['checked_success'] else 'no'} | {r['checked_failure'] or '-'} |")
+            lines.append("")
     return "\n".join(lines)
 
 
@@ -307,6 +345,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--skip-top", action="store_true", help="skip the top-grasp run over the library"
     )
+    parser.add_argument("--skip-table", action="store_true", help="skip the trials of the table's rows")
+    parser.add_argument("--physics-check", type=int, default=0, metavar="K",
+                        help="top-grasp run: also the first grasp after the reconstruction check of the top K")
     parser.add_argument(
         "--markdown-only",
         action="store_true",
@@ -319,6 +360,8 @@ def main(argv: list[str] | None = None) -> None:
         (args.out / "table_4_3.md").write_text(markdown(result))
         print(f"wrote {args.out}/table_4_3.md")
         return
+    if args.physics_check < 0:
+        raise InvalidInputError(f"--physics-check must be >= 0, got {args.physics_check}")
     m, deg = (float(v) for v in args.pose_error.split(","))
     t0 = time.perf_counter()
     with cluster_from_args(args) as client:
@@ -326,10 +369,10 @@ def main(argv: list[str] | None = None) -> None:
             "trials_per_type": args.trials,
             "pose_error": [m, deg],
             "seed": args.seed,
-            "table": run_table(args.trials, (m, deg), args.seed, client),
+            "table": [] if args.skip_table else run_table(args.trials, (m, deg), args.seed, client),
         }
         if not args.skip_top:
-            result["top_grasp"] = run_top_grasps(args.seed, client)
+            result["top_grasp"] = run_top_grasps(args.seed, client, physics_check=args.physics_check)
     result["elapsed_s"] = time.perf_counter() - t0
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "table_4_3.json").write_text(json.dumps(result, indent=1))

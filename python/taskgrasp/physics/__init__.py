@@ -9,7 +9,7 @@ from taskgrasp.physics.model import PhysicsModel, build_model
 from taskgrasp.physics.noise import perturb_grasp
 from taskgrasp.physics.stats import wilson_interval
 from taskgrasp.physics.trial import FAILURES, GraspTrial, TrialFailure, TrialResult
-from taskgrasp.physics.reconstruction import ReconstructionCheck, check_raw_plan, reconstruction_lifts
+from taskgrasp.physics.reconstruction import ReconstructionCheck, check_raw_plan, checked_first, reconstruction_lifts
 
 __all__ = [
     "FAILURES",
@@ -23,6 +23,7 @@ __all__ = [
     "TrialResult",
     "build_model",
     "check_raw_plan",
+    "checked_first",
     "coacd_pieces",
     "convex_pieces",
     "hand_posture",

@@ -23,7 +23,8 @@ from taskgrasp.errors import InvalidInputError
 from taskgrasp.physics.trial import GraspTrial, TrialResult
 from taskgrasp.sim.scene import Scene
 
-__all__ = ["hull_mesh", "reconstruction_scene", "ReconstructionCheck", "reconstruction_lifts", "check_raw_plan"]
+__all__ = ["hull_mesh", "reconstruction_scene", "ReconstructionCheck", "reconstruction_lifts", "check_raw_plan",
+           "checked_first"]
 
 
 def hull_mesh(points: np.ndarray, plane: np.ndarray, config: Config | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -169,8 +170,14 @@ def check_raw_plan(result: Any, top_k: int, config: Config | None = None, seed: 
         passed.append(True if check is None else bool(check.run(
             {"type": g.type, "T_W_Gf": T_Q_C @ g.T_W_Gf, "T_W_Gp": T_Q_C @ g.T_W_Gp}, seed=seed + i).success))
     flags: list[bool | None] = passed + [None] * (len(result.grasps) - n)
-    order = ([i for i in range(len(flags)) if flags[i] is True] + [i for i in range(len(flags)) if flags[i] is None]
-             + [i for i in range(len(flags)) if flags[i] is False])
+    order = checked_first(flags)
     return replace(result, grasps=[result.grasps[i] for i in order], objects=[result.objects[i] for i in order],
                    completed_contacts=[result.completed_contacts[i] for i in order],
                    physics_check=[flags[i] for i in order])
+
+
+def checked_first(flags: Sequence[bool | None]) -> list[int]:
+    """The order of grasps after a check (``flags`` per grasp: True passed, None not checked,
+    False failed): those that passed, then the unchecked, then the failed, each in its order."""
+    return ([i for i, f in enumerate(flags) if f is True] + [i for i, f in enumerate(flags) if f is None]
+            + [i for i, f in enumerate(flags) if f is False])
