@@ -19,7 +19,7 @@ import numpy as np
 from taskgrasp.localisation import object_prior_sigma
 from taskgrasp.mapping import lidar_gate
 from taskgrasp.backend import ArmStatus, GroundTruth
-from taskgrasp.grasp.pinch import pinch_axis
+from taskgrasp.grasp.pinch import pinch_axis, pinch_tilt
 from taskgrasp.grasp.planner import hand_blocked
 from taskgrasp.names import NameEnum
 from taskgrasp.mission.context import MissionAbort, MissionContext
@@ -75,9 +75,12 @@ def on_target(ctx: MissionContext, g) -> bool:
     return min(d, key=d.get) == ctx.target
 
 
+_G_Y, _W_UP = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+
+
 def closing_tilt(g) -> float:
     """Angle (rad) between grasp ``g``'s closing axis (G's y in W) and the horizontal plane."""
-    return float(np.arcsin(min(1.0, abs(float(g.T_W_Gf[2, 1])))))
+    return pinch_tilt(g.T_W_Gf, _G_Y, _W_UP)
 
 
 def deferred(g, limit: float | None, closure_last: bool, supported: bool = True) -> Deferral:
