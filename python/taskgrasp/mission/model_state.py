@@ -19,6 +19,7 @@ import numpy as np
 from taskgrasp.localisation import object_prior_sigma
 from taskgrasp.mapping import lidar_gate
 from taskgrasp.backend import ArmStatus, GroundTruth
+from taskgrasp.grasp.check_order import checked_first
 from taskgrasp.grasp.pinch import pinch_axis, pinch_tilt
 from taskgrasp.grasp.planner import hand_blocked
 from taskgrasp.names import NameEnum
@@ -149,10 +150,9 @@ def checked_order(grasps: list, level: int, passed: Sequence[bool]) -> tuple[lis
     keep theirs. Returns the order and the new ``level``. Why: a grasp that fails on what the
     robot has seen lifted the object a third of the time in MuJoCo, one that passes 87 %
     (docs/grasp.md "Physics on the reconstruction")."""
-    ok = [i >= len(passed) or passed[i] for i in range(len(grasps))]
-    head = [g for g, o in zip(grasps[:level], ok[:level]) if o]
-    rest = [g for g, o in zip(grasps[level:], ok[level:]) if o]
-    return head + rest + [g for g, o in zip(grasps, ok) if not o], len(head)
+    flags = [bool(p) for p in passed[:len(grasps)]] + [None] * max(0, len(grasps) - len(passed))
+    order = checked_first(flags)  # the checked ones are Pick's first: passed, unchecked, failed
+    return [grasps[i] for i in order], sum(1 for f in flags[:level] if f is not False)
 
 
 def unseen_space(ctx: MissionContext) -> np.ndarray:

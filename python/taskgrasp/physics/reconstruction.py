@@ -20,6 +20,7 @@ from taskgrasp import _core
 from taskgrasp.cloud import PointCloud
 from taskgrasp.config import Config, default_config
 from taskgrasp.errors import InvalidInputError
+from taskgrasp.grasp.check_order import checked_first
 from taskgrasp.physics.trial import GraspTrial, TrialResult
 from taskgrasp.sim.scene import Scene
 
@@ -174,10 +175,3 @@ def check_raw_plan(result: Any, top_k: int, config: Config | None = None, seed: 
     return replace(result, grasps=[result.grasps[i] for i in order], objects=[result.objects[i] for i in order],
                    completed_contacts=[result.completed_contacts[i] for i in order],
                    physics_check=[flags[i] for i in order])
-
-
-def checked_first(flags: Sequence[bool | None]) -> list[int]:
-    """The order of grasps after a check (``flags`` per grasp: True passed, None not checked,
-    False failed): those that passed, then the unchecked, then the failed, each in its order."""
-    return ([i for i, f in enumerate(flags) if f is True] + [i for i, f in enumerate(flags) if f is None]
-            + [i for i, f in enumerate(flags) if f is False])
