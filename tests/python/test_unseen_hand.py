@@ -10,6 +10,7 @@ import pytest
 
 from taskgrasp.errors import InvalidInputError
 from taskgrasp.experiments import unseen_hand
+from taskgrasp.experiments.lift_terms import study_planner
 from taskgrasp.experiments.unseen_hand import markdown, model_counts, summarise
 
 
@@ -39,8 +40,7 @@ def test_a_model_recomputed_matches_its_trials_or_says_it_does_not():
     from taskgrasp.experiments.grasp_trials import partial_model
     import taskgrasp as tg
     cloud = partial_model(tg.Scene.preset("tin_can"), seed=0)
-    plan = tg.GraspPlanner("sdh", {"epsilon_limit": 1_000_000, "level_pinch_deg": None}).plan(
-        cloud, table="auto", task=None)
+    plan = study_planner().plan(cloud, table="auto", task=None)
     assert plan.grasps
     g = plan.grasps[0]
     trial = {"object": "tin_can", "seed": 0, "rank": 0, "correlation": g.correlation, "success": True, "failure": None}

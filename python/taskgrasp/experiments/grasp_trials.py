@@ -27,7 +27,7 @@ import taskgrasp as tg
 from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.output import experiment_parser, run_main
 from taskgrasp.errors import InvalidInputError
-from taskgrasp.physics import GraspTrial, ReconstructionCheck, TrialResult, checked_first, wilson_interval
+from taskgrasp.physics import GraspTrial, TrialResult, checked_first, reconstruction_lifts, wilson_interval
 from taskgrasp.physics.batch import summary
 from taskgrasp.sim import library_object_names
 
@@ -206,11 +206,8 @@ def top_grasp(name: str, seed: int, physics_check: int = 0) -> dict:
            "pushed": r.pushed, "failure": r.failure_name, "mass_kg": r.mass_kg, "contacts": r.contacts}
     if physics_check > 0:
         k = min(physics_check, len(plan.grasps))
-        try:
-            passed: list[bool | None] = list(ReconstructionCheck(cloud.points, plan.table.plane).lifts(
-                plan.grasps[:k], seed=seed))
-        except InvalidInputError:  # nothing to reconstruct: the check says nothing
-            passed = [True] * k
+        passed: list[bool | None] = list(reconstruction_lifts(cloud.points, plan.table.plane, plan.grasps[:k],
+                                                              seed=seed))
         first = checked_first(passed + [None] * (len(plan.grasps) - k))[0]
         rc = r if first == 0 else trial.run(plan.grasps[first], seed=seed)
         out.update(checked_rank=first, checked_passed=sum(v is True for v in passed), checked_success=rc.success,

@@ -81,13 +81,26 @@ def _trial(name: str) -> Any:
     return GraspTrial(tg.Scene.preset(name), "sdh")
 
 
+def study_planner() -> tg.GraspPlanner:
+    """The planner of the study: default settings but the thesis's order (no level-pinch rule:
+    the study chose that rule) and epsilon for every contact set in closure. The later studies
+    (unseen_hand, recon_check) plan their models again with it, to find the same grasps."""
+    return tg.GraspPlanner("sdh", {"epsilon_limit": 1_000_000, "level_pinch_deg": None})
+
+
+def trials_by_model(trials: Sequence[dict]) -> list[tuple[tuple[str, int], list[dict]]]:
+    """The trial rows grouped by their model, (object, scan seed), in sorted order."""
+    groups: dict[tuple[str, int], list[dict]] = {}
+    for r in trials:
+        groups.setdefault((r["object"], int(r["seed"])), []).append(r)
+    return sorted(groups.items())
+
+
 def object_trials(name: str, seed: int, top: int) -> list[dict]:
     """One task: object ``name``'s model (scan seed ``seed``), its top ``top`` grasps and ``top``
     more drawn at random from the rest (generator ``seed``), each with its terms and its trial."""
     cloud = partial_model(tg.Scene.preset(name), seed=seed)
-    # The thesis's order (no level-pinch rule: the study that chose the rule) and epsilon for all.
-    plan = tg.GraspPlanner("sdh", {"epsilon_limit": 1_000_000, "level_pinch_deg": None}).plan(
-        cloud, table="auto", task=None)
+    plan = study_planner().plan(cloud, table="auto", task=None)
     gs = plan.grasps
     picked = list(range(min(top, len(gs))))
     rest = list(range(len(picked), len(gs)))
@@ -170,7 +183,7 @@ def _f(v: float | None) -> str:
 
 def markdown(res: dict) -> str:
     s = res["summary"]
-    lines = [f"# Which grasp terms predict the lift (issue 18 item 2)", "",
+    lines = ["# Which grasp terms predict the lift (issue 18 item 2)", "",
              f"{s['trials']} MuJoCo trials on four-view models of {len(res['objects'])} library objects "
              f"(scan seeds {', '.join(map(str, res['seeds']))}; the top {res['top']} grasps and {res['top']} at "
              f"random per model), {s['lifted']} lifted. AUC: the chance that a lifted grasp's value is above a "

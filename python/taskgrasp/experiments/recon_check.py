@@ -31,7 +31,7 @@ import taskgrasp as tg
 from taskgrasp.errors import InvalidInputError
 from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.grasp_trials import partial_model
-from taskgrasp.experiments.lift_terms import auc, read_trials, trial_grasp
+from taskgrasp.experiments.lift_terms import auc, read_trials, study_planner, trial_grasp, trials_by_model
 from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
 from taskgrasp.physics.reconstruction import ReconstructionCheck
 from taskgrasp.viz import pyplot
@@ -42,8 +42,7 @@ def model_check(name: str, seed: int, trials: list[dict]) -> dict:
     Raises InvalidInputError when a trial's grasp is not the one lift_terms ran."""
     t0 = time.perf_counter()
     cloud = partial_model(tg.Scene.preset(name), seed=seed)
-    plan = tg.GraspPlanner("sdh", {"epsilon_limit": 1_000_000, "level_pinch_deg": None}).plan(
-        cloud, table="auto", task=None)
+    plan = study_planner().plan(cloud, table="auto", task=None)
     t_plan = time.perf_counter() - t0
     t1 = time.perf_counter()
     check = ReconstructionCheck(cloud.points, plan.table.plane)
@@ -94,10 +93,7 @@ def summarise(models: list[dict], top: int) -> dict:
 
 
 def run(trials: Sequence[dict], top: int = 6, client: Any = None) -> dict:
-    by_model: dict[tuple[str, int], list[dict]] = {}
-    for r in trials:
-        by_model.setdefault((r["object"], int(r["seed"])), []).append(r)
-    models = run_tasks([Task(k, model_check, (k[0], k[1], rs)) for k, rs in sorted(by_model.items())], client,
+    models = run_tasks([Task(k, model_check, (k[0], k[1], rs)) for k, rs in trials_by_model(trials)], client,
                        desc="models", unit="model")
     return {"models": models, "summary": summarise(models, top)}
 

@@ -26,7 +26,7 @@ import numpy as np
 import taskgrasp as tg
 from taskgrasp.experiments.dispatch import Task, add_cluster_arguments, cluster_from_args, run_tasks
 from taskgrasp.experiments.grasp_trials import partial_model
-from taskgrasp.experiments.lift_terms import auc, read_trials, trial_grasp
+from taskgrasp.experiments.lift_terms import auc, read_trials, study_planner, trial_grasp, trials_by_model
 from taskgrasp.experiments.output import experiment_parser, run_main, save_figure, write_results
 from taskgrasp.mapping import ObjectMap
 from taskgrasp.viz import pyplot
@@ -45,7 +45,7 @@ def model_counts(name: str, seed: int, trials: list[dict]) -> list[dict]:
     M = ObjectMap.for_scene(scene)
     cloud = partial_model(scene, seed=seed, object_map=M)
     unseen = np.vstack([M.points("unknown"), M.points("frontier")])
-    planner = tg.GraspPlanner("sdh", {"epsilon_limit": 1_000_000, "level_pinch_deg": None})
+    planner = study_planner()
     # Ranks are those of the plan without unseen space (as lift_terms ran it); the unseen cells
     # reorder the plan, so each grasp's count is found by its pose in the second plan.
     ranked = planner.plan(cloud, table="auto", task=None).grasps
@@ -86,10 +86,7 @@ def summarise(rows: list[dict], max_points: int) -> dict:
 
 def run(trials: Sequence[dict], client: Any = None) -> dict:
     """hand_unknown for every trial of lift_terms' ``trials`` (its ``rows``), and the summary."""
-    by_model: dict[tuple[str, int], list[dict]] = {}
-    for r in trials:
-        by_model.setdefault((r["object"], int(r["seed"])), []).append(r)
-    found = run_tasks([Task(k, model_counts, (k[0], k[1], rs)) for k, rs in sorted(by_model.items())], client,
+    found = run_tasks([Task(k, model_counts, (k[0], k[1], rs)) for k, rs in trials_by_model(trials)], client,
                       desc="models", unit="model")
     rows = [r for rs in found for r in rs]
     return {"rows": rows, "summary": summarise(rows, tg.default_config().grasp.hand_max_points)}
