@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, QhullError
 
 from taskgrasp import _core
 from taskgrasp.cloud import PointCloud
@@ -50,7 +50,7 @@ def hull_mesh(points: np.ndarray, plane: np.ndarray, config: Config | None = Non
     both = np.vstack([obj, base])
     try:
         hull = ConvexHull(both)
-    except Exception as exc:  # scipy's QhullError: a flat or degenerate set
+    except QhullError as exc:  # a flat or degenerate set
         raise InvalidInputError(f"the model points span no volume: {exc}") from exc
     used = np.unique(hull.simplices)
     remap = -np.ones(len(both), int)
