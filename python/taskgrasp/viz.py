@@ -18,8 +18,8 @@ __all__ = ["plot_scan_png", "plot_grasps_png", "plot_model_png", "plot_trials_pn
 
 # Thesis figures: lateral magenta, tripodal yellow, power red.
 GRASP_COLORS = {"lateral": "#e377c2", "tripodal": "#e6c700", "power": "#d62728", "pinch": "#17becf",
-                "fingertip": "#ff7f0e"}
-_FALLBACK = ["#2ca02c", "#9467bd", "#8c564b", "#1f77b4"]
+                "fingertip": "#ff7f0e", "two_finger": "#2ca02c"}
+_FALLBACK = ["#9467bd", "#8c564b", "#1f77b4", "#bcbd22"]
 
 _K = _core.ElementKind
 _KIND_COLORS = {_K.object: "#d62728", _K.table: "#8c564b", _K.floor: "#7f7f7f", _K.wall: "#bcbd22",

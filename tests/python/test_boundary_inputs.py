@@ -163,7 +163,7 @@ def test_gripper_descriptions_out_of_bounds_are_refused(mutate, words):
 
 
 def test_the_shipped_grippers_pass_the_bounds():
-    assert tg.GripperModel.sdh().type_names == ["lateral", "tripodal", "power", "fingertip"]
+    assert tg.GripperModel.sdh().type_names == ["lateral", "tripodal", "power", "fingertip", "two_finger"]
     assert tg.GripperModel.parallel_jaw().type_names
 
 

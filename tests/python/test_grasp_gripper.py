@@ -26,13 +26,14 @@ def signature(plan) -> list:
 
 def test_sdh_types_and_contact_counts():
     # Thesis 4.7.2: lateral = 2 fingertips + palm, tripodal = 3 fingertips + palm, power = 4
-    # pads without a palm contact (fingertip: the lateral at the fingertips); the contact count is the
+    # pads without a palm contact (fingertip: the lateral at the fingertips; two_finger: the two
+    # rotating fingers facing each other, no palm); the contact count is the
     # correlation a candidate must reach.
     sdh = GripperModel.sdh()
     assert sdh.name == "sdh"
-    assert sdh.type_names == ["lateral", "tripodal", "power", "fingertip"]
+    assert sdh.type_names == ["lateral", "tripodal", "power", "fingertip", "two_finger"]
     counts = {t: sdh.type(t).contact_count for t in sdh.type_names}
-    assert counts == {"lateral": 3, "tripodal": 4, "power": 4, "fingertip": 3}
+    assert counts == {"lateral": 3, "tripodal": 4, "power": 4, "fingertip": 3, "two_finger": 2}
     assert sdh.type("power").palm is None and sdh.type("lateral").palm is not None
     for t in sdh.types.values():
         assert t.approach_distance == pytest.approx(0.10)
@@ -44,7 +45,7 @@ def test_sdh_types_and_contact_counts():
     f0, f1 = sdh.type("lateral").fingers
     np.testing.assert_allclose(f0.direction, [0, 1, 0])
     np.testing.assert_allclose(f1.direction, [0, -1, 0])
-    with pytest.raises(UnknownNameError, match="lateral, tripodal, power, fingertip"):
+    with pytest.raises(UnknownNameError, match="lateral, tripodal, power, fingertip, two_finger"):
         sdh.type("hook")
 
 

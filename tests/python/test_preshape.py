@@ -23,7 +23,7 @@ def robot() -> Robot:
     return Robot.load()
 
 
-@pytest.mark.parametrize("grasp_type", ["lateral", "tripodal", "power", "fingertip"])
+@pytest.mark.parametrize("grasp_type", ["lateral", "tripodal", "power", "fingertip", "two_finger"])
 def test_the_urdf_hand_in_a_preshape_is_the_hand_the_physics_opens(robot, grasp_type):
     # Each distal link's base and tip in the grasp frame G, from the URDF at the pre-shape and
     # from physics.hand's kinematics: a wrong joint map, sign, or a G turned about the approach

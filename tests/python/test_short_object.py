@@ -48,12 +48,12 @@ def test_a_short_model_gets_the_extra_types_and_pitches_a_tall_one_the_missions_
     planner, types, short = choice.for_model(_box(0.20), TABLE)
     assert planner is base and types == ("lateral", "power") and not short
     planner, types, short = choice.for_model(_box(0.04), TABLE)
-    assert short and types == ("lateral", "power", "fingertip")
+    assert short and types == ("lateral", "power", "fingertip", "two_finger")
     pitches = sorted(round(math.degrees(p)) for p in planner.params.pitch)
     assert pitches == [-45, -30, -15, 0]
     assert choice.for_model(_box(0.05), TABLE)[0] is planner  # built once
     # A type the mission already plans is not added twice.
-    assert ShortObjectPlanner(base, ("fingertip",), cfg).for_model(_box(0.04), TABLE)[1] == ("fingertip",)
+    assert ShortObjectPlanner(base, ("fingertip",), cfg).for_model(_box(0.04), TABLE)[1] == ("fingertip", "two_finger")
 
 
 def test_the_short_pitches_join_a_range_search_too():
@@ -75,7 +75,7 @@ def test_bad_short_object_settings_are_refused():
 
 def test_types_the_caller_gives_the_mission_get_no_short_object_type():
     from taskgrasp.simulation import simulated_mission
-    assert simulated_mission("box", seed=0).config.mission.short_grasp_types == ("fingertip",)
+    assert simulated_mission("box", seed=0).config.mission.short_grasp_types == ("fingertip", "two_finger")
     assert simulated_mission("box", seed=0, grasp_types=["power"]).config.mission.short_grasp_types == ()
 
 

@@ -335,6 +335,7 @@ physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A)
       tripodal: {rotation_deg: 60.0, close: proximal}
       power: {rotation_deg: 0.0, close: proximal_distal}
       fingertip: {rotation_deg: 0.0, close: proximal}   # the lateral's hand, holding with the fingertips
+      two_finger: {rotation_deg: 90.0, close: fingers}  # the two fingers face each other; the thumb stays open
     power_distal_close_deg: 90.0   # power: the distal joints close this much beyond their open angle (60 deg past parallel)
   trial:                      # the thesis's protocol (4.8.2): approach, close, lift 10 cm, hold
     rest_min: 1.5             # s: once per GraspTrial the objects settle (a can or ball resting on a facet's
@@ -373,7 +374,7 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
       yaw_deg: [0.0, 360.0]
   max_grasps: 60              # best grasps (task order) given to the base-pose ranking
   short_height: palm          # m, or palm (the hand's palm width, physics.hand.palm_size): a model whose top is lower than
-  short_grasp_types: [fingertip]  # this above the table (a side approach centred on it has the palm's lower edge below the
+  short_grasp_types: [fingertip, two_finger]  # this above the table (a side approach centred on it has the palm's lower edge below the
   short_pitch_deg: [-45.0]    # table) is also planned with these types and approach pitches (docs/mission.md "Short objects")
   max_pick_attempts: 6        # Pick attempts before the mission ends
   base_candidates: 5          # ranked base poses tried per Pick attempt (figure 2.5, loop 1)

@@ -22,11 +22,14 @@ Coacd = section("Coacd", {Pos: "threshold", Annotated[int, Field(ge=-1)]: "max_c
 
 class HandType(Section):
     """How the hand is shaped and closed for one grasp type: the rotation of the two fingers on
-    their shared axis (0 faces the thumb, 60 deg the tripod) and the closing joints."""
+    their shared axis (0 faces the thumb, 60 deg the tripod, 90 each other) and the closing
+    joints: ``proximal`` (every finger's proximal joint), ``proximal_distal`` (and the distal
+    ones), ``fingers`` (the two rotating fingers' proximal joints; the thumb stays open)."""
     rotation_deg: Annotated[float, Field(ge=0, le=90)]
-    close: Literal["proximal", "proximal_distal"]
+    close: Literal["proximal", "proximal_distal", "fingers"]
 
     close_distal = property(lambda self: self.close == "proximal_distal", doc="The distal joints close too.")
+    thumb_closes = property(lambda self: self.close != "fingers", doc="The thumb closes with the fingers.")
 
 
 Hand = section("Hand", {

@@ -52,7 +52,9 @@ class Grasp:
     (grasp/hand_clearance.py; None when not run: ``grasp.hand_check`` off, another gripper):
     ``hand_dip_m`` how far the open SDH swept along the approach comes below ``grasp.hand_table_margin`` (m, 0:
     not), ``hand_points`` the model points it meets, ``hand_unknown`` the never-observed cells it
-    meets (None when the plan was given no ``unknown`` space)."""
+    meets (None when the plan was given no ``unknown`` space). ``closing_axis`` is the unit
+    closing axis in G of a two-finger type (:func:`~taskgrasp.grasp.pinch.pinch_axis`; the SDH's
+    lateral and fingertip: G's y, its two_finger: G's x), None for the other types."""
 
     type: str
     T_W_Gf: np.ndarray
@@ -70,6 +72,7 @@ class Grasp:
     hand_dip_m: float | None = None
     hand_points: int | None = None
     hand_unknown: int | None = None
+    closing_axis: np.ndarray | None = None
 
     @property
     def position(self) -> np.ndarray:
@@ -424,7 +427,7 @@ class GraspPlanner:
             names = self.gripper.type_names
         for n in names:
             self.gripper.type(n)  # UnknownNameError before any work
-        if table == "config":
+        if isinstance(table, str) and table == "config":  # an array plane must not meet ==
             table = self.params.table_height
         if table_cut is not None and not (isinstance(table_cut, (int, float)) and not isinstance(table_cut, bool)
                                           and math.isfinite(table_cut) and table_cut >= 0):
@@ -443,6 +446,7 @@ class GraspPlanner:
                 result = self._search(objects, used, names, threads)
 
         n = len(result.grasps)
+        axes = {name: pinch_axis(self.gripper.type(name)) for name in names}
         grasps = []
         for g in result.grasps:
             secure = int(g.overlaps)
@@ -461,6 +465,7 @@ class GraspPlanner:
                 contacts=np.asarray(g.contacts),
                 contact_normals=np.asarray(g.contact_normals),
                 angles=tuple(float(a) for a in g.angles),  # type: ignore[arg-type]
+                closing_axis=axes[g.type],
             ))
         t0 = time.perf_counter()
         grasps = self._hand_checked(grasps, objects, used, unseen)

@@ -60,7 +60,8 @@ class HandPosture:
     """Joint set-points of one grasp type (rad): the finger rotation, and per finger
     (proximal, distal) when open and at the closing target. :meth:`at` interpolates the closing
     motion so that every finger's distal base keeps the same distance from the hand axis: all
-    motors run at once and the fingers meet a centred object together."""
+    motors run at once and the fingers meet a centred object together; the fingers in
+    ``still`` (the thumb of a ``fingers`` type) keep their open set-points."""
 
     rotation: float
     open: dict[str, tuple[float, float]]
@@ -70,6 +71,7 @@ class HandPosture:
     proximal_length: float
     open_reach: float
     close_reach: float
+    still: tuple[str, ...] = ()
 
     def at(self, s: float) -> dict[str, tuple[float, float]]:
         """(proximal, distal) per finger at closing fraction s in [0, 1]."""
@@ -77,6 +79,9 @@ class HandPosture:
         reach = self.open_reach + s * (self.close_reach - self.open_reach)
         out = {}
         for f in FINGERS:
+            if f in self.still:
+                out[f] = self.open[f]
+                continue
             q1 = _proximal_for_reach(self.proximal_length, self.knuckle_distance[f], reach)
             o2, c2 = self.open[f][1], self.closed[f][1]
             out[f] = (q1, o2 + s * (c2 - o2))
@@ -108,13 +113,16 @@ def hand_posture(hand: Hand, grasp_type: str) -> HandPosture:
         q2 = -q1 - hand.distal_splay
         q1c = _proximal_for_reach(hand.proximal_length, a_k, hand.close_reach)
         q2c = q2 + hand.power_distal_close if t.close_distal else q2
-        open_[f], closed[f] = (q1, q2), (q1c, q2c)
+        open_[f], closed[f] = (q1, q2), ((q1c, q2c) if f != "thumb" or t.thumb_closes else (q1, q2))
     # Balanced grip: the two rotating fingers push along (-cos r, -+sin r), the thumb along +x;
     # with each finger at 1 / (2 cos r) of the thumb's torque the forces along x cancel (at the
     # tripod, r = pi/3, all three are equal). Equal torques at r = 0 let the two fingers
     # back-drive the thumb and shove the object out of the hand.
-    scale = min(1.0, 1.0 / (2.0 * math.cos(t.rotation))) if math.cos(t.rotation) > 1e-9 else 1.0
-    return HandPosture(t.rotation, open_, closed, a, scale, hand.proximal_length, hand.open_reach, hand.close_reach)
+    # Without the thumb (``fingers``) the two fingers push against each other: equal torques.
+    scale = (min(1.0, 1.0 / (2.0 * math.cos(t.rotation))) if t.thumb_closes and math.cos(t.rotation) > 1e-9
+             else 1.0)
+    return HandPosture(t.rotation, open_, closed, a, scale, hand.proximal_length, hand.open_reach, hand.close_reach,
+                       () if t.thumb_closes else ("thumb",))
 
 
 @dataclass(frozen=True)

@@ -80,8 +80,10 @@ _G_Y, _W_UP = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
 
 
 def closing_tilt(g) -> float:
-    """Angle (rad) between grasp ``g``'s closing axis (G's y in W) and the horizontal plane."""
-    return pinch_tilt(g.T_W_Gf, _G_Y, _W_UP)
+    """Angle (rad) between grasp ``g``'s closing axis (its ``closing_axis`` in G, or G's y for a
+    grasp without one) and the horizontal plane of W."""
+    axis = getattr(g, "closing_axis", None)
+    return pinch_tilt(g.T_W_Gf, _G_Y if axis is None else axis, _W_UP)
 
 
 def deferred(g, limit: float | None, closure_last: bool, supported: bool = True) -> Deferral:

@@ -50,3 +50,14 @@ types:
       - {min: [-0.06, -0.06, -0.17], max: [0.06, 0.06, -0.07]}
     approach_distance: 0.10
     frame_offset: {xyz: [0.0, 0.0, -0.04], rpy_deg: [0, 0, 0]}
+  two_finger:       # the two rotating fingers turned to face each other (90 deg) pinch at their tips, the thumb
+                    # stays open: a closing axis (G's x) across the hand, so that on a tilted approach both
+                    # tips stand at one height (flat objects: docs/grasp.md "Two-finger pinch"); the closing
+                    # plane lies 1.9 cm off the hand axis, where the fingers' knuckles are; no palm contact
+    fingers:
+      - {start: [-0.055, 0.019, 0.0], direction: [1, 0, 0], length: 0.0375, spacing: 0.015}
+      - {start: [0.055, 0.019, 0.0], direction: [-1, 0, 0], length: 0.0375, spacing: 0.015}
+    constraints:
+      - {min: [-0.06, -0.06, -0.17], max: [0.06, 0.06, -0.07]}
+    approach_distance: 0.10
+    frame_offset: {xyz: [0.0, 0.0, -0.06], rpy_deg: [0, 0, 0]}
