@@ -274,13 +274,16 @@ void bind_navigation(py::module_& m) {
         });
     py::class_<NavParams>(m, "NavParams",
                           "Base speed limits (m/s, rad/s); the footprint (B frame, m; empty: the centre only), "
-                          "its clearance cost and the straight final approach (m).")
+                          "its clearance cost, the straight final approach (m) and the start escape (m).")
         .def(py::init<>())
         .def_readwrite("max_speed", &NavParams::max_speed)
         .def_readwrite("max_turn_rate", &NavParams::max_turn_rate)
         .def_readwrite("footprint", &NavParams::footprint)
         .def_readwrite("clearance_cost", &NavParams::clearance_cost)
-        .def_readwrite("approach", &NavParams::approach);
+        .def_readwrite("approach", &NavParams::approach)
+        .def_readwrite("start_escape", &NavParams::start_escape,
+                       "m: a start on an inflated cell leaves by a straight move to the nearest free cell this close "
+                       "(body clear of seen obstacles); 0: such a start is start_blocked");
     bind_enum(m, "NavStatus", kNavStatusNames);
     py::class_<NavPath>(m, "NavPath")
         .def_readonly("status", &NavPath::status)
@@ -290,7 +293,9 @@ void bind_navigation(py::module_& m) {
         .def_readonly("rotation", &NavPath::rotation)
         .def_readonly("duration", &NavPath::duration)
         .def_readonly("expanded", &NavPath::expanded)
-        .def_readonly("message", &NavPath::message);
+        .def_readonly("message", &NavPath::message)
+        .def_readonly("escaped", &NavPath::escaped, "the start was on an inflated cell and the path leaves it first")
+        .def_readonly("escape", &NavPath::escape, "where the escape move ends (W, m); the waypoint after the start");
     m.def("plan_base", &plan_base, py::arg("costmap"), py::arg("start"), py::arg("goal"), py::arg("params") = NavParams{},
           py::call_guard<py::gil_scoped_release>());
 }

@@ -225,3 +225,49 @@ TEST(Navigator, FootprintPlanningKeepsTheBodyOffSeenObstaclesAndDrivesStraightIn
     bad.clearance_cost = NAN;
     EXPECT_THROW(plan_base(cm, start, goal, bad), InvalidInput);
 }
+
+TEST(Navigator, AStartInsideTheInflationLeavesStraightToTheNearestFreeCell) {
+    // The pillar (x 1.4 .. 1.8) inflates 0.385 m: x 1.2 is 0.2 m inside the band, x 1.0 free.
+    const Costmap cm = Costmap::from_world(world_with_pillar());
+    const Eigen::Vector3d start(1.1, -0.2, 0.0), goal(0.0, 1.0, 0.0);
+    ASSERT_EQ(cm.at(start.head<2>()), CostCell::kInflated);
+    EXPECT_EQ(plan_base(cm, start, goal).status, NavStatus::kStartBlocked);  // off by default
+    NavParams p;
+    p.start_escape = 0.15;
+    const NavPath path = plan_base(cm, start, goal, p);
+    ASSERT_TRUE(path.success()) << path.message;
+    ASSERT_TRUE(path.escaped);
+    ASSERT_GE(path.waypoints.size(), 3u);
+    EXPECT_EQ(path.waypoints.front(), start);
+    // The escape is the nearest free cell centre: 2 - 3 cells back from the band, not farther.
+    const Eigen::Vector2d e = path.waypoints[1].head<2>();
+    EXPECT_TRUE(e.isApprox(path.escape));
+    EXPECT_TRUE(cm.centre_free(e));
+    const double d = (e - start.head<2>()).norm();
+    EXPECT_LE(d, 0.15);
+    for (double x = -0.3; x <= 0.3; x += 0.025) {
+        for (double y = -0.3; y <= 0.3; y += 0.025) {
+            const Eigen::Vector2d q = start.head<2>() + Eigen::Vector2d(x, y);
+            if ((q - start.head<2>()).norm() < d - 0.026) {
+                EXPECT_FALSE(cm.centre_free(q)) << q.transpose();
+            }
+        }
+    }
+    // From there on every point is free for the centre.
+    for (std::size_t i = 2; i < path.waypoints.size(); ++i) {
+        const Eigen::Vector2d a = path.waypoints[i - 1].head<2>(), b = path.waypoints[i].head<2>();
+        for (int k = 0; k <= 100; ++k) EXPECT_TRUE(cm.centre_free(a + (b - a) * (k / 100.0)));
+    }
+    // Deeper than the escape distance, or on an obstacle cell, the start stays blocked.
+    EXPECT_EQ(plan_base(cm, {1.3, -0.2, 0.0}, goal, p).status, NavStatus::kStartBlocked);
+    EXPECT_EQ(plan_base(cm, {1.6, -0.2, 0.0}, goal, p).status, NavStatus::kStartBlocked);
+    // A start already free is planned exactly as without the escape.
+    const NavPath free_start = plan_base(cm, {0.5, -0.2, 0.0}, goal, p);
+    EXPECT_FALSE(free_start.escaped);
+    EXPECT_EQ(free_start.waypoints, plan_base(cm, {0.5, -0.2, 0.0}, goal).waypoints);
+    NavParams bad;
+    bad.start_escape = -0.1;
+    EXPECT_THROW(plan_base(cm, start, goal, bad), InvalidInput);
+    bad.start_escape = std::numeric_limits<double>::infinity();
+    EXPECT_THROW(plan_base(cm, start, goal, bad), InvalidInput);
+}

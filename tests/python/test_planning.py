@@ -258,3 +258,27 @@ def test_navigator_plans_the_footprint_and_drives_straight_into_the_goal():
     # The centre-only plan has no such approach: it turns in place at the goal.
     last = centre.waypoints[-1][:2] - centre.waypoints[-2][:2]
     assert abs(math.cos(math.atan2(last[1], last[0]) - math.pi) - 1.0) > 1e-6
+    # A believed start 5 cm inside the pillar's inflation band: the footprint, longer than the
+    # band is wide, already lies over the seen pillar, so no escape is taken.
+    inside = (1.4 - cfg.planning.costmap.inflation_radius + 0.05, -0.2, 0.0)
+    assert nav.plan(inside, (0.0, 1.0, 0.0)).status.name == "start_blocked"
+    assert not nav.plan(start, goal).escaped
+
+
+def test_a_start_inside_the_inflation_band_leaves_it_straight():
+    """planning.navigation.start_escape: a believed start 10 cm inside the band that W's unseen
+    slab (x 1.4 - 1.8 m) inflates first moves straight to the nearest free cell; off, it is
+    start_blocked."""
+    from taskgrasp.config import load_config
+
+    cfg = load_config()
+    w = _room((1.4, 1.8))
+    inside = (1.4 - cfg.planning.costmap.inflation_radius + 0.10, 0.0, 0.0)
+    out = P.Navigator(w, cfg).plan(inside, (0.0, 1.0, 0.0))
+    assert out.success and out.escaped
+    step = np.hypot(*(out.waypoints[1][:2] - np.asarray(inside[:2])))
+    assert 0.10 - 0.03 <= step <= cfg.planning.navigation.start_escape
+    off = P.Navigator(w, load_config(overrides={"planning": {"navigation": {"start_escape": 0.0}}}))
+    assert off.plan(inside, (0.0, 1.0, 0.0)).status is NavStatus.start_blocked
+    with pytest.raises(Exception, match="start_escape"):
+        load_config(overrides={"planning": {"navigation": {"start_escape": -0.1}}})

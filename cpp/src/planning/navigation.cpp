@@ -234,8 +234,11 @@ NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::
                  !std::isfinite(p.clearance_cost) || !std::isfinite(p.approach))) {
         throw InvalidInput("plan_base: a footprint of at least 3 vertices, clearance_cost >= 0 and approach >= 0 m expected");
     }
+    if (!(p.start_escape >= 0) || !std::isfinite(p.start_escape)) {
+        throw InvalidInput("plan_base: start_escape must be finite and >= 0 m");
+    }
     NavPath out;
-    if (!cm.centre_free(start.head<2>())) {
+    if (!cm.centre_free(start.head<2>()) && (p.start_escape == 0.0 || cm.at(start.head<2>()) == CostCell::kObstacle)) {
         out.status = NavStatus::kStartBlocked;
         out.message = "the start lies on an obstacle or inflated cell";
         return out;
@@ -278,11 +281,46 @@ NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::
         }
         return body_clear(a, b);
     };
+    // The escape from an inflated start: the nearest free cell centre within start_escape whose
+    // straight segment keeps the centre off obstacle cells and the body off seen obstacles.
+    Eigen::Vector2d from = start.head<2>();
+    bool escaped = false;
+    if (!cm.centre_free(from)) {
+        const Eigen::Vector2i c0 = cm.cell_of(from);
+        const int reach = static_cast<int>(std::ceil(p.start_escape / res));
+        double best = std::numeric_limits<double>::infinity();
+        for (int dy = -reach; dy <= reach; ++dy) {
+            for (int dx = -reach; dx <= reach; ++dx) {
+                const int x = c0.x() + dx, y = c0.y() + dy;
+                if (cm.at(x, y) != CostCell::kFree) continue;
+                const Eigen::Vector2d q = cm.center_of(x, y);
+                const double d = (q - from).norm();
+                if (d > p.start_escape || d >= best) continue;
+                const int n = std::max(1, static_cast<int>(std::ceil(d / (0.25 * res))));
+                bool ok = true;
+                for (int k = 0; k <= n && ok; ++k) {
+                    ok = cm.at(Eigen::Vector2d(from + (q - from) * (static_cast<double>(k) / n))) != CostCell::kObstacle;
+                }
+                if (ok && body_clear(from, q)) {
+                    best = d;
+                    escaped = true;
+                    out.escape = q;
+                }
+            }
+        }
+        if (!escaped) {
+            out.status = NavStatus::kStartBlocked;
+            out.message = "the start lies on an inflated cell with no free cell within start_escape = " +
+                          std::to_string(p.start_escape) + " m reachable by a straight move";
+            return out;
+        }
+        from = out.escape;
+    }
     const int W = cm.width(), H = cm.height();
     const auto id = [W](int x, int y) { return static_cast<std::size_t>(y) * W + x; };
     // A* from the start to `target`; the shortened polyline (start ... target), empty if none.
     const auto route = [&](const Eigen::Vector2d& target) -> std::vector<Eigen::Vector2d> {
-        const Eigen::Vector2i s = cm.cell_of(start.head<2>()), g = cm.cell_of(target);
+        const Eigen::Vector2i s = cm.cell_of(from), g = cm.cell_of(target);
         std::vector<double> cost(static_cast<std::size_t>(W) * H, std::numeric_limits<double>::infinity());
         std::vector<int> parent(cost.size(), -1);
         std::vector<std::uint8_t> closed(cost.size(), 0);
@@ -328,7 +366,7 @@ NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::
         std::vector<Eigen::Vector2d> cells;
         for (int c = static_cast<int>(id(g.x(), g.y())); c >= 0; c = parent[c]) cells.push_back(cm.center_of(c % W, c / W));
         std::reverse(cells.begin(), cells.end());
-        cells.front() = start.head<2>();
+        cells.front() = from;
         cells.back() = target;
         // Line-of-sight shortening: keep a corner only where the straight segment would cross a
         // non-free cell, take the body over a seen obstacle, or come nearer one than the A* path
@@ -357,7 +395,7 @@ NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::
     // heading, then drive forward onto it, when the centre and the body can.
     const Eigen::Vector2d dir(std::cos(goal.z()), std::sin(goal.z()));
     const Eigen::Vector2d pre = goal.head<2>() - p.approach * dir;
-    const bool straight_in = body && p.approach > 0 && (start.head<2>() - goal.head<2>()).norm() > p.approach &&
+    const bool straight_in = body && p.approach > 0 && (from - goal.head<2>()).norm() > p.approach &&
                              cm.centre_free(pre) && visible(pre, goal.head<2>(), 0.0);
     std::vector<Eigen::Vector2d> pts = straight_in ? route(pre) : std::vector<Eigen::Vector2d>{};
     if (!pts.empty()) {
@@ -371,6 +409,11 @@ NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::
         return out;
     }
     out.waypoints.push_back(start);
+    out.escaped = escaped;
+    if (escaped) {  // the escape point, heading on towards the next
+        const Eigen::Vector2d d = pts[1] - pts[0];
+        out.waypoints.push_back(Eigen::Vector3d(pts[0].x(), pts[0].y(), std::atan2(d.y(), d.x())));
+    }
     for (std::size_t k = 1; k + 1 < pts.size(); ++k) {
         const Eigen::Vector2d d = pts[k + 1] - pts[k];
         out.waypoints.push_back(Eigen::Vector3d(pts[k].x(), pts[k].y(), std::atan2(d.y(), d.x())));

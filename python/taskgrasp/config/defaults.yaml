@@ -285,6 +285,9 @@ planning:                     # base poses, arm and base motion (2.9, 3.6, 3.7.1
                               # straight final approach of `approach` m along the goal's heading
     clearance_cost: 4.0
     approach: 0.5             # m
+    start_escape: 0.15        # m: a start whose centre W's inflation covers (localised after a stop, the believed
+                              # pose can lie a few cm inside the band) first moves straight to the nearest free
+                              # cell this close, the body clear of seen obstacles (the base tolerance, 3.7.1); 0: off
 physics:                      # MuJoCo grasp-and-lift trials (4.8.2, appendix A); docs/physics.md
   timestep: 0.002             # s; 5x below the finger's 40 ms natural period (kp, link inertia)
   solver: newton

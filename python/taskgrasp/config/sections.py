@@ -230,7 +230,7 @@ Reservoir = section("Reservoir", {tuple[NonNeg, NonNeg, NonNeg]: "box", Pos: "sp
 Costmap = section("Costmap", {Pos: "resolution max_height", NonNeg: "inflation_radius"},
                   "Navigation costmap (appendix B): cell, obstacle height and inflation radius (m).", "CostmapParams")
 Navigation = section("Navigation", {Pos: "max_speed max_turn_rate_deg grasp_max_speed grasp_max_turn_rate_deg",
-                                    bool: "footprint", NonNeg: "clearance_cost approach"},
+                                    bool: "footprint", NonNeg: "clearance_cost approach start_escape"},
                      "Speed limits (m/s, deg/s; 3.7.1) and footprint planning (m, cost a step).")
 GraspBase = section("GraspBase", {Bounded: "samples", NonNeg: "inner_radius", Pos: "outer_radius"},
                     "Grasping base poses (2.9.2): samples in the annulus between the radii (m) around the object.",

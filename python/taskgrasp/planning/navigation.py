@@ -26,7 +26,9 @@ NavStatus = _core.NavStatus
 class NavResult:
     """``status`` a :class:`NavStatus` (solved, start_blocked, goal_blocked or no_path);
     ``waypoints`` (K, 3) (x, y, yaw) from the start to the goal; ``length`` (m) driven,
-    ``rotation`` (rad) turned in place, ``duration`` (s) at the speed limits; A* cells expanded."""
+    ``rotation`` (rad) turned in place, ``duration`` (s) at the speed limits; A* cells expanded;
+    ``escaped``: the start lay on an inflated cell and the first move leaves it straight to the
+    nearest free cell (``planning.navigation.start_escape``)."""
 
     status: NavStatus
     waypoints: np.ndarray
@@ -35,6 +37,7 @@ class NavResult:
     duration: float
     expanded: int
     message: str
+    escaped: bool = False
 
     @property
     def success(self) -> bool:
@@ -88,7 +91,8 @@ class Navigator:
             p.footprint = self.footprint
             p.clearance_cost = pm.navigation.clearance_cost
             p.approach = pm.navigation.approach
+        p.start_escape = pm.navigation.start_escape
         r = _core.plan_base(self.costmap, _planar(start, "start"), _planar(goal, "goal"), p)
         wp = np.asarray(r.waypoints, dtype=float).reshape(-1, 3) if len(r.waypoints) else np.zeros((0, 3))
         return NavResult(r.status, wp, float(r.length), float(r.rotation), float(r.duration), int(r.expanded),
-                         str(r.message))
+                         str(r.message), bool(r.escaped))

@@ -97,6 +97,11 @@ struct NavParams {
     double clearance_cost = 4.0;
     /// With a footprint: length (m) of the straight final approach along the goal's heading.
     double approach = 0.5;
+    /// A start whose centre lies on an inflated cell (localisation after a stop can leave the
+    /// believed pose a few cm inside the inflation band) leaves by a straight move to the nearest
+    /// free cell within this distance (m), the body clear of seen obstacles and the centre of
+    /// obstacle cells along it; 0: such a start is kStartBlocked.
+    double start_escape = 0.0;
 };
 
 enum class NavStatus { kSolved, kStartBlocked, kGoalBlocked, kNoPath };
@@ -120,10 +125,14 @@ struct NavPath {
     double duration = 0.0;   ///< s: length / max_speed + rotation / max_turn_rate
     int expanded = 0;        ///< A* cells expanded
     std::string message;
+    /// The start was on an inflated cell and the path leaves it by a straight move to `escape`
+    /// (W, m; NavParams::start_escape), the waypoint after the start.
+    bool escaped = false;
+    Eigen::Vector2d escape = Eigen::Vector2d::Zero();
 };
 
 /// Plans the base from start (x, y, yaw) to goal (x, y, yaw) on the costmap. Throws
-/// InvalidInput for non-finite poses or non-positive speed limits.
+/// InvalidInput for non-finite poses, non-positive speed limits or a negative start_escape.
 NavPath plan_base(const Costmap& costmap, const Eigen::Vector3d& start, const Eigen::Vector3d& goal,
                   const NavParams& params = {});
 
