@@ -65,3 +65,34 @@ def test_pick_attempts_spent_end_the_mission(monkeypatch):
     run = machine._Run(pick_enabled=True, attempts=n)
     machine._pick(_ctx(), run, _Bar())
     assert run.end is MissionEnd.pick_attempts_spent and str(n) in run.reason
+
+
+@pytest.mark.parametrize("failure, on, restarted", [
+    (PickFailure.not_lifted, True, True),        # the object may lie elsewhere: model it again
+    (PickFailure.not_lifted, False, False),      # mission.remodel_after_lift off
+    (PickFailure.no_ranked_base, True, False),   # nothing touched the object: its model stands
+    (PickFailure.laser_servoing, True, False),
+])
+def test_a_failed_lift_restarts_the_model(monkeypatch, failure, on, restarted):
+    calls = []
+    monkeypatch.setattr(machine, "pick", lambda ctx, reselected: PickOutcome(False, "r", failure))
+    monkeypatch.setattr(machine, "fold_arm", lambda ctx, bucket: True)
+    monkeypatch.setattr(machine, "restart_model", lambda ctx: calls.append(ctx))
+    ctx = _ctx()
+    ctx.config = ctx.config.replace(mission=ctx.config.mission.model_copy(update={"remodel_after_lift": on}))
+    run = machine._Run(pick_enabled=True)
+    machine._pick(ctx, run, _Bar())
+    assert run.end is None and not run.pick_enabled
+    assert calls == ([ctx] if restarted else [])
+
+
+def test_the_restarted_model_is_empty_and_the_object_prior_holds_again(monkeypatch):
+    import taskgrasp.mission.model_state as ms
+    notes, seeds = [], iter(range(100, 200))
+    fresh = SimpleNamespace(records=[])
+    monkeypatch.setattr(ms, "new_modeller", lambda ctx, seed: (setattr(fresh, "seed", seed), fresh)[1])
+    ctx = SimpleNamespace(modeller=SimpleNamespace(records=[1, 2, 3]), grasps=["g"], object_handled=True,
+                          next_seed=lambda: next(seeds), log=SimpleNamespace(note=lambda what, **k: notes.append((what, k))))
+    ms.restart_model(ctx)
+    assert ctx.modeller is fresh and fresh.seed == 100 and ctx.grasps == [] and ctx.object_handled is False
+    assert notes == [("model restarted", {"reason": "a lift failed: the object may have moved", "scans_before": 3})]

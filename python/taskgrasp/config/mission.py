@@ -58,7 +58,7 @@ class Mission(Section):
     __keys__ = {Names: "grasp_types pad_types short_grasp_types", ErrorBound: "base_error",
                 PosInt: "max_views max_grasps max_pick_attempts base_candidates rescan_views grasps_per_base "
                         "bases_per_view views_per_step correction_samples",
-                bool: "rank_collision_free closure_last table_obstacle hand_unknown",
+                bool: "rank_collision_free closure_last table_obstacle hand_unknown remodel_after_lift",
                 Pos: "pad_radius rescan_max_offset rescan_max_yaw_deg rescan_overlap_radius disable_distance "
                      "disable_angle_deg base_disable_distance scan_turn_s table_thickness",
                 Count: "pad_min_points correction_moves physics_check", Unit: "rescan_min_overlap",

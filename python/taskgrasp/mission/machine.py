@@ -22,12 +22,11 @@ from taskgrasp.grasp import TASKS, GraspPlanner
 from taskgrasp.mission.clear_room import clear_room
 from taskgrasp.mission.context import GraspCheck, MissionAbort, MissionContext
 from taskgrasp.mission.log import EventLog, MissionClock
-from taskgrasp.mission.model_state import ModelStep, model_step, plan_grasps
+from taskgrasp.mission.model_state import ModelStep, model_step, new_modeller, plan_grasps, restart_model
 from taskgrasp.mission.navigation_state import fold_arm
 from taskgrasp.mission.pick_failure import PickFailure
 from taskgrasp.mission.pick_state import pick
 from taskgrasp.mission.result import MissionEnd, MissionResult
-from taskgrasp.modelling import ObjectModeller
 from taskgrasp.robot import Robot
 
 __all__ = ["Mission", "TASKS", "check_base_error"]
@@ -120,10 +119,7 @@ class Mission:
         try:
             log.transition("clear_room", "mission start: Clear Room and Model active (figure 2.3)")
             clear_room(ctx)
-            ctx.modeller = ObjectModeller(self.scene, self.config, registration=mc.registration,
-                                          pose_error=mc.base_error, seed=self.seed, use_world=False,
-                                          region=self.object_region)
-            ctx.modeller.world = ctx.world
+            ctx.modeller = new_modeller(ctx, self.seed)
             ctx.report["views_xy"] = [v[:2, 3].tolist() for v in ctx.modeller.views]
             log.transition("model", "room cleared: W holds the free space around the robot")
             while run.end is None:
@@ -190,6 +186,8 @@ def _pick(ctx: MissionContext, run: _Run, bar: Any) -> None:
     out = run.outcome
     ctx.log.transition("model", f"Pick disabled: {out.reason}; modelling goes on (figure 2.5 loop 2)",
                        failure=out.failure.value, grip=None if out.grip is None else out.grip.value)
+    if out.failure is PickFailure.not_lifted and mc.remodel_after_lift:
+        restart_model(ctx)
 
 
 def _model(ctx: MissionContext, run: _Run, bar: Any) -> None:

@@ -27,6 +27,7 @@ from taskgrasp.mission.context import MissionAbort, MissionContext
 from taskgrasp.mission.navigation_state import fold_arm, move_arm, navigate
 from taskgrasp.mission.short_object import ShortObjectPlanner
 from taskgrasp.mission.pad_support import pads_supported
+from taskgrasp.modelling import ObjectModeller
 from taskgrasp.planning import modelling_base_poses
 
 __all__ = ["model_step", "plan_grasps", "ModelStep", "Deferral", "deferred", "pick_order"]
@@ -162,6 +163,33 @@ def unseen_space(ctx: MissionContext) -> np.ndarray:
     an unseen part of the object can be, which the open-hand test treats as obstacle."""
     m = ctx.modeller.map
     return np.vstack([m.points("unknown"), m.points("frontier")])
+
+
+def new_modeller(ctx: MissionContext, seed: int) -> ObjectModeller:
+    """An empty object model M of the region O, with W for its views' reach (the mission's
+    registration and base-error bound; ``seed`` draws its views)."""
+    mc = ctx.config.mission
+    m = ObjectModeller(ctx.scene, ctx.config, registration=mc.registration, pose_error=mc.base_error, seed=seed,
+                       use_world=False, region=ctx.object_region)
+    m.world = ctx.world
+    return m
+
+
+def restart_model(ctx: MissionContext) -> None:
+    """After a lift that failed: M starts over (``mission.remodel_after_lift``), so that the
+    next scan models the object where it now lies. Why: the hand put it down where it held it, a
+    knock-over or a miss moved it, and a correction scan registered against the old model then
+    overlaps it too little (softball, orange, pear: every later Pick refused by laser servoing,
+    docs/mission.md "After a failed lift"). W and the disabled grasps and bases are kept; the new
+    model's scans count against the view budget afresh, the Pick attempts do not."""
+    old = ctx.modeller
+    ctx.modeller = new_modeller(ctx, ctx.next_seed())
+    ctx.grasps = []
+    # The new model is built where the object now lies, from localised sensor poses: the
+    # localisation's prior on the object holds for it again (_prior_sigma).
+    ctx.object_handled = False
+    ctx.log.note("model restarted", reason="a lift failed: the object may have moved",
+                 scans_before=0 if old is None else len(old.records))
 
 
 def plan_grasps(ctx: MissionContext, level_only: bool = False) -> int:
