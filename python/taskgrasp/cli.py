@@ -337,7 +337,8 @@ def build_parser() -> argparse.ArgumentParser:
                                             "(docs/raw_clouds.md)")
     p.add_argument("--gripper", default=None, help="sdh, parallel or a gripper YAML file (default grasp.gripper)")
     p.add_argument("--types", type=names_arg("--types"), default=None,
-                   help="comma-separated grasp types (default: all of the gripper's)")
+                   help="comma-separated grasp types (default: all of the gripper's but its on_request ones, "
+                        "e.g. the SDH's two_finger)")
     p.add_argument("--task", choices=["handover", "secure", "none"], default=None,
                    help="rank the grasps for this task (4.6.6); default grasp.task")
     p.add_argument("--voxel", type=finite_arg("--voxel", 1e-4, 1.0), default=None, metavar="M", help="voxel size V_res in m")

@@ -115,3 +115,26 @@ def test_the_planner_takes_a_table_plane_as_an_array(tuna_scene):
     b = planner.plan(cloud, types=["two_finger"], task="handover", table=tuple(plane))
     assert a.counts == b.counts and len(a.grasps) > 0
     assert all(np.allclose(x.T_W_Gf, y.T_W_Gf) for x, y in zip(a.grasps, b.grasps))
+
+
+def test_two_finger_is_planned_on_request_only():
+    """As the top grasp of "every type" the pinch lifted 15 of 19 library objects against 17
+    without it (docs/grasp.md): a plan of every type leaves it out, a plan that names it has it."""
+    sdh = GripperModel.named("sdh")
+    assert sdh.type("two_finger").on_request and not sdh.type("lateral").on_request
+    assert "two_finger" in sdh.type_names and "two_finger" not in sdh.default_type_names
+    assert sdh.default_type_names == ["lateral", "tripodal", "power", "fingertip"]
+    scene = tg.Scene.load("tuna_can")
+    cloud, _ = scene.sample_surface(1500, seed=2)
+    table = float(scene.objects[0].T_W_O[2, 3])
+    cfg = default_config()
+    planner = GraspPlanner("sdh", cfg.mission_grasp(short=True), cfg)
+    assert "two_finger" not in planner.plan(cloud, task=None, table=table).counts
+    assert planner.plan(cloud, types=["two_finger"], task=None, table=table).counts["two_finger"] > 0
+    # The flag round-trips through a gripper dict and is checked.
+    again = GripperModel.from_dict({"name": "sdh2", "types": {n: t.to_dict() for n, t in sdh.types.items()}})
+    assert again.default_type_names == sdh.default_type_names
+    from taskgrasp.errors import InvalidInputError
+    bad = {"name": "g", "types": {"p": dict(sdh.type("two_finger").to_dict(), on_request="yes")}}
+    with pytest.raises(InvalidInputError, match="on_request"):
+        GripperModel.from_dict(bad)

@@ -156,7 +156,7 @@ scan:
 
 grasp:                        # grasp planner (thesis chapter 4, table 4.1; appendix A)
   gripper: sdh                # sdh, parallel, or the path of a gripper YAML file
-  types: []                   # grasp types to plan; empty: every type of the gripper
+  types: []                   # grasp types to plan; empty: every type of the gripper but its on_request ones
   voxel: 0.01                 # V_res, m (table 4.1: typically 0.01 - 0.015)
   bin_deg: 30.0               # histogram bin and orientation step (pi/6; pi/12 = 15)
   bin_tolerance_deg: 5.0      # object normals this close to a bin edge count on both sides (0: hard bins)

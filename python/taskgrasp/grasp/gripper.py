@@ -21,6 +21,8 @@ YAML schema (see ``grippers/sdh.yaml``)::
     # Every start, box corner and frame offset within 0.5 m of the grasp centre, every length
     # 0 - 0.5 m (REACH): a hand of a mobile manipulator fits in a 1 m box.
         frame_offset: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}   # T_g_G, optional (4.6.7)
+        on_request: false             # true: planned only when asked for by name, not among
+                                      # "every type" (default_type_names)
 """
 
 from __future__ import annotations
@@ -184,6 +186,9 @@ class GraspType:
     constraints: tuple[ConstraintBox, ...] = ()
     approach_distance: float = 0.10
     frame_offset: np.ndarray = field(default_factory=lambda: np.eye(4))
+    #: Planned only when a caller names it (the mission's short-object rule names the SDH's
+    #: two_finger); a plan of "every type" leaves it out (GripperModel.default_type_names).
+    on_request: bool = False
 
     @property
     def contact_count(self) -> int:
@@ -193,7 +198,10 @@ class GraspType:
     @classmethod
     def from_dict(cls, name: str, d: Any, where: str | None = None) -> "GraspType":
         where = where or f"grasp type '{name}'"
-        d = _check_keys(d, {"fingers", "palm", "constraints", "approach_distance", "frame_offset"}, where)
+        d = _check_keys(d, {"fingers", "palm", "constraints", "approach_distance", "frame_offset", "on_request"}, where)
+        on_request = d.get("on_request", False)
+        if not isinstance(on_request, bool):
+            raise InvalidInputError(f"{where}.on_request must be true or false, got {on_request!r}")
         fingers = d.get("fingers")
         if not isinstance(fingers, list) or not FINGERS[0] <= len(fingers) <= FINGERS[1]:
             raise InvalidInputError(f"{where}.fingers must be a list of {FINGERS[0]} - {FINGERS[1]} contact vectors "
@@ -223,6 +231,7 @@ class GraspType:
                               for i, b in enumerate(constraints)),
             approach_distance=_length(d, "approach_distance", where, 0.10),
             frame_offset=offset,
+            on_request=on_request,
         )
         t._core().validate()  # the core's checks (positive lengths, boxes with max > min, ...)
         return t
@@ -237,6 +246,8 @@ class GraspType:
             out["palm"] = self.palm.to_dict()
         if not np.allclose(self.frame_offset, np.eye(4)):
             out["frame_offset"] = np.asarray(self.frame_offset).tolist()
+        if self.on_request:
+            out["on_request"] = True
         return out
 
     def _core(self) -> _core.GraspType:
@@ -261,7 +272,13 @@ class GripperModel:
 
     @property
     def type_names(self) -> list[str]:
+        """Every type's name, in the file's order."""
         return list(self.types)
+
+    @property
+    def default_type_names(self) -> list[str]:
+        """The types a plan of "every type" uses: all but those marked ``on_request``."""
+        return [n for n, t in self.types.items() if not t.on_request]
 
     def silhouettes(self) -> dict[str, dict[str, Any]]:
         """What a picture needs to draw each type's open hand in the grasp frame G (m), by type

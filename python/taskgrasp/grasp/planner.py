@@ -396,7 +396,7 @@ class GraspPlanner:
         normals required and unit, pointing out of the objects).
 
         ``types``: names (or a comma-separated string) of the gripper's grasp types; default
-        the ``grasp.types`` setting, or all. ``task``: "handover", "secure" or None (default
+        the ``grasp.types`` setting, or all but the gripper's ``on_request`` types. ``task``: "handover", "secure" or None (default
         ``grasp.task``). ``table``: "auto" (segment it from the cloud and drop its points),
         None, a table height (m) or a plane (n_x, n_y, n_z, d); default ``grasp.table``.
         ``table_cut`` (m, >= 0): with a given table, the height above it where the object
@@ -424,7 +424,7 @@ class GraspPlanner:
             raise InvalidInputError(f"types must name at least one grasp type, none empty, got {types!r}; "
                                     "give None for every type of the gripper")
         if not names:
-            names = self.gripper.type_names
+            names = self.gripper.default_type_names
         for n in names:
             self.gripper.type(n)  # UnknownNameError before any work
         if isinstance(table, str) and table == "config":  # an array plane must not meet ==

@@ -84,7 +84,7 @@ class Mission:
                                     "object_region")
         self.target = target
         planner = GraspPlanner(None, cfg.mission_grasp(), cfg)
-        types = tuple(mc.grasp_types if grasp_types is None else grasp_types) or tuple(planner.gripper.type_names)
+        types = tuple(mc.grasp_types if grasp_types is None else grasp_types) or tuple(planner.gripper.default_type_names)
         for t in (*types, *mc.short_grasp_types):
             planner.gripper.type(t)  # UnknownNameError
         # Types given here are the caller's choice (a power-only row, the CLI's --types): the

@@ -61,3 +61,5 @@ types:
       - {min: [-0.06, -0.06, -0.17], max: [0.06, 0.06, -0.07]}
     approach_distance: 0.10
     frame_offset: {xyz: [0.0, 0.0, -0.06], rpy_deg: [0, 0, 0]}
+    on_request: true    # planned when named (mission.short_grasp_types): as the top grasp of "every type" on
+                        # all 19 library objects it lifted 15 of 19, against 17 without it (docs/grasp.md)
