@@ -397,7 +397,7 @@ mission:                      # the autonomous mission (2.4, 2.5, 3.6, 3.7.4, 4.
                               # those that fail go last and do not pause modelling; 0: off (docs/mission.md)
   remodel_after_lift: true    # after a lift that failed the object model starts over from the next scan: the object
                               # may lie elsewhere (put down, knocked over, pushed by a miss), and the correction
-                              # scan against the old model then fails (docs/mission.md "After a failed lift")
+                              # scan against the old model then fails (docs/mission.md, 2026-12-25)
   hand_unknown: true          # the open-hand test (grasp/hand_clearance.py) also counts the object map's
                               # never-observed cells in the hand's path, as obstacle (docs/grasp.md "Unseen space")
   pad_types: [lateral]        # grasps of these types go last in Pick's order when the thumb or either finger

@@ -179,9 +179,10 @@ def restart_model(ctx: MissionContext) -> None:
     """After a lift that failed: M starts over (``mission.remodel_after_lift``), so that the
     next scan models the object where it now lies. Why: the hand put it down where it held it, a
     knock-over or a miss moved it, and a correction scan registered against the old model then
-    overlaps it too little (softball, orange, pear: every later Pick refused by laser servoing,
-    docs/mission.md "After a failed lift"). W and the disabled grasps and bases are kept; the new
-    model's scans count against the view budget afresh, the Pick attempts do not."""
+    overlaps it too little (softball, orange, pear: every later Pick refused by laser servoing;
+    docs/mission.md, "... a new model after a failed lift ..."). W and the disabled grasps and
+    bases are kept; the new model's scans count against the view budget afresh, the Pick
+    attempts do not."""
     old = ctx.modeller
     ctx.modeller = new_modeller(ctx, ctx.next_seed())
     ctx.grasps = []
