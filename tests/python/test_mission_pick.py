@@ -221,3 +221,17 @@ def test_the_correction_views_look_at_the_object_from_the_robots_side_first():
     # Without a model there is nothing to look at: the NBV candidates alone.
     blind = SimpleNamespace(modeller=SimpleNamespace(views=views, object_estimate=lambda: None), config=cfg, robot=robot)
     assert len(ps._rescan_views(blind, T_W_B)) == mc.rescan_views
+
+
+def test_a_base_tries_bare_two_finger_pinches_after_the_other_types():
+    """at_base_order: Pick's order, but grasps of a type with two contacts and no palm (the SDH's
+    two_finger) after the others a base reaches; alone, they are still tried."""
+    from taskgrasp.grasp.gripper import GripperModel
+
+    ctx = SimpleNamespace(planner=SimpleNamespace(gripper=GripperModel.named("sdh")))
+    types = ["two_finger", "fingertip", "two_finger", "lateral", "power"]
+    grasps = [SimpleNamespace(type=t) for t in types]
+    assert ps.at_base_order(ctx, grasps, (0, 1, 2, 3, 4)) == [1, 3, 4, 0, 2]
+    assert ps.at_base_order(ctx, grasps, (2, 0)) == [0, 2]       # only pinches: Pick's order
+    assert ps.at_base_order(ctx, grasps, (4, 1)) == [1, 4]       # no pinch: Pick's order
+    assert ps.at_base_order(ctx, grasps, ()) == []

@@ -279,6 +279,19 @@ def _attempt(ctx: MissionContext, T_W_B0: np.ndarray, grasp, first: bool, others
     return PickOutcome(True, "object lifted", None, grasp, reselected=not first, l2_cm=l2, lift_m=grip.lift_m)
 
 
+def at_base_order(ctx: MissionContext, grasps: list, reachable) -> list[int]:
+    """The indices ``reachable`` (into ``grasps``, Pick's order) in the order a base tries them:
+    Pick's order, except that grasps of a bare two-contact type (no palm, two fingers: the SDH's
+    two_finger) come after the others that base reaches. Why: on four-view models of the short
+    library objects the top six of each type lifted in MuJoCo fingertip 47 of 62, two_finger 35
+    of 75 (it misses balls: two pads and no thumb), but two_finger reaches where the others do
+    not (the tuna can, the banana): so it is kept in the ranking and tried where it is the only
+    one (docs/mission.md, 2026-12-25)."""
+    gripper = ctx.planner.gripper
+    bare = {t: gripper.type(t).contact_count < 3 for t in {grasps[i].type for i in reachable}}
+    return sorted(reachable, key=lambda i: (bare[grasps[i].type], i))
+
+
 def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
     """One Pick attempt on ``ctx.grasps``; ``reselected``: an earlier attempt failed."""
     mc = ctx.config.mission
@@ -304,10 +317,12 @@ def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
     first = not reselected
     home = np.asarray(ctx.config.robot.home, float)
     for cand in ranked[:mc.base_candidates]:
-        # The base's reachable grasps in task order; the first with a collision-free arm plan
-        # (RRT-Connect to G_p against W, then the straight line) is the one to execute.
+        # The base's reachable grasps in Pick's order, bare pinches last (at_base_order); the
+        # first with a collision-free arm plan (RRT-Connect to G_p against W, then the straight
+        # line) is the one to execute.
         grasp, why = None, "no reachable grasp"
-        for gi in sorted(cand.reachable)[:ctx.config.mission.grasps_per_base]:
+        tried = at_base_order(ctx, grasps, cand.reachable)[:ctx.config.mission.grasps_per_base]
+        for gi in tried:
             planned, why, blocked_by = _plan_grasp(ctx, cand.T_W_B, home, grasps[gi].T_W_Gp, grasps[gi].T_W_Gf,
                                                    grasps[gi].type)
             if planned is not None:
@@ -323,7 +338,7 @@ def pick(ctx: MissionContext, reselected: bool) -> PickOutcome:
             ctx.disable(None, cand.T_W_B)
             first = False
             continue
-        others = [grasps[gi] for gi in sorted(cand.reachable)[:ctx.config.mission.grasps_per_base] if grasps[gi] is not grasp]
+        others = [grasps[gi] for gi in tried if grasps[gi] is not grasp]
         out = _attempt(ctx, cand.T_W_B, grasp, first, others)
         if out.success:
             return out
