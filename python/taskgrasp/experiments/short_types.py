@@ -119,7 +119,7 @@ def plot(res: dict, path) -> None:
         ax.bar(x + (i - (len(TYPES) - 1) / 2) * w, vals, w, label=t, color=GRASP_COLORS.get(t))
     ax.set_xticks(x, objs, rotation=20)
     ax.set_ylabel("share of trials lifted")
-    ax.set_ylim(0, 1.1)
+    ax.set_ylim(0, 1.3)  # room above the bars for the legend
     ax.legend(fontsize=8, ncol=4, loc="upper center")
     save_figure(fig, path, f"short objects: top {res['top']} grasps of each type, one MuJoCo trial each")
 
