@@ -280,5 +280,5 @@ def test_a_start_inside_the_inflation_band_leaves_it_straight():
     assert 0.10 - 0.03 <= step <= cfg.planning.navigation.start_escape
     off = P.Navigator(w, load_config(overrides={"planning": {"navigation": {"start_escape": 0.0}}}))
     assert off.plan(inside, (0.0, 1.0, 0.0)).status is NavStatus.start_blocked
-    with pytest.raises(Exception, match="start_escape"):
+    with pytest.raises(tg.InvalidInputError, match="start_escape"):
         load_config(overrides={"planning": {"navigation": {"start_escape": -0.1}}})

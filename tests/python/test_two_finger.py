@@ -87,8 +87,7 @@ def test_the_fingertip_types_side_by_side_fingers_stand_apart_in_height(tuna_pla
     apart in height and the lower one reaches the table."""
     plan, _, _ = tuna_plan
     tips = [g for g in plan.grasps if g.type == "fingertip"]
-    if not tips:
-        pytest.skip("no fingertip grasp on this cloud")
+    assert tips, plan.counts
     steep = [g for g in tips if -g.T_W_Gf[2, 2] > math.sin(math.radians(40))]
     assert steep
     for g in steep:

@@ -396,8 +396,8 @@ class GraspPlanner:
         normals required and unit, pointing out of the objects).
 
         ``types``: names (or a comma-separated string) of the gripper's grasp types; default
-        the ``grasp.types`` setting, or all but the gripper's ``on_request`` types. ``task``: "handover", "secure" or None (default
-        ``grasp.task``). ``table``: "auto" (segment it from the cloud and drop its points),
+        the ``grasp.types`` setting, or all but the gripper's ``on_request`` types. ``task``:
+        "handover", "secure" or None (default ``grasp.task``). ``table``: "auto" (segment it from the cloud and drop its points),
         None, a table height (m) or a plane (n_x, n_y, n_z, d); default ``grasp.table``.
         ``table_cut`` (m, >= 0): with a given table, the height above it where the object
         points begin (default ``perception.table.distance_threshold``; a caller that measured

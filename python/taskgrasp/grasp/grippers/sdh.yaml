@@ -50,7 +50,7 @@ types:
       - {min: [-0.06, -0.06, -0.17], max: [0.06, 0.06, -0.07]}
     approach_distance: 0.10
     frame_offset: {xyz: [0.0, 0.0, -0.04], rpy_deg: [0, 0, 0]}
-  two_finger:       # the two rotating fingers turned to face each other (90 deg) pinch at their tips, the thumb
+  two_finger:       # the two rotating fingers turned to face each other (90 deg) pinch with their pads, the thumb
                     # stays open: a closing axis (G's x) across the hand, so that on a tilted approach both
                     # tips stand at one height (flat objects: docs/grasp.md "Two-finger pinch"); the closing
                     # plane lies 1.9 cm off the hand axis, where the fingers' knuckles are; no palm contact
@@ -61,5 +61,5 @@ types:
       - {min: [-0.06, -0.06, -0.17], max: [0.06, 0.06, -0.07]}
     approach_distance: 0.10
     frame_offset: {xyz: [0.0, 0.0, -0.06], rpy_deg: [0, 0, 0]}
-    on_request: true    # planned when named (mission.short_grasp_types): as the top grasp of "every type" on
-                        # all 19 library objects it lifted 15 of 19, against 17 without it (docs/grasp.md)
+    on_request: true    # planned when named (mission.short_grasp_types): with it among "every type", the top
+                        # grasp lifted 15 of the 19 library objects, against 17 without it (docs/grasp.md)
