@@ -284,7 +284,6 @@ NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::
     // The escape from an inflated start: the nearest free cell centre within start_escape whose
     // straight segment keeps the centre off obstacle cells and the body off seen obstacles.
     Eigen::Vector2d from = start.head<2>();
-    bool escaped = false;
     if (!cm.centre_free(from)) {
         const Eigen::Vector2i c0 = cm.cell_of(from);
         const int reach = static_cast<int>(std::ceil(p.start_escape / res));
@@ -303,12 +302,12 @@ NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::
                 }
                 if (ok && body_clear(from, q)) {
                     best = d;
-                    escaped = true;
+                    out.escaped = true;
                     out.escape = q;
                 }
             }
         }
-        if (!escaped) {
+        if (!out.escaped) {
             out.status = NavStatus::kStartBlocked;
             out.message = "the start lies on an inflated cell with no free cell within start_escape = " +
                           std::to_string(p.start_escape) + " m reachable by a straight move";
@@ -409,8 +408,7 @@ NavPath plan_base(const Costmap& cm, const Eigen::Vector3d& start, const Eigen::
         return out;
     }
     out.waypoints.push_back(start);
-    out.escaped = escaped;
-    if (escaped) {  // the escape point, heading on towards the next
+    if (out.escaped) {  // the escape point, heading on towards the next
         const Eigen::Vector2d d = pts[1] - pts[0];
         out.waypoints.push_back(Eigen::Vector3d(pts[0].x(), pts[0].y(), std::atan2(d.y(), d.x())));
     }

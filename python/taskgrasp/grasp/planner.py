@@ -249,18 +249,16 @@ def hand_blocked(g: Grasp, params: GraspSection) -> tuple[int, bool]:
     return int(g.hand_dip_m / params.voxel), (g.hand_points or 0) > limit or (g.hand_unknown or 0) > limit
 
 
-def tilted_pinch(gripper: GripperModel, names: Sequence[str], limit_deg: float | None,
-                 plane: np.ndarray | None) -> Callable[[Grasp], bool]:
-    """A sort key: whether a grasp is a pinch (a two-finger type, grasp/pinch.py) whose closing
-    axis leaves the table ``plane`` (n, d; W z when None) by more than ``limit_deg``; always
-    False with ``limit_deg`` None. Why: tilted pinches slipped in MuJoCo more than half the
-    time, level ones a fifth of it (docs/grasp.md "Level pinches")."""
+def tilted_pinch(limit_deg: float | None, plane: np.ndarray | None) -> Callable[[Grasp], bool]:
+    """A sort key: whether a grasp is a pinch (its ``closing_axis`` is set: a two-finger type,
+    grasp/pinch.py) whose closing axis leaves the table ``plane`` (n, d; W z when None) by more
+    than ``limit_deg``; always False with ``limit_deg`` None. Why: tilted pinches slipped in
+    MuJoCo more than half the time, level ones a fifth of it (docs/grasp.md "Level pinches")."""
     if limit_deg is None:
         return lambda g: False
-    axes = {n: pinch_axis(gripper.type(n)) for n in names}
     up = np.array([0.0, 0.0, 1.0]) if plane is None else np.asarray(plane[:3], float)
     limit = np.radians(float(limit_deg)) + 1e-9
-    return lambda g: axes[g.type] is not None and pinch_tilt(g.T_W_Gf, axes[g.type], up) > limit
+    return lambda g: g.closing_axis is not None and pinch_tilt(g.T_W_Gf, g.closing_axis, up) > limit
 
 
 #: How many robust standard deviations of the table's own points above their median height the
@@ -477,7 +475,7 @@ class GraspPlanner:
         # keep the planner's order.
         per_contact = {n: self.gripper.type(n).contact_count for n in names}
         closure = {True: 0, None: 1, False: 2}
-        tilted = tilted_pinch(self.gripper, names, self.params.level_pinch_deg, used.plane)
+        tilted = tilted_pinch(self.params.level_pinch_deg, used.plane)
         grasps.sort(key=lambda g: (hand_blocked(g, self.params), tilted(g), -(g.task_rank or 0),
                                    closure[g.force_closure], -g.correlation / per_contact[g.type], -g.rank))
         counts = {name: 0 for name in names}
