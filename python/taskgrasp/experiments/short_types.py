@@ -26,7 +26,9 @@ from taskgrasp.mission.short_object import model_height
 from taskgrasp.physics import GraspTrial
 from taskgrasp.viz import GRASP_COLORS, pyplot
 
-#: The library objects lower than the SDH's palm (11 cm) in the missions' four-view models.
+#: The library objects the library missions planned with the short-object rule (a model lower
+#: than the SDH's palm, 11 cm) in some of their scans; the study's four-view models of the
+#: tomato-soup can measure 11.2 cm, so it is here as the tall end of the range.
 SHORT_OBJECTS = ("tuna_can", "banana", "baseball", "orange", "pear", "softball", "tomato_soup_can")
 TYPES = ("lateral", "power", "fingertip", "two_finger")
 SEEDS = (0, 10)
